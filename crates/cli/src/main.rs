@@ -1,0 +1,2 @@
+//! The `quadfit` command.
+fn main() {}

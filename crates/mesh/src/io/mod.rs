@@ -1,0 +1,1 @@
+//! Mesh readers and writers (OBJ, PLY, OFF, STL). Filled in by the I/O work.

@@ -1,0 +1,1 @@
+//! Analytic surfaces with exact curvatures and mesh families for convergence tests.
