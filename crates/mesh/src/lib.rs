@@ -12,20 +12,30 @@
 //! the one-ring `i_1 … i_n` of vertex `i` is ordered so that `[i, i_k, i_{k+1}]` is a face.
 //!
 //! ```
-//! use quadfit_mesh::TriMesh;
+//! use quadfit_mesh::{TriMesh, Connectivity};
 //! // A tetrahedron, faces counter-clockwise seen from outside.
 //! let v = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
 //! let f = vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]];
 //! let mesh = TriMesh::new(v, f).unwrap();
-//! assert_eq!(mesh.face_count(), 4);
+//! let conn = Connectivity::build(&mesh).unwrap();
+//! assert_eq!(conn.euler_characteristic(), 2);
+//! assert_eq!(conn.one_ring(0).neighbors().len(), 3);
 //! ```
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod connectivity;
 pub mod io;
 pub mod mesh;
+pub mod orientation;
+pub mod repair;
 pub mod shapes;
+pub mod validate;
 mod vec3;
 
+pub use connectivity::{ComponentInfo, Connectivity, OneRing, TopologyError, VertexKind};
 pub use mesh::{MeshError, TriMesh};
+pub use orientation::{orientation_fix, NonOrientable, OrientationFix};
+pub use repair::{repair, RepairOptions, RepairReport};
+pub use validate::{validate, Problem, ValidationReport};
 pub use vec3::Vec3;

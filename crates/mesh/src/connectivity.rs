@@ -1,0 +1,761 @@
+//! Connectivity of a triangle mesh: cyclically ordered one-rings, boundary loops, components,
+//! Euler characteristic.
+//!
+//! For a vertex `i` with incident faces `[i, a, b]` (each rotated so that `i` comes first), the
+//! one-ring `i_1 … i_n` is ordered so that `[i, i_k, i_{k+1}]` is a face (DESIGN.md). An interior
+//! vertex has a *closed* fan (`[i, i_n, i_1]` is a face too, n faces); a boundary vertex has an
+//! *open* fan of `n − 1` faces that starts and ends on boundary edges: `i → i_1` and `i_n → i`
+//! are boundary half-edges (edges with a single face).
+
+use crate::TriMesh;
+use thiserror::Error;
+
+/// Topological problems that prevent ordering the one-rings.
+#[derive(Debug, Clone, PartialEq, Eq, Error)]
+pub enum TopologyError {
+    /// An edge is shared by more than two faces.
+    #[error("non-manifold edge ({a}, {b}) is shared by {face_count} faces (first: faces {first_faces:?})")]
+    NonManifoldEdge {
+        /// Smaller vertex index of the edge.
+        a: u32,
+        /// Larger vertex index of the edge.
+        b: u32,
+        /// Number of faces sharing it.
+        face_count: usize,
+        /// Two of those faces.
+        first_faces: [u32; 2],
+    },
+    /// The faces around a vertex form more than one fan (e.g. two cones touching at their tips).
+    #[error("non-manifold vertex {vertex}: its faces form {fans} separate fans")]
+    NonManifoldVertex {
+        /// The vertex.
+        vertex: u32,
+        /// Number of fans (at least 2).
+        fans: usize,
+    },
+    /// Two faces traverse a shared edge in the same direction.
+    #[error("inconsistent orientation: faces {faces:?} both traverse edge {from} -> {to}")]
+    InconsistentOrientation {
+        /// Start vertex of the doubled half-edge.
+        from: u32,
+        /// End vertex of the doubled half-edge.
+        to: u32,
+        /// The two faces.
+        faces: [u32; 2],
+    },
+}
+
+/// Where a vertex sits in the mesh.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VertexKind {
+    /// Closed fan: the one-ring is a cycle.
+    Interior,
+    /// Open fan: the vertex lies on a boundary loop.
+    Boundary,
+    /// No incident face.
+    Isolated,
+}
+
+/// The ordered one-ring of one vertex (borrowed from a [`Connectivity`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct OneRing<'a> {
+    center: u32,
+    neighbors: &'a [u32],
+    kind: VertexKind,
+}
+
+impl<'a> OneRing<'a> {
+    /// The vertex this ring belongs to.
+    pub fn center(&self) -> u32 {
+        self.center
+    }
+    /// Neighbours `i_1 … i_n`, ordered so that `[i, i_k, i_{k+1}]` is a face.
+    pub fn neighbors(&self) -> &'a [u32] {
+        self.neighbors
+    }
+    /// Number of neighbours `n` (the valence).
+    pub fn valence(&self) -> usize {
+        self.neighbors.len()
+    }
+    /// Interior, boundary or isolated.
+    pub fn kind(&self) -> VertexKind {
+        self.kind
+    }
+    /// `true` for an interior vertex (closed fan).
+    pub fn is_closed(&self) -> bool {
+        self.kind == VertexKind::Interior
+    }
+    /// The faces of the fan as `(i_k, i_{k+1})` pairs: `n` for a closed fan, `n − 1` for an open one.
+    pub fn fan_edges(&self) -> impl Iterator<Item = (u32, u32)> + 'a {
+        let n = self.neighbors.len();
+        let count = match self.kind {
+            VertexKind::Interior => n,
+            _ => n.saturating_sub(1),
+        };
+        let ring = self.neighbors;
+        (0..count).map(move |k| (ring[k], ring[(k + 1) % n]))
+    }
+}
+
+/// Ordered one-rings, boundary loops and components of a manifold, consistently oriented mesh.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Connectivity {
+    ring_offsets: Vec<u32>,
+    ring_neighbors: Vec<u32>,
+    kinds: Vec<VertexKind>,
+    boundary_loops: Vec<Vec<u32>>,
+    face_component: Vec<u32>,
+    components: Vec<ComponentInfo>,
+    edge_count: usize,
+    face_count: usize,
+}
+
+/// A half-edge `from → to` of face `face`, the building block of every topology pass here.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct HalfEdge {
+    pub from: u32,
+    pub to: u32,
+    pub face: u32,
+}
+
+/// All half-edges of `faces`, sorted by undirected edge `(min, max)` then direction then face:
+/// each run of equal undirected keys is one edge of the mesh.
+pub(crate) fn sorted_half_edges(faces: &[[u32; 3]]) -> Vec<HalfEdge> {
+    let mut h: Vec<HalfEdge> = faces
+        .iter()
+        .enumerate()
+        .flat_map(|(f, &[a, b, c])| {
+            [(a, b), (b, c), (c, a)].map(|(from, to)| HalfEdge {
+                from,
+                to,
+                face: f as u32,
+            })
+        })
+        .collect();
+    h.sort_unstable_by_key(|e| (e.from.min(e.to), e.from.max(e.to), e.from, e.face));
+    h
+}
+
+/// Groups of half-edges sharing one undirected edge.
+pub(crate) fn edge_groups(h: &[HalfEdge]) -> impl Iterator<Item = &[HalfEdge]> {
+    h.chunk_by(|x, y| x.from.min(x.to) == y.from.min(y.to) && x.from.max(x.to) == y.from.max(y.to))
+}
+
+impl Connectivity {
+    /// Orders the one-rings of every vertex and finds boundary loops and components.
+    ///
+    /// Fails on the first non-manifold edge, inconsistently oriented edge or non-manifold vertex
+    /// (see [`crate::validate`] for a list of all problems and [`crate::repair`] for re-orienting).
+    /// Cost: `O(F log F)`; memory: a few words per half-edge.
+    pub fn build(mesh: &TriMesh) -> Result<Self, TopologyError> {
+        let faces = mesh.faces();
+        let n = mesh.vertex_count();
+        let half_edges = sorted_half_edges(faces);
+        let mut edge_count = 0;
+        for group in edge_groups(&half_edges) {
+            edge_count += 1;
+            check_edge_group(group)?;
+        }
+        let (ring_offsets, ring_neighbors, kinds) = order_one_rings(n, faces)?;
+        let boundary_loops = trace_boundary_loops(&half_edges, n);
+        let vertex_component = vertex_components(n, faces);
+        let face_component: Vec<u32> = faces
+            .iter()
+            .map(|f| vertex_component[f[0] as usize])
+            .collect();
+        let components = component_infos(
+            &vertex_component,
+            &face_component,
+            &half_edges,
+            &boundary_loops,
+        );
+        Ok(Self {
+            ring_offsets,
+            ring_neighbors,
+            kinds,
+            boundary_loops,
+            face_component,
+            components,
+            edge_count,
+            face_count: faces.len(),
+        })
+    }
+
+    /// Number of vertices (including isolated ones).
+    pub fn vertex_count(&self) -> usize {
+        self.kinds.len()
+    }
+
+    /// The ordered one-ring of vertex `v`.
+    pub fn one_ring(&self, v: usize) -> OneRing<'_> {
+        let (s, e) = (
+            self.ring_offsets[v] as usize,
+            self.ring_offsets[v + 1] as usize,
+        );
+        OneRing {
+            center: v as u32,
+            neighbors: &self.ring_neighbors[s..e],
+            kind: self.kinds[v],
+        }
+    }
+
+    /// Interior, boundary or isolated, for every vertex.
+    pub fn vertex_kinds(&self) -> &[VertexKind] {
+        &self.kinds
+    }
+
+    /// Valence (number of neighbours) of every vertex.
+    pub fn valences(&self) -> Vec<usize> {
+        self.ring_offsets
+            .windows(2)
+            .map(|w| (w[1] - w[0]) as usize)
+            .collect()
+    }
+
+    /// Boundary loops, each a cycle of vertices in the direction of its boundary half-edges
+    /// (the surface lies to the left, seen from outside).
+    pub fn boundary_loops(&self) -> &[Vec<u32>] {
+        &self.boundary_loops
+    }
+
+    /// Number of unique undirected edges `E`.
+    pub fn edge_count(&self) -> usize {
+        self.edge_count
+    }
+
+    /// Number of connected components (of faces; isolated vertices are not counted).
+    pub fn component_count(&self) -> usize {
+        self.components.len()
+    }
+
+    /// Component index of every face, numbered in order of first appearance.
+    pub fn face_components(&self) -> &[u32] {
+        &self.face_component
+    }
+
+    /// Number of vertices that belong to at least one face.
+    pub fn referenced_vertex_count(&self) -> usize {
+        self.kinds
+            .iter()
+            .filter(|k| **k != VertexKind::Isolated)
+            .count()
+    }
+
+    /// Euler characteristic `χ = V − E + F`, with `V` counting only vertices that belong to a face.
+    pub fn euler_characteristic(&self) -> i64 {
+        self.referenced_vertex_count() as i64 - self.edge_count as i64 + self.face_count as i64
+    }
+
+    /// Per-component counts (vertices, edges, faces, boundary loops), indexed like
+    /// [`Connectivity::face_components`].
+    pub fn components(&self) -> &[ComponentInfo] {
+        &self.components
+    }
+
+    /// Total genus `Σ_c g_c` over components, from `χ_c = 2 − 2 g_c − b_c` per component
+    /// (`b_c` its boundary loops).
+    pub fn genus(&self) -> i64 {
+        self.components.iter().map(ComponentInfo::genus).sum()
+    }
+}
+
+/// Counts of one connected component.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct ComponentInfo {
+    /// Vertices of the component.
+    pub vertices: usize,
+    /// Undirected edges of the component.
+    pub edges: usize,
+    /// Faces of the component.
+    pub faces: usize,
+    /// Boundary loops of the component.
+    pub boundary_loops: usize,
+}
+
+impl ComponentInfo {
+    /// `χ_c = V_c − E_c + F_c`.
+    pub fn euler_characteristic(&self) -> i64 {
+        self.vertices as i64 - self.edges as i64 + self.faces as i64
+    }
+    /// `g_c = (2 − χ_c − b_c) / 2` (orientable surfaces).
+    pub fn genus(&self) -> i64 {
+        (2 - self.euler_characteristic() - self.boundary_loops as i64) / 2
+    }
+}
+
+/// Checks one undirected edge's half-edges: at most two faces, opposite directions.
+fn check_edge_group(group: &[HalfEdge]) -> Result<(), TopologyError> {
+    let e = group[0];
+    if group.len() > 2 {
+        return Err(TopologyError::NonManifoldEdge {
+            a: e.from.min(e.to),
+            b: e.from.max(e.to),
+            face_count: group.len(),
+            first_faces: [group[0].face, group[1].face],
+        });
+    }
+    if group.len() == 2 && group[0].from == group[1].from {
+        return Err(TopologyError::InconsistentOrientation {
+            from: e.from,
+            to: e.to,
+            faces: [group[0].face, group[1].face],
+        });
+    }
+    Ok(())
+}
+
+/// Per-vertex CSR lists of fan pairs `(a, b)`: face `[i, a, b]` contributes `a → b` to vertex `i`.
+fn fan_pairs(n: usize, faces: &[[u32; 3]]) -> (Vec<u32>, Vec<(u32, u32)>) {
+    let mut offsets = vec![0u32; n + 1];
+    for f in faces {
+        for &v in f {
+            offsets[v as usize + 1] += 1;
+        }
+    }
+    for i in 0..n {
+        offsets[i + 1] += offsets[i];
+    }
+    let mut fill = offsets.clone();
+    let mut pairs = vec![(0u32, 0u32); faces.len() * 3];
+    for &[a, b, c] in faces {
+        for (i, p, q) in [(a, b, c), (b, c, a), (c, a, b)] {
+            let slot = &mut fill[i as usize];
+            pairs[*slot as usize] = (p, q);
+            *slot += 1;
+        }
+    }
+    (offsets, pairs)
+}
+
+/// CSR offsets, ring neighbours and kinds of all vertices.
+type OrderedRings = (Vec<u32>, Vec<u32>, Vec<VertexKind>);
+
+/// Orders each vertex's fan into the one-ring of DESIGN.md.
+///
+/// Requires manifold, consistently oriented edges (checked before), so that within one vertex
+/// every neighbour appears at most once as the start and once as the end of a fan pair. A closed
+/// fan starts at the neighbour that comes first in face order; an open fan at the neighbour
+/// `i_1` that no pair ends in (the boundary half-edge `i → i_1`).
+fn order_one_rings(
+    n: usize,
+    faces: &[[u32; 3]],
+) -> Result<OrderedRings, TopologyError> {
+    let (offsets, mut pairs) = fan_pairs(n, faces);
+    let mut ring_offsets = Vec::with_capacity(n + 1);
+    ring_offsets.push(0u32);
+    let mut ring = Vec::with_capacity(pairs.len() + n);
+    let mut kinds = Vec::with_capacity(n);
+    for v in 0..n {
+        let fan = &mut pairs[offsets[v] as usize..offsets[v + 1] as usize];
+        let kind = order_fan(v as u32, fan, &mut ring)?;
+        kinds.push(kind);
+        ring_offsets.push(ring.len() as u32);
+    }
+    Ok((ring_offsets, ring, kinds))
+}
+
+/// Orders one vertex's fan pairs, appending the ring to `ring`.
+fn order_fan(
+    v: u32,
+    fan: &mut [(u32, u32)],
+    ring: &mut Vec<u32>,
+) -> Result<VertexKind, TopologyError> {
+    if fan.is_empty() {
+        return Ok(VertexKind::Isolated);
+    }
+    let first_in_face_order = fan[0].0;
+    fan.sort_unstable();
+    let next =
+        |a: u32| -> Option<u32> { fan.binary_search_by_key(&a, |p| p.0).ok().map(|k| fan[k].1) };
+    let mut ends: Vec<u32> = fan.iter().map(|p| p.1).collect();
+    ends.sort_unstable();
+    let is_end = |a: u32| ends.binary_search(&a).is_ok();
+    let starts: Vec<u32> = fan.iter().map(|p| p.0).filter(|&a| !is_end(a)).collect();
+    let non_manifold = |fans| TopologyError::NonManifoldVertex { vertex: v, fans };
+    if starts.len() > 1 {
+        return Err(non_manifold(starts.len()));
+    }
+    let (start, kind) = match starts.first() {
+        Some(&s) => (s, VertexKind::Boundary),
+        None => (first_in_face_order, VertexKind::Interior),
+    };
+    let begin = ring.len();
+    ring.push(start);
+    let mut current = start;
+    let mut steps = 0;
+    while let Some(b) = next(current) {
+        steps += 1;
+        if b == start || steps > fan.len() {
+            break;
+        }
+        ring.push(b);
+        current = b;
+    }
+    let expected = match kind {
+        VertexKind::Interior => fan.len(),
+        _ => fan.len() + 1,
+    };
+    if ring.len() - begin != expected {
+        ring.truncate(begin);
+        return Err(non_manifold(count_fans(fan)));
+    }
+    Ok(kind)
+}
+
+/// Number of separate fans in a vertex's sorted fan pairs (open chains plus closed cycles).
+fn count_fans(fan: &[(u32, u32)]) -> usize {
+    let mut used = vec![false; fan.len()];
+    let index_of = |a: u32| fan.binary_search_by_key(&a, |p| p.0).ok();
+    let ends: std::collections::HashSet<u32> = fan.iter().map(|p| p.1).collect();
+    let walk = |k0: usize, used: &mut Vec<bool>| {
+        let mut k = Some(k0);
+        while let Some(i) = k.filter(|&i| !used[i]) {
+            used[i] = true;
+            k = index_of(fan[i].1);
+        }
+    };
+    let mut fans = 0;
+    for (k, pair) in fan.iter().enumerate() {
+        if !ends.contains(&pair.0) {
+            walk(k, &mut used);
+            fans += 1;
+        }
+    }
+    for k in 0..fan.len() {
+        if !used[k] {
+            walk(k, &mut used);
+            fans += 1;
+        }
+    }
+    fans
+}
+
+/// Boundary loops: cycles of half-edges without a twin, followed head to tail.
+fn trace_boundary_loops(half_edges: &[HalfEdge], n: usize) -> Vec<Vec<u32>> {
+    let mut next = vec![u32::MAX; n];
+    for group in edge_groups(half_edges) {
+        if group.len() == 1 {
+            next[group[0].from as usize] = group[0].to;
+        }
+    }
+    let mut loops = Vec::new();
+    for start in 0..n {
+        if next[start] == u32::MAX {
+            continue;
+        }
+        let mut l = vec![start as u32];
+        let mut v = std::mem::replace(&mut next[start], u32::MAX);
+        while v as usize != start && v != u32::MAX {
+            l.push(v);
+            v = std::mem::replace(&mut next[v as usize], u32::MAX);
+        }
+        loops.push(l);
+    }
+    loops
+}
+
+/// Component index of every vertex (union–find over face corners), numbered in order of the
+/// first face that touches the component; isolated vertices get `u32::MAX`.
+pub(crate) fn vertex_components(n: usize, faces: &[[u32; 3]]) -> Vec<u32> {
+    let mut parent: Vec<u32> = (0..n as u32).collect();
+    fn find(parent: &mut [u32], mut x: u32) -> u32 {
+        while parent[x as usize] != x {
+            let p = parent[parent[x as usize] as usize];
+            parent[x as usize] = p;
+            x = p;
+        }
+        x
+    }
+    for &[a, b, c] in faces {
+        for (x, y) in [(a, b), (a, c)] {
+            let (rx, ry) = (find(&mut parent, x), find(&mut parent, y));
+            if rx != ry {
+                parent[rx.max(ry) as usize] = rx.min(ry);
+            }
+        }
+    }
+    let mut label = vec![u32::MAX; n];
+    let mut root_label = vec![u32::MAX; n];
+    let mut count = 0u32;
+    for f in faces {
+        let r = find(&mut parent, f[0]) as usize;
+        if root_label[r] == u32::MAX {
+            root_label[r] = count;
+            count += 1;
+        }
+    }
+    for f in faces {
+        for &v in f {
+            label[v as usize] = root_label[find(&mut parent, v) as usize];
+        }
+    }
+    label
+}
+
+/// Vertex, edge, face and boundary-loop counts per component.
+fn component_infos(
+    vertex_component: &[u32],
+    face_component: &[u32],
+    half_edges: &[HalfEdge],
+    boundary_loops: &[Vec<u32>],
+) -> Vec<ComponentInfo> {
+    let m = face_component
+        .iter()
+        .map(|&c| c as usize + 1)
+        .max()
+        .unwrap_or(0);
+    let mut info = vec![ComponentInfo::default(); m];
+    for &c in vertex_component.iter().filter(|&&c| c != u32::MAX) {
+        info[c as usize].vertices += 1;
+    }
+    for &c in face_component {
+        info[c as usize].faces += 1;
+    }
+    for group in edge_groups(half_edges) {
+        info[vertex_component[group[0].from as usize] as usize].edges += 1;
+    }
+    for l in boundary_loops {
+        info[vertex_component[l[0] as usize] as usize].boundary_loops += 1;
+    }
+    info
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::HashSet;
+
+    fn tetrahedron() -> TriMesh {
+        let v = vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+        ];
+        TriMesh::new(v, vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]]).unwrap()
+    }
+
+    /// A `n × n` grid of quads on the unit square, each split along the same diagonal.
+    pub(crate) fn grid(n: u32) -> TriMesh {
+        let mut v = Vec::new();
+        for j in 0..=n {
+            for i in 0..=n {
+                v.push([i as f64 / n as f64, j as f64 / n as f64, 0.0]);
+            }
+        }
+        let id = |i: u32, j: u32| j * (n + 1) + i;
+        let mut f = Vec::new();
+        for j in 0..n {
+            for i in 0..n {
+                f.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+                f.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+            }
+        }
+        TriMesh::new(v, f).unwrap()
+    }
+
+    /// A torus grid with `m × n` vertices (valence 6 everywhere).
+    fn torus(m: u32, n: u32) -> TriMesh {
+        let mut v = Vec::new();
+        for j in 0..n {
+            for i in 0..m {
+                let (u, w) = (
+                    std::f64::consts::TAU * i as f64 / m as f64,
+                    std::f64::consts::TAU * j as f64 / n as f64,
+                );
+                let r = 2.0 + w.cos();
+                v.push([r * u.cos(), r * u.sin(), w.sin()]);
+            }
+        }
+        let id = |i: u32, j: u32| (j % n) * m + (i % m);
+        let mut f = Vec::new();
+        for j in 0..n {
+            for i in 0..m {
+                f.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+                f.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+            }
+        }
+        TriMesh::new(v, f).unwrap()
+    }
+
+    /// Every consecutive ring pair is a face with the right orientation; open fans start and end
+    /// on boundary edges.
+    pub(crate) fn assert_rings_consistent(mesh: &TriMesh, conn: &Connectivity) {
+        let mut directed = HashSet::new();
+        for &[a, b, c] in mesh.faces() {
+            directed.insert((a, b, c));
+            directed.insert((b, c, a));
+            directed.insert((c, a, b));
+        }
+        let boundary_edge = |a: u32, b: u32| {
+            let has = |x: u32, y: u32| {
+                mesh.faces()
+                    .iter()
+                    .any(|f| (0..3).any(|k| f[k] == x && f[(k + 1) % 3] == y))
+            };
+            has(a, b) != has(b, a)
+        };
+        for v in 0..mesh.vertex_count() {
+            let ring = conn.one_ring(v);
+            let mut count = 0;
+            for (a, b) in ring.fan_edges() {
+                assert!(
+                    directed.contains(&(v as u32, a, b)),
+                    "vertex {v}: ({a},{b})"
+                );
+                count += 1;
+            }
+            let incident = mesh
+                .faces()
+                .iter()
+                .filter(|f| f.contains(&(v as u32)))
+                .count();
+            assert_eq!(count, incident, "vertex {v} fan covers all incident faces");
+            if ring.kind() == VertexKind::Boundary {
+                let nb = ring.neighbors();
+                assert!(boundary_edge(v as u32, nb[0]));
+                assert!(boundary_edge(v as u32, *nb.last().unwrap()));
+            }
+        }
+    }
+
+    #[test]
+    fn tetrahedron_is_closed_genus_zero() {
+        let m = tetrahedron();
+        let c = Connectivity::build(&m).unwrap();
+        assert_eq!(c.euler_characteristic(), 2);
+        assert_eq!(c.genus(), 0);
+        assert_eq!(c.edge_count(), 6);
+        assert!(c.boundary_loops().is_empty());
+        assert!(c.vertex_kinds().iter().all(|k| *k == VertexKind::Interior));
+        assert_rings_consistent(&m, &c);
+    }
+
+    #[test]
+    fn grid_has_one_boundary_loop_and_open_fans() {
+        let m = grid(4);
+        let c = Connectivity::build(&m).unwrap();
+        assert_eq!(c.boundary_loops().len(), 1);
+        assert_eq!(c.boundary_loops()[0].len(), 16);
+        assert_eq!(c.euler_characteristic(), 1);
+        assert_eq!(c.genus(), 0);
+        assert_eq!(c.one_ring(0).kind(), VertexKind::Boundary);
+        // Corner 0 has faces [0,1,6] and [0,6,5]: open fan 1, 6, 5.
+        assert_eq!(c.one_ring(0).neighbors(), &[1, 6, 5]);
+        assert_eq!(c.one_ring(12).valence(), 6);
+        assert!(c.one_ring(12).is_closed());
+        assert_rings_consistent(&m, &c);
+    }
+
+    #[test]
+    fn boundary_loop_follows_face_orientation() {
+        let m = grid(2);
+        let c = Connectivity::build(&m).unwrap();
+        let l = &c.boundary_loops()[0];
+        // The surface lies to the left: the loop around the CCW square runs 0 → 1 → 2 → 5 …
+        let p = l.iter().position(|&v| v == 0).unwrap();
+        assert_eq!(l[(p + 1) % l.len()], 1);
+    }
+
+    #[test]
+    fn torus_has_genus_one() {
+        let m = torus(8, 6);
+        let c = Connectivity::build(&m).unwrap();
+        assert_eq!(c.euler_characteristic(), 0);
+        assert_eq!(c.genus(), 1);
+        assert!(c.valences().iter().all(|&k| k == 6));
+        assert_rings_consistent(&m, &c);
+    }
+
+    #[test]
+    fn two_components_are_counted() {
+        let t = tetrahedron();
+        let (mut v, mut f) = t.clone().into_parts();
+        let (v2, f2) = t.into_parts();
+        v.extend(v2.iter().map(|p| [p[0] + 3.0, p[1], p[2]]));
+        f.extend(f2.iter().map(|x| x.map(|i| i + 4)));
+        let c = Connectivity::build(&TriMesh::new(v, f).unwrap()).unwrap();
+        assert_eq!(c.component_count(), 2);
+        assert_eq!(c.euler_characteristic(), 4);
+        assert_eq!(c.genus(), 0);
+        assert_eq!(c.face_components(), &[0, 0, 0, 0, 1, 1, 1, 1]);
+    }
+
+    #[test]
+    fn non_manifold_edge_is_rejected() {
+        let v = vec![
+            [0.0; 3],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, -1.0, 0.0],
+            [0.0, 0.0, 1.0],
+        ];
+        let f = vec![[0, 1, 2], [1, 0, 3], [0, 1, 4]];
+        let err = Connectivity::build(&TriMesh::new(v, f).unwrap()).unwrap_err();
+        assert!(matches!(
+            err,
+            TopologyError::NonManifoldEdge {
+                a: 0,
+                b: 1,
+                face_count: 3,
+                ..
+            }
+        ));
+    }
+
+    #[test]
+    fn bowtie_vertex_is_rejected() {
+        // Two triangles sharing only vertex 0.
+        let v = vec![
+            [0.0; 3],
+            [1.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [-1.0, 0.0, 0.0],
+            [-1.0, -1.0, 0.0],
+        ];
+        let f = vec![[0, 1, 2], [0, 3, 4]];
+        let err = Connectivity::build(&TriMesh::new(v, f).unwrap()).unwrap_err();
+        assert_eq!(err, TopologyError::NonManifoldVertex { vertex: 0, fans: 2 });
+    }
+
+    #[test]
+    fn double_cone_tip_is_rejected() {
+        // Two closed fans around vertex 0 (two tetrahedra glued at a vertex).
+        let t = tetrahedron();
+        let (mut v, mut f) = t.clone().into_parts();
+        v.extend([[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]]);
+        f.extend([[0, 5, 4], [0, 4, 6], [0, 6, 5], [4, 5, 6]]);
+        let err = Connectivity::build(&TriMesh::new(v, f).unwrap()).unwrap_err();
+        assert_eq!(err, TopologyError::NonManifoldVertex { vertex: 0, fans: 2 });
+    }
+
+    #[test]
+    fn flipped_face_is_rejected() {
+        let (v, mut f) = tetrahedron().into_parts();
+        f[3] = [1, 3, 2];
+        let err = Connectivity::build(&TriMesh::new(v, f).unwrap()).unwrap_err();
+        assert!(matches!(err, TopologyError::InconsistentOrientation { .. }));
+    }
+
+    #[test]
+    fn isolated_vertex_has_empty_ring() {
+        let (mut v, f) = tetrahedron().into_parts();
+        v.push([5.0, 5.0, 5.0]);
+        let c = Connectivity::build(&TriMesh::new(v, f).unwrap()).unwrap();
+        assert_eq!(c.one_ring(4).kind(), VertexKind::Isolated);
+        assert_eq!(c.one_ring(4).valence(), 0);
+        assert_eq!(c.euler_characteristic(), 2);
+        assert_eq!(c.referenced_vertex_count(), 4);
+    }
+
+    #[test]
+    fn single_triangle() {
+        let v = vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+        let m = TriMesh::new(v, vec![[0, 1, 2]]).unwrap();
+        let c = Connectivity::build(&m).unwrap();
+        assert_eq!(c.one_ring(0).neighbors(), &[1, 2]);
+        assert_eq!(c.boundary_loops(), &[vec![0, 1, 2]]);
+        assert_eq!(c.euler_characteristic(), 1);
+        assert_rings_consistent(&m, &c);
+    }
+}

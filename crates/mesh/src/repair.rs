@@ -1,0 +1,276 @@
+//! Explicit, reported repairs: weld identical positions, drop degenerate and duplicated faces,
+//! re-orient components, drop isolated vertices.
+//!
+//! Nothing here runs implicitly: the caller chooses the steps with [`RepairOptions`] and gets a
+//! [`RepairReport`] of what changed, plus the map from old to new vertex indices.
+
+use crate::orientation::{orientation_fix, NonOrientable};
+use crate::validate::{degenerate_face_area, position_key, sorted_face};
+use crate::TriMesh;
+use std::collections::{HashMap, HashSet};
+
+/// Which repairs to run (in the order of the fields).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RepairOptions {
+    /// Merge vertices with bit-identical positions (`-0.0 == 0.0`); faces that then repeat a
+    /// vertex are dropped.
+    pub weld_duplicates: bool,
+    /// Drop faces of zero area (see [`crate::validate::ZERO_AREA_RELATIVE`]).
+    pub drop_degenerate_faces: bool,
+    /// Drop faces whose vertex set repeats an earlier face's (any order); the first is kept.
+    pub drop_duplicate_faces: bool,
+    /// Re-orient every component consistently, closed ones outward.
+    pub reorient: bool,
+    /// Remove vertices no face uses (renumbering the others, order kept).
+    pub drop_isolated_vertices: bool,
+}
+
+impl RepairOptions {
+    /// Every repair.
+    pub fn all() -> Self {
+        Self {
+            weld_duplicates: true,
+            drop_degenerate_faces: true,
+            drop_duplicate_faces: true,
+            reorient: true,
+            drop_isolated_vertices: true,
+        }
+    }
+    /// No repair.
+    pub fn none() -> Self {
+        Self {
+            weld_duplicates: false,
+            drop_degenerate_faces: false,
+            drop_duplicate_faces: false,
+            reorient: false,
+            drop_isolated_vertices: false,
+        }
+    }
+}
+
+/// What [`repair`] changed.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct RepairReport {
+    /// Vertices merged into an earlier vertex at the same position.
+    pub welded_vertices: usize,
+    /// Faces dropped because welding made them repeat a vertex.
+    pub collapsed_faces: usize,
+    /// Zero-area faces dropped.
+    pub degenerate_faces: usize,
+    /// Duplicated faces dropped.
+    pub duplicate_faces: usize,
+    /// Faces reversed by re-orientation.
+    pub flipped_faces: usize,
+    /// Isolated vertices removed.
+    pub isolated_vertices: usize,
+    /// For every input vertex its index in the output, `None` when removed. Welded vertices map
+    /// to the vertex they were merged into.
+    pub vertex_map: Vec<Option<u32>>,
+}
+
+impl RepairReport {
+    /// Whether anything changed.
+    pub fn changed_anything(&self) -> bool {
+        self.welded_vertices
+            + self.collapsed_faces
+            + self.degenerate_faces
+            + self.duplicate_faces
+            + self.flipped_faces
+            + self.isolated_vertices
+            > 0
+    }
+
+    /// One line per repair that changed something, for printing.
+    pub fn summary_lines(&self) -> Vec<String> {
+        [
+            (
+                self.welded_vertices,
+                "vertices welded (identical positions)",
+            ),
+            (self.collapsed_faces, "faces dropped (collapsed by welding)"),
+            (self.degenerate_faces, "zero-area faces dropped"),
+            (self.duplicate_faces, "duplicated faces dropped"),
+            (self.flipped_faces, "faces re-oriented"),
+            (self.isolated_vertices, "isolated vertices dropped"),
+        ]
+        .into_iter()
+        .filter(|(n, _)| *n > 0)
+        .map(|(n, what)| format!("{n} {what}"))
+        .collect()
+    }
+}
+
+/// Runs the chosen repairs (see [`RepairOptions`]) and reports what changed.
+///
+/// Fails only when re-orientation is asked for and a component is not orientable.
+///
+/// ```
+/// use quadfit_mesh::{TriMesh, repair::{repair, RepairOptions}};
+/// // Two triangles of a square with the second one flipped, plus an unused vertex.
+/// let v = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0], [5.0, 5.0, 5.0]];
+/// let mesh = TriMesh::new(v, vec![[0, 1, 2], [0, 3, 2]]).unwrap();
+/// let (fixed, report) = repair(&mesh, RepairOptions::all()).unwrap();
+/// assert_eq!(fixed.faces(), &[[0, 1, 2], [0, 2, 3]]);
+/// assert_eq!((report.flipped_faces, report.isolated_vertices), (1, 1));
+/// ```
+pub fn repair(
+    mesh: &TriMesh,
+    options: RepairOptions,
+) -> Result<(TriMesh, RepairReport), NonOrientable> {
+    let mut report = RepairReport::default();
+    let mut positions = mesh.positions().to_vec();
+    let mut faces = mesh.faces().to_vec();
+    let mut map: Vec<u32> = (0..positions.len() as u32).collect();
+    if options.weld_duplicates {
+        weld(&positions, &mut faces, &mut map, &mut report);
+    }
+    if options.drop_degenerate_faces {
+        let current = rebuild(&positions, &faces);
+        let before = faces.len();
+        let mut f = 0;
+        faces.retain(|_| {
+            let keep = degenerate_face_area(&current, f).is_none();
+            f += 1;
+            keep
+        });
+        report.degenerate_faces = before - faces.len();
+    }
+    if options.drop_duplicate_faces {
+        let before = faces.len();
+        let mut seen = HashSet::with_capacity(faces.len());
+        faces.retain(|&f| seen.insert(sorted_face(f)));
+        report.duplicate_faces = before - faces.len();
+    }
+    if options.reorient {
+        let fix = orientation_fix(&rebuild(&positions, &faces))?;
+        report.flipped_faces = fix.flipped_count();
+        fix.apply(&mut faces);
+    }
+    let mut vertex_map: Vec<Option<u32>> = map.iter().map(|&m| Some(m)).collect();
+    if options.drop_isolated_vertices {
+        drop_isolated(&mut positions, &mut faces, &mut vertex_map, &mut report);
+    }
+    report.vertex_map = vertex_map;
+    Ok((rebuild(&positions, &faces), report))
+}
+
+/// A mesh from arrays that satisfy the [`TriMesh`] invariants by construction here.
+fn rebuild(positions: &[[f64; 3]], faces: &[[u32; 3]]) -> TriMesh {
+    TriMesh::new(positions.to_vec(), faces.to_vec())
+        .expect("repair keeps indices in range, faces non-repeating, coordinates finite")
+}
+
+/// Points faces at the first vertex of each exact position; drops faces that collapse.
+fn weld(
+    positions: &[[f64; 3]],
+    faces: &mut Vec<[u32; 3]>,
+    map: &mut [u32],
+    report: &mut RepairReport,
+) {
+    let mut first: HashMap<[u64; 3], u32> = HashMap::with_capacity(positions.len());
+    for (v, &p) in positions.iter().enumerate() {
+        map[v] = *first.entry(position_key(p)).or_insert(v as u32);
+    }
+    report.welded_vertices = map
+        .iter()
+        .enumerate()
+        .filter(|(v, &m)| m != *v as u32)
+        .count();
+    let before = faces.len();
+    for f in faces.iter_mut() {
+        *f = f.map(|v| map[v as usize]);
+    }
+    faces.retain(|f| f[0] != f[1] && f[1] != f[2] && f[0] != f[2]);
+    report.collapsed_faces = before - faces.len();
+}
+
+/// Removes vertices no face uses, renumbering in order.
+fn drop_isolated(
+    positions: &mut Vec<[f64; 3]>,
+    faces: &mut [[u32; 3]],
+    vertex_map: &mut [Option<u32>],
+    report: &mut RepairReport,
+) {
+    let mut used = vec![false; positions.len()];
+    for f in faces.iter() {
+        for &v in f {
+            used[v as usize] = true;
+        }
+    }
+    let mut renumber = vec![u32::MAX; positions.len()];
+    let mut next = 0u32;
+    for (v, &u) in used.iter().enumerate() {
+        if u {
+            renumber[v] = next;
+            positions[next as usize] = positions[v];
+            next += 1;
+        }
+    }
+    report.isolated_vertices = positions.len() - next as usize;
+    positions.truncate(next as usize);
+    for f in faces.iter_mut() {
+        *f = f.map(|v| renumber[v as usize]);
+    }
+    for m in vertex_map.iter_mut() {
+        *m = m.and_then(|v| (renumber[v as usize] != u32::MAX).then_some(renumber[v as usize]));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{validate, Connectivity};
+
+    /// A tetrahedron as "triangle soup": every face has its own three vertices (like STL).
+    fn soup_tetrahedron() -> TriMesh {
+        let p = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+        ];
+        let faces = [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]];
+        let mut v = Vec::new();
+        let mut f = Vec::new();
+        for face in faces {
+            let base = v.len() as u32;
+            v.extend(face.map(|i| p[i]));
+            f.push([base, base + 1, base + 2]);
+        }
+        TriMesh::new(v, f).unwrap()
+    }
+
+    #[test]
+    fn welding_a_soup_gives_a_closed_mesh() {
+        let (m, r) = repair(&soup_tetrahedron(), RepairOptions::all()).unwrap();
+        assert_eq!(m.vertex_count(), 4);
+        assert_eq!(r.welded_vertices, 8);
+        assert_eq!(r.isolated_vertices, 8);
+        assert!(validate(&m).is_clean());
+        assert_eq!(Connectivity::build(&m).unwrap().euler_characteristic(), 2);
+        assert_eq!(r.vertex_map.len(), 12);
+        assert!(r.vertex_map.iter().all(|m| m.is_some()));
+    }
+
+    #[test]
+    fn no_options_change_nothing() {
+        let m = soup_tetrahedron();
+        let (out, r) = repair(&m, RepairOptions::none()).unwrap();
+        assert_eq!(out, m);
+        assert!(!r.changed_anything());
+    }
+
+    #[test]
+    fn degenerate_and_duplicate_faces_are_dropped() {
+        let v = vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [2.0, 0.0, 0.0]];
+        let m = TriMesh::new(v, vec![[0, 1, 2], [0, 1, 3], [2, 0, 1]]).unwrap();
+        let (out, r) = repair(&m, RepairOptions::all()).unwrap();
+        assert_eq!(out.faces(), &[[0, 1, 2]]);
+        assert_eq!(
+            (r.degenerate_faces, r.duplicate_faces, r.isolated_vertices),
+            (1, 1, 1)
+        );
+        assert_eq!(r.vertex_map, vec![Some(0), Some(1), Some(2), None]);
+        assert_eq!(r.summary_lines().len(), 3);
+    }
+}
