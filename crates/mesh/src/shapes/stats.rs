@@ -1,0 +1,87 @@
+//! Mesh statistics used to describe the test families: valences, edge lengths, boundary.
+
+use crate::TriMesh;
+
+/// The undirected edge `(min, max)` of every face side, sorted, with repetitions (an interior
+/// edge of a manifold mesh appears twice, a boundary edge once).
+fn sorted_face_sides(mesh: &TriMesh) -> Vec<(u32, u32)> {
+    let mut sides: Vec<(u32, u32)> = mesh
+        .faces()
+        .iter()
+        .flat_map(|&[a, b, c]| [(a, b), (b, c), (c, a)])
+        .map(|(a, b)| (a.min(b), a.max(b)))
+        .collect();
+    sides.sort_unstable();
+    sides
+}
+
+/// All undirected edges `(min, max)` of `mesh`, sorted, each listed once.
+fn unique_edges(mesh: &TriMesh) -> Vec<(u32, u32)> {
+    let mut edges = sorted_face_sides(mesh);
+    edges.dedup();
+    edges
+}
+
+/// Valence of every vertex: the number of *distinct* neighbours, i.e. of distinct undirected
+/// edges `{i, j}` appearing in some face (isolated vertices have valence 0).
+///
+/// ```
+/// use quadfit_mesh::shapes::{icosphere, vertex_valences};
+/// let v = vertex_valences(&icosphere(1, 1.0));
+/// assert_eq!(v.iter().filter(|&&k| k == 5).count(), 12);
+/// assert!(v.iter().all(|&k| k == 5 || k == 6));
+/// ```
+pub fn vertex_valences(mesh: &TriMesh) -> Vec<usize> {
+    let mut valence = vec![0; mesh.vertex_count()];
+    for (a, b) in unique_edges(mesh) {
+        valence[a as usize] += 1;
+        valence[b as usize] += 1;
+    }
+    valence
+}
+
+/// `(min, mean, max)` of the lengths of the distinct undirected edges; all `NaN` for a mesh
+/// without faces.
+pub fn edge_length_stats(mesh: &TriMesh) -> (f64, f64, f64) {
+    let lengths = mesh.edge_lengths();
+    if lengths.is_empty() {
+        return (f64::NAN, f64::NAN, f64::NAN);
+    }
+    let min = lengths.iter().copied().fold(f64::INFINITY, f64::min);
+    let max = lengths.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let mean = lengths.iter().sum::<f64>() / lengths.len() as f64;
+    (min, mean, max)
+}
+
+/// `true` for every vertex on a boundary edge (an undirected edge used by exactly one face).
+pub(crate) fn boundary_vertex_mask(mesh: &TriMesh) -> Vec<bool> {
+    let mut on_boundary = vec![false; mesh.vertex_count()];
+    for run in sorted_face_sides(mesh).chunk_by(|x, y| x == y) {
+        if let [(a, b)] = run {
+            on_boundary[*a as usize] = true;
+            on_boundary[*b as usize] = true;
+        }
+    }
+    on_boundary
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn single_triangle() {
+        let v = vec![[0.0, 0.0, 0.0], [3.0, 0.0, 0.0], [0.0, 4.0, 0.0]];
+        let mesh = TriMesh::new(v, vec![[0, 1, 2]]).unwrap();
+        assert_eq!(vertex_valences(&mesh), vec![2, 2, 2]);
+        assert_eq!(edge_length_stats(&mesh), (3.0, 4.0, 5.0));
+        assert_eq!(boundary_vertex_mask(&mesh), vec![true; 3]);
+    }
+
+    #[test]
+    fn empty_mesh_has_nan_stats() {
+        let mesh = TriMesh::new(vec![[0.0; 3]], vec![]).unwrap();
+        assert!(edge_length_stats(&mesh).1.is_nan());
+        assert_eq!(vertex_valences(&mesh), vec![0]);
+    }
+}
