@@ -336,10 +336,7 @@ type OrderedRings = (Vec<u32>, Vec<u32>, Vec<VertexKind>);
 /// every neighbour appears at most once as the start and once as the end of a fan pair. A closed
 /// fan starts at the neighbour that comes first in face order; an open fan at the neighbour
 /// `i_1` that no pair ends in (the boundary half-edge `i → i_1`).
-fn order_one_rings(
-    n: usize,
-    faces: &[[u32; 3]],
-) -> Result<OrderedRings, TopologyError> {
+fn order_one_rings(n: usize, faces: &[[u32; 3]]) -> Result<OrderedRings, TopologyError> {
     let (offsets, mut pairs) = fan_pairs(n, faces);
     let mut ring_offsets = Vec::with_capacity(n + 1);
     ring_offsets.push(0u32);

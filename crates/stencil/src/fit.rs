@@ -1,0 +1,161 @@
+//! The least-squares quadratic fit (Algorithm 3.1, step 2, and Remark 3.1).
+//!
+//! With the basis `B = {1, u, v, u²/2, uv, v²/2}` and the design matrix `A` (rows `B(q_k)`), the
+//! coefficient map is `C = (AᵀA)⁺ Aᵀ` (eq. (3.1)). Following Remark 3.1 the columns are scaled:
+//! `A_s = A D`, `D = diag[1, 1/h, 1/h, 1/h², 1/h², 1/h²]`, `h = max_k |x_{i_k} − x_i|`, so that
+//! `C = D (A_sᵀA_s)⁺ A_sᵀ` and the truncation of singular values below `1e-8` is scale free.
+//! The normal matrix `M = A_sᵀA_s = Σ_k b_k b_kᵀ` (with `b_k = D B(q_k)`) is accumulated without
+//! forming `A`. Fast path: Cholesky of `M` when its condition estimate is small (then
+//! `M⁺ = M⁻¹` and both paths agree to rounding); otherwise an SVD of `M` with the truncation.
+
+use crate::FitOptions;
+use nalgebra::{Matrix6, Vector6};
+
+/// How the normal equations of one vertex were solved.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FitMethod {
+    /// Cholesky factorization of the scaled normal matrix (well conditioned, full rank).
+    Cholesky,
+    /// SVD pseudo-inverse of the scaled normal matrix with `rank` singular values kept.
+    Svd {
+        /// Number of singular values kept (6 = full rank).
+        rank: u8,
+    },
+}
+
+impl FitMethod {
+    /// Whether the fit used all six basis functions.
+    pub fn is_full_rank(&self) -> bool {
+        match self {
+            FitMethod::Cholesky => true,
+            FitMethod::Svd { rank } => *rank == 6,
+        }
+    }
+}
+
+/// Scaled basis row `b = D B(q) = [1, u/h, v/h, u²/(2h²), uv/h², v²/(2h²)]`.
+pub(crate) fn scaled_basis(q: [f64; 2], inv_h: f64) -> Vector6<f64> {
+    let (u, v) = (q[0] * inv_h, q[1] * inv_h);
+    Vector6::new(1.0, u, v, 0.5 * u * u, u * v, 0.5 * v * v)
+}
+
+/// `M = Σ_k b_k b_kᵀ` over the parameters `q` (centre included).
+pub(crate) fn scaled_normal_matrix(q: &[[f64; 2]], inv_h: f64) -> Matrix6<f64> {
+    let mut m = Matrix6::zeros();
+    for &p in q {
+        let b = scaled_basis(p, inv_h);
+        m += b * b.transpose();
+    }
+    m
+}
+
+/// The 1-norm of a 6×6 matrix (maximum absolute column sum).
+fn norm1(m: &Matrix6<f64>) -> f64 {
+    m.column_iter()
+        .map(|c| c.iter().map(|x| x.abs()).sum::<f64>())
+        .fold(0.0, f64::max)
+}
+
+/// `M⁺` of the scaled normal matrix, how it was obtained, and a condition estimate of `M`
+/// (`‖M‖₁‖M⁻¹‖₁` on the fast path, `σ_max/σ_min` over all six singular values on the SVD path;
+/// infinite when singular).
+pub(crate) struct PseudoInverse {
+    pub inverse: Matrix6<f64>,
+    pub method: FitMethod,
+    pub condition: f64,
+}
+
+/// Inverts (or pseudo-inverts) the scaled normal matrix `m` as described in the module docs.
+pub(crate) fn pseudo_inverse(m: &Matrix6<f64>, opts: &FitOptions) -> PseudoInverse {
+    if !opts.force_svd {
+        if let Some(chol) = m.cholesky() {
+            let inverse = chol.inverse();
+            let condition = norm1(m) * norm1(&inverse);
+            if condition.is_finite() && condition < opts.max_cholesky_condition {
+                return PseudoInverse {
+                    inverse,
+                    method: FitMethod::Cholesky,
+                    condition,
+                };
+            }
+        }
+    }
+    svd_pseudo_inverse(m, opts.singular_threshold)
+}
+
+/// Remark 3.1: `M⁺ = V Σ⁺ Uᵀ` with singular values below `threshold` dropped.
+fn svd_pseudo_inverse(m: &Matrix6<f64>, threshold: f64) -> PseudoInverse {
+    let svd = m.svd(true, true);
+    let (u, vt) = match (svd.u, svd.v_t) {
+        (Some(u), Some(vt)) => (u, vt),
+        _ => {
+            return PseudoInverse {
+                inverse: Matrix6::zeros(),
+                method: FitMethod::Svd { rank: 0 },
+                condition: f64::INFINITY,
+            }
+        }
+    };
+    let s = svd.singular_values;
+    let mut inverse = Matrix6::zeros();
+    let mut rank = 0u8;
+    for i in 0..6 {
+        if s[i] >= threshold && s[i].is_finite() {
+            rank += 1;
+            inverse += vt.row(i).transpose() * (u.column(i).transpose() / s[i]);
+        }
+    }
+    let smax = s.max();
+    let smin = s.min();
+    PseudoInverse {
+        inverse,
+        method: FitMethod::Svd { rank },
+        condition: if smin > 0.0 {
+            smax / smin
+        } else {
+            f64::INFINITY
+        },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn hexagon_params() -> Vec<[f64; 2]> {
+        let mut q = vec![[0.0, 0.0]];
+        q.extend((0..6).map(|k| {
+            let t = std::f64::consts::TAU * k as f64 / 6.0 + 0.1 * (k as f64).sin();
+            [t.cos(), t.sin()]
+        }));
+        q
+    }
+
+    #[test]
+    fn cholesky_and_svd_agree_on_a_well_posed_node_set() {
+        let m = scaled_normal_matrix(&hexagon_params(), 1.0);
+        let fast = pseudo_inverse(&m, &FitOptions::default());
+        let slow = pseudo_inverse(
+            &m,
+            &FitOptions {
+                force_svd: true,
+                ..FitOptions::default()
+            },
+        );
+        assert_eq!(fast.method, FitMethod::Cholesky);
+        assert_eq!(slow.method, FitMethod::Svd { rank: 6 });
+        let rel = (fast.inverse - slow.inverse).norm() / slow.inverse.norm();
+        assert!(rel < 1e-12, "relative difference {rel}");
+    }
+
+    #[test]
+    fn four_points_give_a_rank_deficient_minimum_norm_fit() {
+        let q = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [-1.0, -1.0]];
+        let m = scaled_normal_matrix(&q, 1.0);
+        let p = pseudo_inverse(&m, &FitOptions::default());
+        assert_eq!(p.method, FitMethod::Svd { rank: 4 });
+        // M M⁺ M = M (Moore–Penrose).
+        assert!((m * p.inverse * m - m).norm() < 1e-12);
+        assert!(p.condition.is_infinite() || p.condition > 1e8);
+    }
+}

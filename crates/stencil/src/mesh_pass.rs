@@ -1,0 +1,408 @@
+//! The per-mesh pass: Algorithm 3.1 at every vertex, in parallel, into flat arrays.
+//!
+//! Layout (CSR-like): vertex `i`'s stencil is `indices[offsets[i]..offsets[i+1]]`, always
+//! starting with `i` itself, then its one-ring in ring order, then (adaptive scheme, where used)
+//! its 2-ring in traversal order; the weight arrays share those offsets. The pass runs in two
+//! parallel sweeps — plan the stencil sizes, then fill pre-sized blocks of vertices — so no
+//! per-vertex heap allocation happens and every vertex is computed by the same sequential code:
+//! the result is bit-identical whatever the number of threads.
+
+use crate::vertex::{
+    fan_normal, fit_planned, plan_fit, FitError, FitPlan, FitScratch, Neighborhood, VertexGeometry,
+    WeightSlices,
+};
+use crate::{FitMethod, FitOptions, Scheme};
+use quadfit_mesh::{Connectivity, TriMesh, VertexKind};
+use rayon::prelude::*;
+
+/// Vertices per parallel work item of the fill sweep.
+const BLOCK: usize = 512;
+
+/// How a vertex was fitted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VertexStatus {
+    /// One-ring fit of Algorithm 3.1.
+    OneRing {
+        /// How the normal equations were solved.
+        method: FitMethod,
+    },
+    /// Adaptive scheme: one-ring plus `extra` 2-ring points, tangent-projection parameters.
+    Extended {
+        /// How the normal equations were solved.
+        method: FitMethod,
+        /// Number of 2-ring points added.
+        extra: u32,
+    },
+    /// No fit possible: zero weights, zero curvature, normal from the fan (or zero).
+    Unfittable {
+        /// Why.
+        reason: FitError,
+    },
+    /// The vertex belongs to no face: zero weights, zero curvature, zero normal.
+    Isolated,
+}
+
+impl VertexStatus {
+    /// Whether the vertex got a real fit.
+    pub fn is_fitted(&self) -> bool {
+        matches!(
+            self,
+            VertexStatus::OneRing { .. } | VertexStatus::Extended { .. }
+        )
+    }
+    /// Whether the fit is the minimum-norm one of a rank-deficient system.
+    pub fn is_rank_deficient(&self) -> bool {
+        match self {
+            VertexStatus::OneRing { method } | VertexStatus::Extended { method, .. } => {
+                !method.is_full_rank()
+            }
+            _ => false,
+        }
+    }
+}
+
+/// Per-vertex results of the fit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VertexCurvature {
+    /// Unit normal (outward), zero for isolated vertices.
+    pub normal: [f64; 3],
+    /// Mean curvature `H` (3.7).
+    pub mean_curvature: f64,
+    /// Gaussian curvature `K`.
+    pub gaussian_curvature: f64,
+    /// `[k1, k2]`, `k1 ≥ k2`.
+    pub principal_curvatures: [f64; 2],
+    /// Unit principal directions of `k1`, `k2`.
+    pub principal_directions: [[f64; 3]; 2],
+    /// How the vertex was fitted.
+    pub status: VertexStatus,
+}
+
+impl VertexCurvature {
+    fn unfitted(normal: [f64; 3], status: VertexStatus) -> Self {
+        Self {
+            normal,
+            mean_curvature: 0.0,
+            gaussian_curvature: 0.0,
+            principal_curvatures: [0.0; 2],
+            principal_directions: [[0.0; 3]; 2],
+            status,
+        }
+    }
+
+    fn from_geometry(g: &VertexGeometry, status: VertexStatus) -> Self {
+        Self {
+            normal: g.normal,
+            mean_curvature: g.mean_curvature,
+            gaussian_curvature: g.gaussian_curvature,
+            principal_curvatures: g.principal_curvatures,
+            principal_directions: g.principal_directions,
+            status,
+        }
+    }
+}
+
+/// The stencils and curvatures of every vertex of a mesh (see the module docs for the layout).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeshStencils {
+    offsets: Vec<usize>,
+    indices: Vec<u32>,
+    laplace: Vec<f64>,
+    gh: Vec<f64>,
+    grad: Vec<[f64; 3]>,
+    diamond: Vec<[f64; 3]>,
+    vertices: Vec<VertexCurvature>,
+    boundary: Vec<bool>,
+}
+
+/// One vertex's stencil, borrowed from [`MeshStencils`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VertexStencil<'a> {
+    /// Stencil vertices; `indices[0]` is the vertex itself.
+    pub indices: &'a [u32],
+    /// Δ weights.
+    pub laplace: &'a [f64],
+    /// □ weights.
+    pub gh: &'a [f64],
+    /// ∇ weights.
+    pub grad: &'a [[f64; 3]],
+    /// ◇ weights.
+    pub diamond: &'a [[f64; 3]],
+}
+
+impl MeshStencils {
+    /// Number of vertices.
+    pub fn vertex_count(&self) -> usize {
+        self.vertices.len()
+    }
+    /// CSR offsets (`vertex_count() + 1` entries).
+    pub fn offsets(&self) -> &[usize] {
+        &self.offsets
+    }
+    /// Stencil vertex indices of all vertices, concatenated.
+    pub fn indices(&self) -> &[u32] {
+        &self.indices
+    }
+    /// Δ weights of all vertices, concatenated like [`MeshStencils::indices`].
+    pub fn laplace_weights(&self) -> &[f64] {
+        &self.laplace
+    }
+    /// □ weights, concatenated.
+    pub fn gh_weights(&self) -> &[f64] {
+        &self.gh
+    }
+    /// ∇ weights, concatenated.
+    pub fn grad_weights(&self) -> &[[f64; 3]] {
+        &self.grad
+    }
+    /// ◇ weights, concatenated.
+    pub fn diamond_weights(&self) -> &[[f64; 3]] {
+        &self.diamond
+    }
+    /// The stencil of vertex `v`.
+    pub fn stencil(&self, v: usize) -> VertexStencil<'_> {
+        let r = self.offsets[v]..self.offsets[v + 1];
+        VertexStencil {
+            indices: &self.indices[r.clone()],
+            laplace: &self.laplace[r.clone()],
+            gh: &self.gh[r.clone()],
+            grad: &self.grad[r.clone()],
+            diamond: &self.diamond[r],
+        }
+    }
+    /// Per-vertex curvature results.
+    pub fn vertices(&self) -> &[VertexCurvature] {
+        &self.vertices
+    }
+    /// Whether each vertex lies on the boundary (open fan).
+    pub fn is_boundary(&self) -> &[bool] {
+        &self.boundary
+    }
+    /// Mean curvatures of all vertices.
+    pub fn mean_curvatures(&self) -> Vec<f64> {
+        self.vertices.iter().map(|v| v.mean_curvature).collect()
+    }
+    /// Gaussian curvatures of all vertices.
+    pub fn gaussian_curvatures(&self) -> Vec<f64> {
+        self.vertices.iter().map(|v| v.gaussian_curvature).collect()
+    }
+    /// Normals of all vertices.
+    pub fn normals(&self) -> Vec<[f64; 3]> {
+        self.vertices.iter().map(|v| v.normal).collect()
+    }
+}
+
+/// Per-thread buffers of the mesh pass.
+#[derive(Default)]
+struct PassScratch {
+    fit: FitScratch,
+    points: PointScratch,
+}
+
+/// Positions and 2-ring indices of the vertex being fitted.
+#[derive(Default)]
+struct PointScratch {
+    ring: Vec<[f64; 3]>,
+    extra_ids: Vec<u32>,
+    extra: Vec<[f64; 3]>,
+    seen: Vec<u32>,
+}
+
+impl PointScratch {
+    /// Gathers vertex `v`'s ring positions and (adaptive scheme) its 2-ring candidates.
+    fn gather(&mut self, mesh: &TriMesh, conn: &Connectivity, v: usize, scheme: Scheme) {
+        let p = mesh.positions();
+        let ring = conn.one_ring(v).neighbors();
+        self.ring.clear();
+        self.ring.extend(ring.iter().map(|&j| p[j as usize]));
+        self.extra_ids.clear();
+        self.extra.clear();
+        if scheme == Scheme::Adaptive {
+            two_ring(conn, v, &mut self.seen, &mut self.extra_ids);
+            self.extra
+                .extend(self.extra_ids.iter().map(|&j| p[j as usize]));
+        }
+    }
+
+    fn neighborhood<'s>(
+        &'s self,
+        mesh: &TriMesh,
+        conn: &Connectivity,
+        v: usize,
+    ) -> Neighborhood<'s> {
+        Neighborhood::one_ring(mesh.position(v), &self.ring, conn.one_ring(v).is_closed())
+            .with_extra(&self.extra)
+    }
+}
+
+/// The 2-ring of `v` minus its closed one-ring, in traversal order, into `out`.
+fn two_ring(conn: &Connectivity, v: usize, seen: &mut Vec<u32>, out: &mut Vec<u32>) {
+    let ring = conn.one_ring(v).neighbors();
+    seen.clear();
+    seen.push(v as u32);
+    seen.extend_from_slice(ring);
+    seen.sort_unstable();
+    for &r in ring {
+        for &s in conn.one_ring(r as usize).neighbors() {
+            if let Err(pos) = seen.binary_search(&s) {
+                seen.insert(pos, s);
+                out.push(s);
+            }
+        }
+    }
+}
+
+/// Algorithm 3.1 at every vertex of `mesh` (see the module docs).
+///
+/// Never fails and never produces NaN: isolated and unfittable vertices are marked in
+/// [`VertexCurvature::status`] and get zero weights and zero curvature.
+pub fn compute_stencils(mesh: &TriMesh, conn: &Connectivity, opts: &FitOptions) -> MeshStencils {
+    let n = mesh.vertex_count();
+    let plans: Vec<Option<FitPlan>> = (0..n)
+        .into_par_iter()
+        .map_init(PassScratch::default, |s, v| {
+            s.points.gather(mesh, conn, v, opts.scheme);
+            plan_fit(&s.points.neighborhood(mesh, conn, v), opts, &mut s.fit).ok()
+        })
+        .collect();
+    let mut offsets = Vec::with_capacity(n + 1);
+    offsets.push(0usize);
+    for p in &plans {
+        offsets.push(offsets.last().copied().unwrap_or(0) + p.map_or(1, |p| p.len));
+    }
+    let total = offsets[n];
+    let mut out = MeshStencils {
+        indices: vec![0; total],
+        laplace: vec![0.0; total],
+        gh: vec![0.0; total],
+        grad: vec![[0.0; 3]; total],
+        diamond: vec![[0.0; 3]; total],
+        vertices: vec![VertexCurvature::unfitted([0.0; 3], VertexStatus::Isolated); n],
+        boundary: conn
+            .vertex_kinds()
+            .iter()
+            .map(|k| *k == VertexKind::Boundary)
+            .collect(),
+        offsets,
+    };
+    fill_blocks(mesh, conn, opts, &plans, &mut out);
+    out
+}
+
+/// A block of consecutive vertices with its slices of the output arrays.
+struct Block<'a> {
+    first: usize,
+    vertices: &'a mut [VertexCurvature],
+    indices: &'a mut [u32],
+    weights: WeightSlices<'a>,
+}
+
+/// Splits `len` entries off the front of a mutable slice held in `rest`.
+fn take<'a, T>(rest: &mut &'a mut [T], len: usize) -> &'a mut [T] {
+    let (head, tail) = std::mem::take(rest).split_at_mut(len);
+    *rest = tail;
+    head
+}
+
+fn fill_blocks(
+    mesh: &TriMesh,
+    conn: &Connectivity,
+    opts: &FitOptions,
+    plans: &[Option<FitPlan>],
+    out: &mut MeshStencils,
+) {
+    let offsets = &out.offsets;
+    let (mut ind, mut lap, mut gh, mut grad, mut dia) = (
+        &mut out.indices[..],
+        &mut out.laplace[..],
+        &mut out.gh[..],
+        &mut out.grad[..],
+        &mut out.diamond[..],
+    );
+    let mut blocks = Vec::with_capacity(out.vertices.len() / BLOCK + 1);
+    for (b, vertices) in out.vertices.chunks_mut(BLOCK).enumerate() {
+        let first = b * BLOCK;
+        let len = offsets[first + vertices.len()] - offsets[first];
+        blocks.push(Block {
+            first,
+            vertices,
+            indices: take(&mut ind, len),
+            weights: WeightSlices {
+                laplace: take(&mut lap, len),
+                gh: take(&mut gh, len),
+                grad: take(&mut grad, len),
+                diamond: take(&mut dia, len),
+            },
+        });
+    }
+    blocks
+        .into_par_iter()
+        .for_each_init(PassScratch::default, |s, block| {
+            fill_block(mesh, conn, opts, plans, offsets, s, block)
+        });
+}
+
+fn fill_block(
+    mesh: &TriMesh,
+    conn: &Connectivity,
+    opts: &FitOptions,
+    plans: &[Option<FitPlan>],
+    offsets: &[usize],
+    s: &mut PassScratch,
+    block: Block,
+) {
+    let Block {
+        first,
+        vertices,
+        indices,
+        weights,
+    } = block;
+    let base = offsets[first];
+    for (k, result) in vertices.iter_mut().enumerate() {
+        let v = first + k;
+        let r = offsets[v] - base..offsets[v + 1] - base;
+        let ids = &mut indices[r.clone()];
+        ids[0] = v as u32;
+        let Some(plan) = plans[v] else {
+            continue; // isolated: stencil [v], zero weight, already initialised
+        };
+        s.points.gather(mesh, conn, v, opts.scheme);
+        let ring = conn.one_ring(v).neighbors();
+        ids[1..=ring.len()].copy_from_slice(ring);
+        if plan.extended {
+            ids[1 + ring.len()..].copy_from_slice(&s.points.extra_ids);
+        }
+        let slices = WeightSlices {
+            laplace: &mut weights.laplace[r.clone()],
+            gh: &mut weights.gh[r.clone()],
+            grad: &mut weights.grad[r.clone()],
+            diamond: &mut weights.diamond[r.clone()],
+        };
+        let nb = s.points.neighborhood(mesh, conn, v);
+        *result = match fit_planned(&nb, opts, &plan, &mut s.fit, slices) {
+            Ok(g) => {
+                let status = if plan.extended {
+                    VertexStatus::Extended {
+                        method: g.method,
+                        extra: s.points.extra_ids.len() as u32,
+                    }
+                } else {
+                    VertexStatus::OneRing { method: g.method }
+                };
+                VertexCurvature::from_geometry(&g, status)
+            }
+            Err(reason) => {
+                zero(&mut weights.laplace[r.clone()]);
+                zero(&mut weights.gh[r.clone()]);
+                weights.grad[r.clone()].fill([0.0; 3]);
+                weights.diamond[r].fill([0.0; 3]);
+                let normal = fan_normal(&nb).map_or([0.0; 3], Into::into);
+                VertexCurvature::unfitted(normal, VertexStatus::Unfittable { reason })
+            }
+        };
+    }
+}
+
+fn zero(x: &mut [f64]) {
+    x.fill(0.0);
+}

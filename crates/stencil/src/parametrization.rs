@@ -1,0 +1,160 @@
+//! Local parametrization of the stencil points (Algorithm 3.1, step 1).
+
+use quadfit_mesh::Vec3;
+
+/// How the stencil points are mapped to parameters `q_k ∈ R²` (`q_0 = 0` for the centre).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Parametrization {
+    /// Algorithm 3.1: `q_k = |x_{i_k} − x_i| (cos θ_k, sin θ_k)` with `θ_1 = 0`,
+    /// `θ_k = β_1 + … + β_{k−1}`, `β_k = 2π α_k / Σ_j α_j` for a closed fan and `β_k = α_k`
+    /// (no normalization) for an open boundary fan, where `α_k` is the angle at `x_i` between the
+    /// edges to `x_{i_k}` and `x_{i_{k+1}}`.
+    NormalizedAngles,
+    /// Orthogonal projection onto the tangent plane of a normal estimate:
+    /// `q = ((y − x_i)·t₁, (y − x_i)·t₂)`, `t₁` along the projected first edge, `t₂ = n × t₁`.
+    /// Used by the adaptive scheme for extended (2-ring) neighbourhoods.
+    TangentProjection,
+}
+
+/// Points closer to the centre than this fraction of `h` count as coincident with it: they get
+/// `q = 0` and do not take part in the angle sums.
+pub(crate) const COINCIDENT_RELATIVE: f64 = 1e-12;
+
+/// Angle between two vectors in `[0, π]`, `atan2(|a × b|, a · b)` (accurate for small angles).
+fn angle_between(a: Vec3, b: Vec3) -> f64 {
+    a.cross(b).norm().atan2(a.dot(b))
+}
+
+/// Algorithm 3.1 step 1 for the one-ring `ring` (ordered, see `quadfit_mesh::OneRing`) around
+/// `center`; appends `q_1 … q_n` to `out` (the caller has pushed `q_0`). Returns the number of
+/// ring points that are not coincident with the centre.
+pub(crate) fn normalized_angle_params(
+    center: [f64; 3],
+    ring: &[[f64; 3]],
+    closed: bool,
+    h: f64,
+    out: &mut Vec<[f64; 2]>,
+) -> usize {
+    let c = Vec3::from(center);
+    let d: Vec<Vec3> = ring.iter().map(|&p| Vec3::from(p) - c).collect();
+    let usable: Vec<usize> = (0..d.len())
+        .filter(|&k| d[k].norm() > COINCIDENT_RELATIVE * h)
+        .collect();
+    let m = usable.len();
+    let pairs = if closed { m } else { m.saturating_sub(1) };
+    let alpha: Vec<f64> = (0..pairs)
+        .map(|j| angle_between(d[usable[j]], d[usable[(j + 1) % m]]))
+        .collect();
+    let total: f64 = alpha.iter().sum();
+    let scale = if closed && total > 0.0 {
+        std::f64::consts::TAU / total
+    } else {
+        1.0
+    };
+    let start = out.len();
+    out.resize(start + ring.len(), [0.0, 0.0]);
+    let mut theta = 0.0f64;
+    for (j, &k) in usable.iter().enumerate() {
+        let r = d[k].norm();
+        out[start + k] = [r * theta.cos(), r * theta.sin()];
+        if j < alpha.len() {
+            theta += scale * alpha[j];
+        }
+    }
+    m
+}
+
+/// Tangent-plane projection parameters of `points` around `center` for unit normal `n`, with
+/// `t₁` the projection of `first − center` (or any tangent if that vanishes); appends to `out`.
+pub(crate) fn tangent_projection_params(
+    center: [f64; 3],
+    n: Vec3,
+    first: [f64; 3],
+    points: &[[f64; 3]],
+    out: &mut Vec<[f64; 2]>,
+) {
+    let c = Vec3::from(center);
+    let e = Vec3::from(first) - c;
+    let t1 = (e - n * e.dot(n))
+        .normalized()
+        .unwrap_or_else(|| any_tangent(n));
+    let t2 = n.cross(t1);
+    out.extend(points.iter().map(|&p| {
+        let d = Vec3::from(p) - c;
+        [d.dot(t1), d.dot(t2)]
+    }));
+}
+
+/// A unit vector orthogonal to the unit vector `n`.
+fn any_tangent(n: Vec3) -> Vec3 {
+    let axis = if n.0[0].abs() < 0.9 {
+        Vec3([1.0, 0.0, 0.0])
+    } else {
+        Vec3([0.0, 1.0, 0.0])
+    };
+    (axis - n * axis.dot(n))
+        .normalized()
+        .unwrap_or(Vec3([0.0, 0.0, 1.0]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn planar_regular_hexagon_keeps_its_angles() {
+        let ring: Vec<[f64; 3]> = (0..6)
+            .map(|k| {
+                let t = std::f64::consts::TAU * k as f64 / 6.0;
+                [2.0 * t.cos(), 2.0 * t.sin(), 0.0]
+            })
+            .collect();
+        let mut q = vec![[0.0, 0.0]];
+        assert_eq!(
+            normalized_angle_params([0.0; 3], &ring, true, 2.0, &mut q),
+            6
+        );
+        for (k, p) in ring.iter().enumerate() {
+            assert!((q[k + 1][0] - p[0]).abs() < 1e-14 && (q[k + 1][1] - p[1]).abs() < 1e-14);
+        }
+    }
+
+    #[test]
+    fn closed_fan_angles_are_normalized_to_a_full_turn() {
+        // A cone-like ring: angles sum to less than 2π but are stretched to 2π.
+        let ring: Vec<[f64; 3]> = (0..5)
+            .map(|k| {
+                let t = std::f64::consts::TAU * k as f64 / 5.0;
+                [t.cos(), t.sin(), 1.0]
+            })
+            .collect();
+        let mut q = vec![[0.0, 0.0]];
+        normalized_angle_params([0.0; 3], &ring, true, 2f64.sqrt(), &mut q);
+        let step = q[2][1].atan2(q[2][0]);
+        assert!((step - std::f64::consts::TAU / 5.0).abs() < 1e-14);
+        assert!((q[1][0] - 2f64.sqrt()).abs() < 1e-14);
+    }
+
+    #[test]
+    fn open_fan_is_not_normalized() {
+        let ring = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]];
+        let mut q = vec![[0.0, 0.0]];
+        normalized_angle_params([0.0; 3], &ring, false, 1.0, &mut q);
+        assert!((q[3][0] + 1.0).abs() < 1e-15 && q[3][1].abs() < 1e-15);
+    }
+
+    #[test]
+    fn coincident_neighbour_gets_the_centre_parameter() {
+        let ring = [
+            [1.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [-1.0, -1.0, 0.0],
+        ];
+        let mut q = vec![[0.0, 0.0]];
+        let usable = normalized_angle_params([0.0; 3], &ring, true, 1.0, &mut q);
+        assert_eq!(usable, 3);
+        assert_eq!(q[2], [0.0, 0.0]);
+        assert!(q.iter().flatten().all(|c| c.is_finite()));
+    }
+}

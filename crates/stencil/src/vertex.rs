@@ -1,0 +1,411 @@
+//! One vertex: Algorithm 3.1 from its points to weights and curvatures.
+
+use crate::fit::{pseudo_inverse, scaled_basis, scaled_normal_matrix, FitMethod, PseudoInverse};
+use crate::geometry::{principal_curvatures, principal_directions, Derivatives, FundamentalForms};
+use crate::operators::OperatorForms;
+use crate::parametrization::{normalized_angle_params, tangent_projection_params, Parametrization};
+use crate::{FitOptions, Scheme};
+use nalgebra::Matrix6x3;
+use quadfit_mesh::Vec3;
+use thiserror::Error;
+
+/// Why a vertex could not be fitted. The mesh pass reports such vertices and gives them zero
+/// weights and zero curvature (never NaN).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Error)]
+pub enum FitError {
+    /// The vertex has no neighbours.
+    #[error("vertex has no neighbours")]
+    NoNeighbors,
+    /// Every stencil point coincides with the centre.
+    #[error("all neighbours coincide with the vertex")]
+    AllPointsCoincident,
+    /// The fitted `x_u × x_v` vanishes (collinear neighbours, or a fold): no tangent plane.
+    #[error("the fitted surface has no tangent plane (degenerate neighbourhood)")]
+    NoTangentPlane,
+    /// A computed quantity was not finite.
+    #[error("the fit produced a non-finite value")]
+    NonFinite,
+}
+
+/// The points of one vertex's stencil.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Neighborhood<'a> {
+    /// Position of the vertex `x_i`.
+    pub center: [f64; 3],
+    /// Its ordered one-ring `x_{i_1} … x_{i_n}` (see `quadfit_mesh::OneRing`).
+    pub ring: &'a [[f64; 3]],
+    /// Whether the fan is closed (interior vertex) or open (boundary vertex).
+    pub closed: bool,
+    /// Candidate extra points (the 2-ring) for [`Scheme::Adaptive`]; empty for the paper scheme.
+    pub extra: &'a [[f64; 3]],
+}
+
+impl<'a> Neighborhood<'a> {
+    /// A one-ring neighbourhood (no extra points).
+    pub fn one_ring(center: [f64; 3], ring: &'a [[f64; 3]], closed: bool) -> Self {
+        Self {
+            center,
+            ring,
+            closed,
+            extra: &[],
+        }
+    }
+
+    /// A one-ring with candidate 2-ring points for the adaptive scheme.
+    pub fn with_extra(self, extra: &'a [[f64; 3]]) -> Self {
+        Self { extra, ..self }
+    }
+}
+
+/// Weights of all four operators over the stencil points `[x_i, ring…, extra used…]`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct StencilWeights {
+    /// Δ weights (3.5); they sum to zero.
+    pub laplace: Vec<f64>,
+    /// □ weights (3.6); they sum to zero.
+    pub gh: Vec<f64>,
+    /// ∇ weights (3.3), one 3-vector per point.
+    pub grad: Vec<[f64; 3]>,
+    /// ◇ weights (3.4), one 3-vector per point.
+    pub diamond: Vec<[f64; 3]>,
+}
+
+/// Mutable slices that receive one vertex's weights (all of the stencil's length).
+pub(crate) struct WeightSlices<'s> {
+    pub laplace: &'s mut [f64],
+    pub gh: &'s mut [f64],
+    pub grad: &'s mut [[f64; 3]],
+    pub diamond: &'s mut [[f64; 3]],
+}
+
+/// Geometry of the fitted surface at one vertex.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VertexGeometry {
+    /// Fitted derivatives at the vertex (3.2).
+    pub derivatives: Derivatives,
+    /// Unit normal `x_u × x_v / |x_u × x_v|` (outward for counter-clockwise rings).
+    pub normal: [f64; 3],
+    /// Mean-curvature normal `½ Σ_j w^Δ_j x_j = H n` (3.7).
+    pub mean_curvature_normal: [f64; 3],
+    /// `H = ½ Σ_j w^Δ_j nᵀx_j` (3.7).
+    pub mean_curvature: f64,
+    /// Gaussian-curvature normal `½ Σ_j w^□_j x_j = K n`.
+    pub gaussian_curvature_normal: [f64; 3],
+    /// `K = ½ Σ_j w^□_j nᵀx_j`.
+    pub gaussian_curvature: f64,
+    /// Principal curvatures `k1 ≥ k2`, `k1,2 = H ± sqrt(H² − K)`.
+    pub principal_curvatures: [f64; 2],
+    /// Unit principal directions of `k1` and `k2`.
+    pub principal_directions: [[f64; 3]; 2],
+    /// How the normal equations were solved.
+    pub method: FitMethod,
+    /// Condition estimate of the scaled normal matrix.
+    pub condition: f64,
+    /// Number of stencil points used (centre included).
+    pub stencil_len: usize,
+    /// Parametrization used.
+    pub parametrization: Parametrization,
+}
+
+/// Everything Algorithm 3.1 gives at one vertex: geometry and weights.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VertexFit {
+    /// Fitted geometry (normal, curvatures, derivatives).
+    pub geometry: VertexGeometry,
+    /// `H` (shortcut for `geometry.mean_curvature`).
+    pub mean_curvature: f64,
+    /// `K` (shortcut for `geometry.gaussian_curvature`).
+    pub gaussian_curvature: f64,
+    /// Weights over `[x_i, ring…, extra…]` (extra points only when the adaptive scheme used them).
+    pub weights: StencilWeights,
+}
+
+/// Reusable buffers of one fit (explicit so a mesh pass allocates them once per thread).
+#[derive(Debug, Default, Clone)]
+pub(crate) struct FitScratch {
+    params: Vec<[f64; 2]>,
+    points: Vec<[f64; 3]>,
+}
+
+/// Algorithm 3.1 at one vertex with the chosen scheme (see [`Scheme`]).
+///
+/// ```
+/// use quadfit_stencil::{fit_vertex, FitOptions, Neighborhood};
+/// let ring = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]];
+/// let fit = fit_vertex(&Neighborhood::one_ring([0.0; 3], &ring, true), &FitOptions::paper()).unwrap();
+/// // Valence 4 is underdetermined: the minimum-norm fit of Remark 3.1 (rank 5 of 6).
+/// assert_eq!(fit.geometry.method, quadfit_stencil::FitMethod::Svd { rank: 5 });
+/// assert_eq!(fit.geometry.normal, [0.0, 0.0, 1.0]);
+/// assert!(fit.weights.laplace.iter().sum::<f64>().abs() < 1e-12);
+/// ```
+pub fn fit_vertex(nb: &Neighborhood, opts: &FitOptions) -> Result<VertexFit, FitError> {
+    let mut scratch = FitScratch::default();
+    let plan = plan_fit(nb, opts, &mut scratch)?;
+    let n = plan.len;
+    let mut w = StencilWeights {
+        laplace: vec![0.0; n],
+        gh: vec![0.0; n],
+        grad: vec![[0.0; 3]; n],
+        diamond: vec![[0.0; 3]; n],
+    };
+    let geometry = fit_planned(
+        nb,
+        opts,
+        &plan,
+        &mut scratch,
+        WeightSlices {
+            laplace: &mut w.laplace,
+            gh: &mut w.gh,
+            grad: &mut w.grad,
+            diamond: &mut w.diamond,
+        },
+    )?;
+    Ok(VertexFit {
+        mean_curvature: geometry.mean_curvature,
+        gaussian_curvature: geometry.gaussian_curvature,
+        geometry,
+        weights: w,
+    })
+}
+
+/// Which points a vertex's fit uses: decided from the one-ring alone.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct FitPlan {
+    /// Stencil length `1 + ring + (extra if extended)`.
+    pub len: usize,
+    /// Whether the extra points are used.
+    pub extended: bool,
+}
+
+/// Radius `h = max_k |x_k − x_i|` of a set of points around `center`.
+fn radius(center: [f64; 3], pts: &[[f64; 3]]) -> f64 {
+    let c = Vec3::from(center);
+    pts.iter()
+        .map(|&p| (Vec3::from(p) - c).norm())
+        .fold(0.0, f64::max)
+}
+
+/// Decides whether the adaptive scheme extends the neighbourhood: fewer than five usable ring
+/// points, or a rank-deficient or ill-conditioned one-ring fit (see [`FitOptions::max_condition`]).
+pub(crate) fn plan_fit(
+    nb: &Neighborhood,
+    opts: &FitOptions,
+    scratch: &mut FitScratch,
+) -> Result<FitPlan, FitError> {
+    if nb.ring.is_empty() {
+        return Err(FitError::NoNeighbors);
+    }
+    let one_ring = FitPlan {
+        len: 1 + nb.ring.len(),
+        extended: false,
+    };
+    if opts.scheme == Scheme::Paper || nb.extra.is_empty() {
+        return Ok(one_ring);
+    }
+    let h = radius(nb.center, nb.ring);
+    if !(h > 0.0 && h.is_finite()) {
+        return Ok(FitPlan {
+            len: one_ring.len + nb.extra.len(),
+            extended: true,
+        });
+    }
+    scratch.params.clear();
+    scratch.params.push([0.0, 0.0]);
+    let usable = normalized_angle_params(nb.center, nb.ring, nb.closed, h, &mut scratch.params);
+    let well_posed = usable >= 5 && {
+        let p = pseudo_inverse(&scaled_normal_matrix(&scratch.params, 1.0 / h), opts);
+        p.method.is_full_rank() && p.condition <= opts.max_condition
+    };
+    Ok(if well_posed {
+        one_ring
+    } else {
+        FitPlan {
+            len: one_ring.len + nb.extra.len(),
+            extended: true,
+        }
+    })
+}
+
+/// Area-weighted normal of the fan `Σ_k (x_k − x_i) × (x_{k+1} − x_i)` (unit), the normal
+/// estimate of the tangent-projection parametrization.
+pub(crate) fn fan_normal(nb: &Neighborhood) -> Option<Vec3> {
+    let c = Vec3::from(nb.center);
+    let n = nb.ring.len();
+    let pairs = if nb.closed { n } else { n.saturating_sub(1) };
+    let sum = (0..pairs).fold(Vec3::default(), |acc, k| {
+        acc + (Vec3::from(nb.ring[k]) - c).cross(Vec3::from(nb.ring[(k + 1) % n]) - c)
+    });
+    sum.normalized()
+}
+
+/// Runs the fit as planned, writing the weights into `out` and returning the geometry.
+pub(crate) fn fit_planned(
+    nb: &Neighborhood,
+    opts: &FitOptions,
+    plan: &FitPlan,
+    scratch: &mut FitScratch,
+    out: WeightSlices,
+) -> Result<VertexGeometry, FitError> {
+    let FitScratch { params, points } = scratch;
+    points.clear();
+    points.push(nb.center);
+    points.extend_from_slice(nb.ring);
+    if plan.extended {
+        points.extend_from_slice(nb.extra);
+    }
+    let h = radius(nb.center, points);
+    if !(h > 0.0 && h.is_finite()) {
+        return Err(FitError::AllPointsCoincident);
+    }
+    params.clear();
+    params.push([0.0, 0.0]);
+    let parametrization = if plan.extended {
+        let n = fan_normal(nb).ok_or(FitError::NoTangentPlane)?;
+        tangent_projection_params(nb.center, n, nb.ring[0], &points[1..], params);
+        Parametrization::TangentProjection
+    } else {
+        normalized_angle_params(nb.center, nb.ring, nb.closed, h, params);
+        Parametrization::NormalizedAngles
+    };
+    let inv_h = 1.0 / h;
+    let pinv = pseudo_inverse(&scaled_normal_matrix(params, inv_h), opts);
+    let derivatives = fitted_derivatives(&pinv, params, points, inv_h);
+    let ff = FundamentalForms::new(&derivatives).ok_or(FitError::NoTangentPlane)?;
+    let forms = OperatorForms::new(&pinv.inverse, inv_h, &derivatives, &ff);
+    write_weights(&forms, params, out.laplace, out.gh, out.grad, out.diamond);
+    let geometry = curvature_from_weights(
+        nb.center,
+        points,
+        out.laplace,
+        out.gh,
+        derivatives,
+        &ff,
+        &pinv,
+        parametrization,
+    );
+    check_finite(&geometry, &out)?;
+    Ok(geometry)
+}
+
+/// `X = D M⁺ Σ_k b_k (x_k − x_i)ᵀ`: rows 1–5 are `x_u, x_v, x_uu, x_uv, x_vv` (eq. (3.2)).
+/// Positions relative to the centre keep the sums well scaled; constants are annihilated since
+/// `q_0 = 0` puts the constant basis function in the row space of `A`.
+fn fitted_derivatives(
+    pinv: &PseudoInverse,
+    params: &[[f64; 2]],
+    points: &[[f64; 3]],
+    inv_h: f64,
+) -> Derivatives {
+    let c = Vec3::from(points[0]);
+    let mut r = Matrix6x3::<f64>::zeros();
+    for (&q, &p) in params.iter().zip(points).skip(1) {
+        let b = scaled_basis(q, inv_h);
+        let d = Vec3::from(p) - c;
+        r += b * nalgebra::RowVector3::new(d.0[0], d.0[1], d.0[2]);
+    }
+    let x = pinv.inverse * r;
+    let row = |i: usize, s: f64| [x[(i, 0)] * s, x[(i, 1)] * s, x[(i, 2)] * s];
+    let h2 = inv_h * inv_h;
+    Derivatives {
+        xu: row(1, inv_h),
+        xv: row(2, inv_h),
+        xuu: row(3, h2),
+        xuv: row(4, h2),
+        xvv: row(5, h2),
+    }
+}
+
+/// Weights at every stencil point; the centre weight is set to `−Σ_{k≥1} w_k`, so every row
+/// annihilates constants exactly (in exact arithmetic it already does, see `fitted_derivatives`).
+fn write_weights(
+    forms: &OperatorForms,
+    params: &[[f64; 2]],
+    laplace: &mut [f64],
+    gh: &mut [f64],
+    grad: &mut [[f64; 3]],
+    diamond: &mut [[f64; 3]],
+) {
+    let (mut sl, mut sg) = (0.0, 0.0);
+    let (mut sgrad, mut sdia) = ([0.0; 3], [0.0; 3]);
+    for k in 1..params.len() {
+        let (l, g, gr, di) = forms.weights_at(params[k]);
+        laplace[k] = l;
+        gh[k] = g;
+        grad[k] = gr;
+        diamond[k] = di;
+        sl += l;
+        sg += g;
+        for c in 0..3 {
+            sgrad[c] += gr[c];
+            sdia[c] += di[c];
+        }
+    }
+    laplace[0] = -sl;
+    gh[0] = -sg;
+    grad[0] = sgrad.map(|x| -x);
+    diamond[0] = sdia.map(|x| -x);
+}
+
+/// `H n = ½ Σ w^Δ_j x_j`, `H = nᵀ(H n)` (3.7) and likewise `K` from □, principal curvatures.
+#[allow(clippy::too_many_arguments)]
+fn curvature_from_weights(
+    center: [f64; 3],
+    points: &[[f64; 3]],
+    laplace: &[f64],
+    gh: &[f64],
+    derivatives: Derivatives,
+    ff: &FundamentalForms,
+    pinv: &PseudoInverse,
+    parametrization: Parametrization,
+) -> VertexGeometry {
+    let c = Vec3::from(center);
+    let apply = |w: &[f64]| {
+        w.iter()
+            .zip(points)
+            .skip(1)
+            .fold(Vec3::default(), |acc, (&wk, &p)| {
+                acc + (Vec3::from(p) - c) * wk
+            })
+            * 0.5
+    };
+    let n = Vec3::from(ff.normal);
+    let hn = apply(laplace);
+    let kn = apply(gh);
+    let (h, k) = (n.dot(hn), n.dot(kn));
+    let (k1, k2) = principal_curvatures(h, k);
+    let (d1, d2) = principal_directions(&derivatives, ff, k1);
+    VertexGeometry {
+        derivatives,
+        normal: ff.normal,
+        mean_curvature_normal: hn.into(),
+        mean_curvature: h,
+        gaussian_curvature_normal: kn.into(),
+        gaussian_curvature: k,
+        principal_curvatures: [k1, k2],
+        principal_directions: [d1, d2],
+        method: pinv.method,
+        condition: pinv.condition,
+        stencil_len: points.len(),
+        parametrization,
+    }
+}
+
+fn check_finite(g: &VertexGeometry, w: &WeightSlices) -> Result<(), FitError> {
+    let scalars = [g.mean_curvature, g.gaussian_curvature]
+        .into_iter()
+        .chain(g.normal)
+        .chain(g.principal_curvatures)
+        .chain(g.principal_directions.into_iter().flatten());
+    let weights = w
+        .laplace
+        .iter()
+        .chain(w.gh.iter())
+        .chain(w.grad.iter().flatten())
+        .chain(w.diamond.iter().flatten())
+        .copied();
+    if scalars.chain(weights).all(f64::is_finite) {
+        Ok(())
+    } else {
+        Err(FitError::NonFinite)
+    }
+}
