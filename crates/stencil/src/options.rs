@@ -9,7 +9,7 @@ pub enum Scheme {
     Paper,
     /// The paper's one-ring fit wherever it is well posed; where the vertex has fewer than five
     /// usable neighbours or the scaled normal matrix is rank deficient or ill-conditioned
-    /// (condition number above [`FitOptions::max_condition`]), the 2-ring is added and all points
+    /// ([`FitOptions::max_condition`]), the 2-ring is added and all points
     /// are parametrized by orthogonal projection onto the tangent plane of the area-weighted
     /// face normal ([`crate::Parametrization::TangentProjection`]).
     ///
@@ -33,8 +33,12 @@ pub struct FitOptions {
     /// estimate `‖M‖₁‖M⁻¹‖₁` is below this; otherwise the SVD path decides. Rounding in the fast
     /// path is then below about `1e-16 · max_cholesky_condition` relative.
     pub max_cholesky_condition: f64,
-    /// [`Scheme::Adaptive`] extends the neighbourhood when the one-ring condition estimate exceeds
-    /// this (or the fit is rank deficient).
+    /// [`Scheme::Adaptive`] extends the neighbourhood when the condition estimate of the
+    /// one-ring's *whitened* normal matrix exceeds this (or the fit is rank deficient). Whitening
+    /// (`q ↦ Σ^{-1/2} q`, which leaves the fitted surface unchanged by Lemma 4.1) makes the test
+    /// blind to mere anisotropy: regular grids keep their one-ring fits. Default `1e3`: on
+    /// jittered ellipsoids it turns the max-error order of H and K from about 0.8 (threshold
+    /// `1e4`) into about 1.2, extending about 13% of the vertices.
     pub max_condition: f64,
     /// Always use the SVD path (for testing the fast path against it).
     pub force_svd: bool,
@@ -66,7 +70,7 @@ impl Default for FitOptions {
             scheme: Scheme::Adaptive,
             singular_threshold: 1e-8,
             max_cholesky_condition: 1e6,
-            max_condition: 1e4,
+            max_condition: 1e3,
             force_svd: false,
         }
     }

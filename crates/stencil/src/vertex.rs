@@ -213,7 +213,8 @@ pub(crate) fn plan_fit(
     scratch.params.push([0.0, 0.0]);
     let usable = normalized_angle_params(nb.center, nb.ring, nb.closed, h, &mut scratch.params);
     let well_posed = usable >= 5 && {
-        let p = pseudo_inverse(&scaled_normal_matrix(&scratch.params, 1.0 / h), opts);
+        let inv = whiten(&mut scratch.params);
+        let p = pseudo_inverse(&scaled_normal_matrix(&scratch.params, inv), opts);
         p.method.is_full_rank() && p.condition <= opts.max_condition
     };
     Ok(if well_posed {
@@ -224,6 +225,36 @@ pub(crate) fn plan_fit(
             extended: true,
         }
     })
+}
+
+/// Maps the parameters by `L = Σ^{-1/2}` (`Σ = Σ_k q_k q_kᵀ`, their second-moment matrix), in
+/// place, and returns `1/max_k |L q_k|`. By Lemma 4.1 the fitted surface does not depend on such a
+/// linear change of parameters, so the condition of the whitened normal matrix measures how close
+/// the node set is to a degenerate (conic) one, not how anisotropic it is. Returns `1/h` of the
+/// unchanged parameters when `Σ` is singular (the fit is then rank deficient anyway).
+fn whiten(params: &mut [[f64; 2]]) -> f64 {
+    let (mut a, mut b, mut c) = (0.0, 0.0, 0.0);
+    for q in params.iter() {
+        a += q[0] * q[0];
+        b += q[0] * q[1];
+        c += q[1] * q[1];
+    }
+    // Eigen-decomposition of [[a, b], [b, c]].
+    let mean = 0.5 * (a + c);
+    let diff = (0.25 * (a - c) * (a - c) + b * b).sqrt();
+    let (l1, l2) = (mean + diff, mean - diff);
+    let max_norm = |p: &[[f64; 2]]| p.iter().map(|q| q[0].hypot(q[1])).fold(0.0, f64::max);
+    if !(l2 > 1e-300 * l1.max(1e-300)) {
+        return 1.0 / max_norm(params).max(f64::MIN_POSITIVE);
+    }
+    let theta = 0.5 * (2.0 * b).atan2(a - c);
+    let (cs, sn) = (theta.cos(), theta.sin());
+    let (s1, s2) = (1.0 / l1.sqrt(), 1.0 / l2.sqrt());
+    for q in params.iter_mut() {
+        let (x, y) = (cs * q[0] + sn * q[1], -sn * q[0] + cs * q[1]);
+        *q = [s1 * x, s2 * y];
+    }
+    1.0 / max_norm(params).max(f64::MIN_POSITIVE)
 }
 
 /// Area-weighted normal of the fan `Σ_k (x_k − x_i) × (x_{k+1} − x_i)` (unit), the normal

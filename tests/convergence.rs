@@ -1,0 +1,121 @@
+//! Convergence orders of the quadratic-fitting operators (Corollary 4.2, Remark 4.2), fitted as
+//! the slope of log(error) against log(h) over four refinement levels, for max and RMS errors.
+//!
+//! Default levels are small (icospheres with 162–10242 vertices, tori with 512–32768) so the
+//! suite stays fast in release mode; `cargo test --release -- --ignored` runs one level finer.
+//! The thresholds are the paper's orders with the margins measured here; where the max-error
+//! order is pre-asymptotic at these levels the bound asserted is lower and says so.
+
+use quadfit::convergence::{Family, Series, Shape, QUANTITIES};
+use quadfit::stencil::FitOptions;
+
+const NORMAL: usize = 0;
+const GRAD: usize = 1;
+const LAPLACE: usize = 2;
+const GH: usize = 3;
+const H: usize = 4;
+const K: usize = 5;
+
+fn levels(shape: Shape, finer: bool) -> Vec<u32> {
+    let base: &[u32] = match shape {
+        Shape::Torus => &[0, 1, 2, 3],
+        _ => &[2, 3, 4, 5],
+    };
+    base.iter().map(|l| l + finer as u32).collect()
+}
+
+/// Errors that are rounding-level at every level (e.g. the normal on an exact sphere) have no
+/// meaningful order; they pass as exact.
+fn exact(series: &Series, q: usize) -> bool {
+    series.levels.iter().all(|l| l.errors[q].max < 1e-12)
+}
+
+fn assert_orders(series: &Series, q: usize, min_max: f64, min_rms: f64) {
+    if exact(series, q) {
+        return;
+    }
+    let (max, rms) = series.order(q);
+    let name = format!("{} {} {}", series.shape.name(), series.family.name(), QUANTITIES[q]);
+    assert!(max >= min_max, "{name}: max-error order {max:.2} < {min_max}");
+    assert!(rms >= min_rms, "{name}: RMS-error order {rms:.2} < {min_rms}");
+}
+
+fn run(shape: Shape, family: Family, opts: &FitOptions, finer: bool) -> Series {
+    Series::run(shape, family, &levels(shape, finer), opts)
+}
+
+fn jittered(finer: bool) {
+    for shape in Shape::ALL {
+        let s = run(shape, Family::Jittered, &FitOptions::default(), finer);
+        for q in [NORMAL, GRAD] {
+            assert_orders(&s, q, 1.8, 1.8);
+        }
+        // Second-order quantities: order 1 (RMS); the max error's order is above 0.9 on the
+        // sphere and ellipsoid and pre-asymptotic (0.8–0.9) on the coarse tori.
+        for q in [LAPLACE, GH, H, K] {
+            assert_orders(&s, q, 0.7, 0.9);
+        }
+    }
+}
+
+#[test]
+fn jittered_meshes_first_order_quadratic_second_order_linear() {
+    jittered(false);
+}
+
+#[test]
+#[ignore = "finer levels: cargo test --release --test convergence -- --ignored"]
+fn jittered_meshes_finer_levels() {
+    jittered(true);
+}
+
+/// Remark 4.2: on the symmetric valence-6 torus grid H and K super-converge (order 2).
+#[test]
+fn regular_torus_grid_super_converges() {
+    let s = run(Shape::Torus, Family::Regular, &FitOptions::default(), false);
+    for q in [NORMAL, GRAD, LAPLACE, GH, H, K] {
+        assert_orders(&s, q, 1.8, 1.8);
+    }
+    // The adaptive scheme keeps the paper's one-ring fit on regular grids.
+    assert!(s.levels.iter().all(|l| l.extended == 0));
+}
+
+fn irregular(finer: bool) {
+    for shape in Shape::ALL {
+        let s = run(shape, Family::Irregular, &FitOptions::default(), finer);
+        for q in [NORMAL, GRAD] {
+            assert_orders(&s, q, 1.7, 1.8);
+        }
+        for q in [H, K] {
+            assert_orders(&s, q, 0.5, 0.9);
+        }
+    }
+}
+
+/// Valence-irregular meshes (valences 3–9+): the default adaptive scheme converges, RMS order
+/// ≥ 0.9 for H and K and the max error converging too.
+#[test]
+fn irregular_meshes_converge_with_the_default_scheme() {
+    irregular(false);
+}
+
+#[test]
+#[ignore = "finer levels: cargo test --release --test convergence -- --ignored"]
+fn irregular_meshes_finer_levels() {
+    irregular(true);
+}
+
+/// The paper's one-ring scheme stalls on valence-irregular meshes (valence-3/4 fits are
+/// underdetermined): its H error does not converge, which is why the default is adaptive.
+#[test]
+fn paper_scheme_stalls_on_irregular_meshes() {
+    for shape in [Shape::Sphere, Shape::Ellipsoid] {
+        let paper = run(shape, Family::Irregular, &FitOptions::paper(), false);
+        let adaptive = run(shape, Family::Irregular, &FitOptions::default(), false);
+        let (pmax, prms) = paper.order(H);
+        assert!(pmax < 0.5 && prms < 0.5, "{}: paper order {pmax:.2}/{prms:.2}", shape.name());
+        let (last_p, last_a) = (paper.levels.last().unwrap(), adaptive.levels.last().unwrap());
+        assert!(last_a.errors[H].rms * 3.0 < last_p.errors[H].rms);
+        assert!(last_a.errors[H].max * 3.0 < last_p.errors[H].max);
+    }
+}
