@@ -21,7 +21,9 @@ fn main() -> std::io::Result<()> {
         .find(|a| !a.starts_with("--"))
         .map_or_else(|| PathBuf::from("target/convergence"), PathBuf::from);
     std::fs::create_dir_all(&out)?;
-    let mut csv = String::from("scheme,shape,family,level,vertices,h_max,h_mean,quantity,max_error,rms_error\n");
+    let mut csv = String::from(
+        "scheme,shape,family,level,vertices,h_max,h_mean,quantity,max_error,rms_error\n",
+    );
     for scheme in [Scheme::Paper, Scheme::Adaptive] {
         let opts = FitOptions::default().with_scheme(scheme);
         for shape in Shape::ALL {

@@ -35,9 +35,20 @@ fn assert_orders(series: &Series, q: usize, min_max: f64, min_rms: f64) {
         return;
     }
     let (max, rms) = series.order(q);
-    let name = format!("{} {} {}", series.shape.name(), series.family.name(), QUANTITIES[q]);
-    assert!(max >= min_max, "{name}: max-error order {max:.2} < {min_max}");
-    assert!(rms >= min_rms, "{name}: RMS-error order {rms:.2} < {min_rms}");
+    let name = format!(
+        "{} {} {}",
+        series.shape.name(),
+        series.family.name(),
+        QUANTITIES[q]
+    );
+    assert!(
+        max >= min_max,
+        "{name}: max-error order {max:.2} < {min_max}"
+    );
+    assert!(
+        rms >= min_rms,
+        "{name}: RMS-error order {rms:.2} < {min_rms}"
+    );
 }
 
 fn run(shape: Shape, family: Family, opts: &FitOptions, finer: bool) -> Series {
@@ -113,8 +124,15 @@ fn paper_scheme_stalls_on_irregular_meshes() {
         let paper = run(shape, Family::Irregular, &FitOptions::paper(), false);
         let adaptive = run(shape, Family::Irregular, &FitOptions::default(), false);
         let (pmax, prms) = paper.order(H);
-        assert!(pmax < 0.5 && prms < 0.5, "{}: paper order {pmax:.2}/{prms:.2}", shape.name());
-        let (last_p, last_a) = (paper.levels.last().unwrap(), adaptive.levels.last().unwrap());
+        assert!(
+            pmax < 0.5 && prms < 0.5,
+            "{}: paper order {pmax:.2}/{prms:.2}",
+            shape.name()
+        );
+        let (last_p, last_a) = (
+            paper.levels.last().unwrap(),
+            adaptive.levels.last().unwrap(),
+        );
         assert!(last_a.errors[H].rms * 3.0 < last_p.errors[H].rms);
         assert!(last_a.errors[H].max * 3.0 < last_p.errors[H].max);
     }

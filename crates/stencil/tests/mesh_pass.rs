@@ -1,0 +1,167 @@
+//! The per-mesh pass: determinism across thread counts, layout, boundary and degenerate
+//! vertices, and agreement with the per-vertex fit.
+
+use quadfit_mesh::shapes::{
+    graph_grid, icosphere, valence_irregular, GraphSurface, IrregularOptions, Sphere,
+};
+use quadfit_mesh::{Connectivity, TriMesh};
+use quadfit_stencil::{
+    compute_stencils, fit_vertex, FitOptions, MeshStencils, Neighborhood, VertexStatus,
+};
+
+fn irregular_sphere() -> TriMesh {
+    let s = Sphere {
+        center: [0.0; 3],
+        radius: 1.0,
+    };
+    valence_irregular(&icosphere(4, 1.0), &s, 7, &IrregularOptions::default())
+}
+
+fn stencils_with_threads(mesh: &TriMesh, threads: usize) -> MeshStencils {
+    let conn = Connectivity::build(mesh).unwrap();
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(|| compute_stencils(mesh, &conn, &FitOptions::default()))
+}
+
+fn bits(x: &[f64]) -> Vec<u64> {
+    x.iter().map(|v| v.to_bits()).collect()
+}
+
+#[test]
+fn bit_identical_for_one_and_four_threads() {
+    let mesh = irregular_sphere();
+    let a = stencils_with_threads(&mesh, 1);
+    let b = stencils_with_threads(&mesh, 4);
+    assert_eq!(a.offsets(), b.offsets());
+    assert_eq!(a.indices(), b.indices());
+    assert_eq!(bits(a.laplace_weights()), bits(b.laplace_weights()));
+    assert_eq!(bits(a.gh_weights()), bits(b.gh_weights()));
+    let flat = |s: &MeshStencils| {
+        bits(
+            &s.grad_weights()
+                .iter()
+                .flatten()
+                .copied()
+                .collect::<Vec<_>>(),
+        )
+    };
+    assert_eq!(flat(&a), flat(&b));
+    assert_eq!(bits(&a.mean_curvatures()), bits(&b.mean_curvatures()));
+    assert_eq!(
+        bits(&a.gaussian_curvatures()),
+        bits(&b.gaussian_curvatures())
+    );
+}
+
+#[test]
+fn mesh_pass_matches_per_vertex_fit_and_extends_low_valence() {
+    let mesh = irregular_sphere();
+    let conn = Connectivity::build(&mesh).unwrap();
+    let st = compute_stencils(&mesh, &conn, &FitOptions::default());
+    let mut extended = 0;
+    for v in 0..mesh.vertex_count() {
+        let s = st.stencil(v);
+        assert_eq!(s.indices[0] as usize, v);
+        let ring = conn.one_ring(v).neighbors();
+        assert_eq!(&s.indices[1..=ring.len()], ring);
+        let sum: f64 = s.laplace.iter().sum();
+        let scale: f64 = s.laplace.iter().map(|w| w.abs()).sum();
+        assert!(sum.abs() <= 1e-12 * scale, "row {v} sums to {sum}");
+        match st.vertices()[v].status {
+            VertexStatus::OneRing { .. } => {
+                assert_eq!(s.indices.len(), ring.len() + 1);
+                let pts: Vec<[f64; 3]> = ring.iter().map(|&j| mesh.position(j as usize)).collect();
+                let fit = fit_vertex(
+                    &Neighborhood::one_ring(mesh.position(v), &pts, true),
+                    &FitOptions::default(),
+                )
+                .unwrap();
+                assert_eq!(fit.weights.laplace, s.laplace.to_vec());
+                assert_eq!(fit.mean_curvature, st.vertices()[v].mean_curvature);
+            }
+            VertexStatus::Extended { extra, .. } => {
+                extended += 1;
+                assert_eq!(s.indices.len(), 1 + ring.len() + extra as usize);
+            }
+            other => panic!("vertex {v}: {other:?}"),
+        }
+        if ring.len() < 5 {
+            assert!(matches!(
+                st.vertices()[v].status,
+                VertexStatus::Extended { .. }
+            ));
+        }
+        let h = st.vertices()[v].mean_curvature;
+        assert!((h + 1.0).abs() < 0.2, "vertex {v}: H = {h}");
+    }
+    assert!(extended > 0);
+}
+
+#[test]
+fn paper_scheme_never_extends_and_reports_rank_deficiency() {
+    let mesh = irregular_sphere();
+    let conn = Connectivity::build(&mesh).unwrap();
+    let st = compute_stencils(&mesh, &conn, &FitOptions::paper());
+    let valences = conn.valences();
+    for (v, info) in st.vertices().iter().enumerate() {
+        assert!(matches!(info.status, VertexStatus::OneRing { .. }));
+        if valences[v] < 5 {
+            assert!(
+                info.status.is_rank_deficient(),
+                "valence {} at {v}",
+                valences[v]
+            );
+        }
+        assert!(info.mean_curvature.is_finite());
+    }
+}
+
+#[test]
+fn open_patch_boundary_vertices_are_fitted() {
+    let g = GraphSurface::default();
+    let mesh = graph_grid(16, &g);
+    let conn = Connectivity::build(&mesh).unwrap();
+    let st = compute_stencils(&mesh, &conn, &FitOptions::default());
+    let boundary = st.is_boundary().iter().filter(|&&b| b).count();
+    assert_eq!(boundary, 64);
+    for info in st.vertices() {
+        assert!(info.status.is_fitted(), "{:?}", info.status);
+        assert!(info.mean_curvature.is_finite() && info.gaussian_curvature.is_finite());
+        assert!(
+            info.normal[2] > 0.0,
+            "graph normals point up: {:?}",
+            info.normal
+        );
+    }
+}
+
+#[test]
+fn isolated_and_coincident_vertices_give_zeros_not_nan() {
+    // A fan of 6 triangles around vertex 0, one rim vertex placed on the centre, plus an
+    // isolated vertex.
+    let mut v = vec![[0.0, 0.0, 0.0]];
+    for k in 0..6 {
+        let t = std::f64::consts::TAU * k as f64 / 6.0;
+        v.push([t.cos(), t.sin(), 0.0]);
+    }
+    v[3] = [0.0, 0.0, 0.0];
+    v.push([5.0, 5.0, 5.0]);
+    let f: Vec<[u32; 3]> = (0..6).map(|k| [0, 1 + k, 1 + (k + 1) % 6]).collect();
+    let mesh = TriMesh::new(v, f).unwrap();
+    let conn = Connectivity::build(&mesh).unwrap();
+    for opts in [FitOptions::paper(), FitOptions::default()] {
+        let st = compute_stencils(&mesh, &conn, &opts);
+        assert_eq!(st.vertices()[7].status, VertexStatus::Isolated);
+        for info in st.vertices() {
+            let all = [info.mean_curvature, info.gaussian_curvature]
+                .into_iter()
+                .chain(info.normal)
+                .chain(info.principal_curvatures);
+            assert!(all.into_iter().all(f64::is_finite), "{info:?}");
+        }
+        assert!(st.laplace_weights().iter().all(|w| w.is_finite()));
+    }
+}
