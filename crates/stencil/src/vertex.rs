@@ -244,7 +244,7 @@ fn whiten(params: &mut [[f64; 2]]) -> f64 {
     let diff = (0.25 * (a - c) * (a - c) + b * b).sqrt();
     let (l1, l2) = (mean + diff, mean - diff);
     let max_norm = |p: &[[f64; 2]]| p.iter().map(|q| q[0].hypot(q[1])).fold(0.0, f64::max);
-    if !(l2 > 1e-300 * l1.max(1e-300)) {
+    if l2.is_nan() || l2 <= 1e-300 * l1.max(1e-300) {
         return 1.0 / max_norm(params).max(f64::MIN_POSITIVE);
     }
     let theta = 0.5 * (2.0 * b).atan2(a - c);
