@@ -24,10 +24,10 @@ fn check_rings(mesh: &TriMesh) -> Connectivity {
     let is_boundary_edge = |a: u32, b: u32| {
         half_edge_count.contains_key(&(a, b)) != half_edge_count.contains_key(&(b, a))
     };
-    for v in 0..mesh.vertex_count() {
+    for (v, &incident_faces) in incident.iter().enumerate() {
         let ring = conn.one_ring(v);
         let fan: Vec<(u32, u32)> = ring.fan_edges().collect();
-        assert_eq!(fan.len(), incident[v], "vertex {v}");
+        assert_eq!(fan.len(), incident_faces, "vertex {v}");
         for (a, b) in fan {
             assert!(
                 directed.contains(&(v as u32, a, b)),
@@ -47,7 +47,7 @@ fn check_rings(mesh: &TriMesh) -> Connectivity {
                     .iter()
                     .all(|&n| !is_boundary_edge(v as u32, n)));
             }
-            VertexKind::Isolated => assert_eq!(incident[v], 0),
+            VertexKind::Isolated => assert_eq!(incident_faces, 0),
         }
     }
     conn
