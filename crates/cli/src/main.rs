@@ -1,2 +1,50 @@
-//! The `quadfit` command.
-fn main() {}
+//! The `quadfit` command: mesh inspection (`info`) and per-vertex curvature (`curvature`).
+//!
+//! Exit codes: `0` on success; `2` on any error (unreadable mesh, topology that the
+//! requested computation cannot handle, output that cannot be written, bad arguments). Errors
+//! are printed as a single line `error: …` on stderr.
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+mod curvature;
+mod error;
+mod format;
+mod info;
+mod load;
+mod manifold;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Consistent quadratic-fitting curvature operators on triangle meshes.
+#[derive(Debug, Parser)]
+#[command(name = "quadfit", version)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Print counts, topology, statistics and validation problems of a mesh.
+    Info(info::InfoArgs),
+    /// Compute per-vertex H, K, k1, k2 and normals and write them as PLY or CSV.
+    Curvature(curvature::CurvatureArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Info(args) => info::run(&args),
+        Command::Curvature(args) => curvature::run(&args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}

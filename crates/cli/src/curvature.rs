@@ -1,0 +1,393 @@
+//! `quadfit curvature`: per-vertex H, K, k1, k2 and normals from the quadratic fit.
+//!
+//! Output rows (CSV) and PLY vertices are the input vertices in input order; `--repair` only
+//! runs repairs that keep the vertex numbering (dropping zero-area and duplicated faces,
+//! splitting non-manifold vertices and edges into manifold fans for the fit, re-orientation;
+//! no welding, no removal of isolated vertices), so that stays true. A split vertex reports
+//! the values of its largest fan; the PLY output has the repaired faces on the input vertices.
+//! Unfittable and isolated vertices get zeros (never NaN) and are listed in the summary.
+//! The output is written to a temporary file in the output's directory and renamed into place,
+//! so a failed run never leaves a partial file.
+
+use std::fmt;
+use std::fs;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use clap::ValueEnum;
+use quadfit_mesh::io::{write_ply, PlyEncoding, VertexAttributes};
+use quadfit_mesh::{Connectivity, TriMesh};
+use quadfit_stencil::{compute_stencils, FitOptions, Scheme, VertexCurvature, VertexStatus};
+
+use crate::error::CliError;
+use crate::format::{first_few, num};
+use crate::load::{read_mesh, repair_for_connectivity, topology_hint};
+
+/// How many vertex indices the summary lists per category.
+const INDICES_SHOWN: usize = 10;
+
+/// The CSV header line.
+pub const CSV_HEADER: &str = "H,K,k1,k2,nx,ny,nz";
+
+/// Output file format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum OutputFormat {
+    /// Binary little-endian PLY: the mesh with `double` vertex properties H K k1 k2 nx ny nz.
+    Ply,
+    /// CSV: header `H,K,k1,k2,nx,ny,nz`, one row per vertex in input order.
+    Csv,
+}
+
+impl fmt::Display for OutputFormat {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            OutputFormat::Ply => "binary little-endian PLY",
+            OutputFormat::Csv => "CSV",
+        })
+    }
+}
+
+/// Neighbourhood scheme of the fit (see `quadfit_stencil::Scheme`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SchemeArg {
+    /// One-ring fit exactly as in the paper; minimum-norm solution where rank deficient.
+    Paper,
+    /// One-ring fit, adding the 2-ring where the one-ring fit is rank deficient or
+    /// ill-conditioned.
+    Adaptive,
+}
+
+impl SchemeArg {
+    fn scheme(self) -> Scheme {
+        match self {
+            SchemeArg::Paper => Scheme::Paper,
+            SchemeArg::Adaptive => Scheme::Adaptive,
+        }
+    }
+    fn name(self) -> &'static str {
+        match self {
+            SchemeArg::Paper => "paper",
+            SchemeArg::Adaptive => "adaptive",
+        }
+    }
+}
+
+/// Arguments of `quadfit curvature`.
+#[derive(Debug, clap::Args)]
+pub struct CurvatureArgs {
+    /// Input mesh (.obj, .ply, .off or .stl).
+    pub mesh: PathBuf,
+    /// Output file (must differ from the input; replaced atomically if it exists).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Output format [default: csv if OUTPUT ends in .csv, else ply].
+    #[arg(long, value_enum)]
+    pub format: Option<OutputFormat>,
+    /// Fitting scheme.
+    #[arg(long, value_enum, default_value = "adaptive")]
+    pub scheme: SchemeArg,
+    /// Repair first: drop zero-area and duplicated faces, split non-manifold vertices/edges
+    /// into manifold fans (a split vertex gets its largest fan's values), re-orient faces.
+    /// Vertex numbering is preserved: no welding, isolated vertices are kept.
+    #[arg(long)]
+    pub repair: bool,
+}
+
+impl CurvatureArgs {
+    /// The output format: `--format`, else by the output's extension.
+    fn output_format(&self) -> OutputFormat {
+        self.format.unwrap_or_else(|| {
+            let is_csv = self
+                .output
+                .extension()
+                .and_then(|e| e.to_str())
+                .is_some_and(|e| e.eq_ignore_ascii_case("csv"));
+            if is_csv {
+                OutputFormat::Csv
+            } else {
+                OutputFormat::Ply
+            }
+        })
+    }
+}
+
+/// Per-category counts of the fit, for the summary.
+#[derive(Debug, Default)]
+struct Summary {
+    boundary: usize,
+    one_ring: usize,
+    extended: usize,
+    rank_deficient: Vec<u32>,
+    unfittable: Vec<u32>,
+    isolated: Vec<u32>,
+    non_finite: Vec<u32>,
+}
+
+/// Runs `quadfit curvature`.
+pub fn run(args: &CurvatureArgs) -> Result<(), CliError> {
+    refuse_input_overwrite(&args.mesh, &args.output)?;
+    let format = args.output_format();
+    let read = read_mesh(&args.mesh)?;
+    let mut lines = vec![format!(
+        "mesh: {} ({} vertices, {} faces)",
+        args.mesh.display(),
+        read.mesh.vertex_count(),
+        read.mesh.face_count()
+    )];
+    let n = read.mesh.vertex_count();
+    // `fit_mesh` and `conn`: what is fitted (with --repair possibly extra vertex copies after
+    // the first `n`); `ply_mesh`: the repaired faces on the input vertices, for the PLY output.
+    let (ply_mesh, fit_mesh, conn) = if args.repair {
+        let r = repair_for_connectivity(&read.mesh).map_err(|message| CliError::Repair {
+            path: args.mesh.clone(),
+            message,
+        })?;
+        let changes = r.changes.phrases();
+        if changes.is_empty() {
+            lines.push("repair: nothing to repair".to_string());
+        } else {
+            lines.push(format!(
+                "repair: {} (vertex order preserved)",
+                changes.join(", ")
+            ));
+        }
+        if !r.split_vertices.is_empty() {
+            lines.push(format!(
+                "  split vertices get the values of their largest fan: {}",
+                first_few(&r.split_vertices, INDICES_SHOWN)
+            ));
+        }
+        let faces: Vec<[u32; 3]> = r
+            .mesh
+            .faces()
+            .iter()
+            .map(|f| f.map(|v| r.original[v as usize]))
+            .collect();
+        let mesh = TriMesh::new(read.mesh.positions().to_vec(), faces)
+            .map_err(|e| CliError::Internal(e.to_string()))?;
+        (Some(mesh), r.mesh, r.conn)
+    } else {
+        let conn = Connectivity::build(&read.mesh).map_err(|source| CliError::Topology {
+            path: args.mesh.clone(),
+            hint: topology_hint(&read.mesh),
+            source,
+        })?;
+        (None, read.mesh, conn)
+    };
+    let stencils = compute_stencils(
+        &fit_mesh,
+        &conn,
+        &FitOptions::default().with_scheme(args.scheme.scheme()),
+    );
+    let mut values: Vec<VertexCurvature> = stencils.vertices()[..n].to_vec();
+    let mut summary = Summary {
+        boundary: stencils.is_boundary()[..n].iter().filter(|&&b| b).count(),
+        ..Summary::default()
+    };
+    for (i, v) in values.iter_mut().enumerate() {
+        let i = i as u32;
+        match v.status {
+            VertexStatus::OneRing { .. } => summary.one_ring += 1,
+            VertexStatus::Extended { .. } => summary.extended += 1,
+            VertexStatus::Unfittable { .. } => summary.unfittable.push(i),
+            VertexStatus::Isolated => summary.isolated.push(i),
+        }
+        if v.status.is_rank_deficient() {
+            summary.rank_deficient.push(i);
+        }
+        if sanitize(v) {
+            summary.non_finite.push(i);
+        }
+    }
+    let mesh = ply_mesh.as_ref().unwrap_or(&fit_mesh);
+    write_atomically(&args.output, |w| match format {
+        OutputFormat::Csv => write_csv(w, &values).map_err(Into::into),
+        OutputFormat::Ply => write_ply(
+            w,
+            mesh,
+            &attributes(&values),
+            PlyEncoding::BinaryLittleEndian,
+        ),
+    })?;
+    lines.push(format!("scheme: {}", args.scheme.name()));
+    lines.extend(summary_lines(&values, &summary));
+    lines.push(format!(
+        "wrote: {} ({format}: H, K, k1, k2, nx, ny, nz per vertex)",
+        args.output.display()
+    ));
+    let mut out = std::io::stdout().lock();
+    for line in lines {
+        writeln!(out, "{line}").map_err(CliError::Stdout)?;
+    }
+    out.flush().map_err(CliError::Stdout)
+}
+
+/// Replaces non-finite values (never expected) by zeros; true if any were found.
+fn sanitize(v: &mut VertexCurvature) -> bool {
+    let finite = v.mean_curvature.is_finite()
+        && v.gaussian_curvature.is_finite()
+        && v.principal_curvatures.iter().all(|x| x.is_finite())
+        && v.normal.iter().all(|x| x.is_finite());
+    if !finite {
+        v.mean_curvature = 0.0;
+        v.gaussian_curvature = 0.0;
+        v.principal_curvatures = [0.0; 2];
+        v.normal = v.normal.map(|x| if x.is_finite() { x } else { 0.0 });
+    }
+    !finite
+}
+
+/// `[min, max]` of `f` over the fitted vertices.
+fn range(values: &[VertexCurvature], f: impl Fn(&VertexCurvature) -> f64) -> String {
+    let mut fitted = values.iter().filter(|v| v.status.is_fitted()).map(f);
+    let Some(first) = fitted.next() else {
+        return "n/a (no fitted vertex)".to_string();
+    };
+    let (min, max) = fitted.fold((first, first), |(lo, hi), x| (lo.min(x), hi.max(x)));
+    format!("[{}, {}]", num(min), num(max))
+}
+
+/// The summary lines after the scheme line.
+fn summary_lines(values: &[VertexCurvature], s: &Summary) -> Vec<String> {
+    let listed = |what: &str, ids: &[u32]| {
+        if ids.is_empty() {
+            format!("{what}: 0")
+        } else {
+            format!(
+                "{what}: {} (vertices {})",
+                ids.len(),
+                first_few(ids, INDICES_SHOWN)
+            )
+        }
+    };
+    let mut lines = vec![
+        format!("vertices: {}", values.len()),
+        format!("H range: {}", range(values, |v| v.mean_curvature)),
+        format!("K range: {}", range(values, |v| v.gaussian_curvature)),
+        format!("boundary vertices: {}", s.boundary),
+        format!("one-ring fits: {}", s.one_ring),
+        format!("2-ring fallback (extended): {}", s.extended),
+        listed("rank deficient (minimum-norm fit)", &s.rank_deficient),
+        listed("unfittable (zeros written)", &s.unfittable),
+        listed("isolated (zeros written)", &s.isolated),
+    ];
+    if !s.non_finite.is_empty() {
+        lines.push(listed(
+            "non-finite results replaced by zeros",
+            &s.non_finite,
+        ));
+    }
+    lines
+}
+
+/// The PLY vertex attributes: scalars `H K k1 k2`, vector `normal` (`nx ny nz`).
+fn attributes(values: &[VertexCurvature]) -> VertexAttributes {
+    VertexAttributes::new()
+        .with_scalar("H", values.iter().map(|v| v.mean_curvature).collect())
+        .with_scalar("K", values.iter().map(|v| v.gaussian_curvature).collect())
+        .with_scalar(
+            "k1",
+            values.iter().map(|v| v.principal_curvatures[0]).collect(),
+        )
+        .with_scalar(
+            "k2",
+            values.iter().map(|v| v.principal_curvatures[1]).collect(),
+        )
+        .with_vector("normal", values.iter().map(|v| v.normal).collect())
+}
+
+/// Writes the CSV (`{}` formatting: shortest representation that round-trips exactly).
+fn write_csv(w: impl Write, values: &[VertexCurvature]) -> std::io::Result<()> {
+    let mut w = BufWriter::new(w);
+    writeln!(w, "{CSV_HEADER}")?;
+    for v in values {
+        let [k1, k2] = v.principal_curvatures;
+        let [nx, ny, nz] = v.normal;
+        writeln!(
+            w,
+            "{},{},{},{},{},{},{}",
+            v.mean_curvature, v.gaussian_curvature, k1, k2, nx, ny, nz
+        )?;
+    }
+    w.flush()
+}
+
+/// Fails when `output` names the same file as `input`.
+fn refuse_input_overwrite(input: &Path, output: &Path) -> Result<(), CliError> {
+    let refuse = || CliError::OverwriteInput {
+        path: output.to_path_buf(),
+    };
+    if input == output {
+        return Err(refuse());
+    }
+    if let (Ok(a), Ok(b)) = (fs::canonicalize(input), fs::canonicalize(output)) {
+        if a == b {
+            return Err(refuse());
+        }
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if let (Ok(a), Ok(b)) = (fs::metadata(input), fs::metadata(output)) {
+            if (a.dev(), a.ino()) == (b.dev(), b.ino()) {
+                return Err(refuse());
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Writes `path` via a temporary file in the same directory, renamed into place on success.
+fn write_atomically(
+    path: &Path,
+    write: impl FnOnce(&mut fs::File) -> Result<(), quadfit_mesh::io::WriteError>,
+) -> Result<(), CliError> {
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let io = |what, source| CliError::Io {
+        path: path.to_path_buf(),
+        what,
+        source,
+    };
+    let mut tmp = tempfile::Builder::new()
+        .prefix(".quadfit-")
+        .suffix(".tmp")
+        .tempfile_in(dir)
+        .map_err(|e| io("cannot create a temporary file in the output directory", e))?;
+    write(tmp.as_file_mut()).map_err(|source| CliError::Write {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    // Temporary files are created with mode 0600; give the output the permissions of the file
+    // it replaces, or the usual 0644 of a new file.
+    let permissions = match fs::metadata(path) {
+        Ok(m) => Some(m.permissions()),
+        Err(_) => default_permissions(),
+    };
+    if let Some(p) = permissions {
+        tmp.as_file()
+            .set_permissions(p)
+            .map_err(|e| io("cannot set the output's permissions", e))?;
+    }
+    tmp.as_file()
+        .sync_all()
+        .map_err(|e| io("cannot flush the output", e))?;
+    tmp.persist(path)
+        .map_err(|e| io("cannot move the output into place", e.error))?;
+    Ok(())
+}
+
+/// Permissions of a newly created output file (`rw-r--r--` on Unix).
+#[cfg(unix)]
+fn default_permissions() -> Option<fs::Permissions> {
+    use std::os::unix::fs::PermissionsExt;
+    Some(fs::Permissions::from_mode(0o644))
+}
+
+/// Permissions of a newly created output file (the temporary file's own elsewhere).
+#[cfg(not(unix))]
+fn default_permissions() -> Option<fs::Permissions> {
+    None
+}

@@ -1,0 +1,68 @@
+//! Every model of `<repo>/../shared/data/meshes` goes through `info` and `curvature`.
+
+mod common;
+
+use common::*;
+
+#[test]
+fn shared_meshes_info_and_curvature() {
+    let dir = repo_root().join("../shared/data/meshes");
+    if !dir.is_dir() {
+        println!("skipping: {} not found", dir.display());
+        return;
+    }
+    let names = [
+        "beetle.obj",
+        "cow.obj",
+        "fandisk.obj",
+        "rocker-arm.obj",
+        "spot.obj",
+        "suzanne.obj",
+        "teapot.obj",
+        "woody.obj",
+    ];
+    let out_dir = tempfile::tempdir().unwrap();
+    for name in names {
+        let path = dir.join(name);
+        let text = quadfit(&["info", s(&path)]);
+        assert!(text.status.success(), "{name}: {}", stderr(&text));
+        assert!(!stdout(&text).contains("NaN"), "{name}");
+        let j = info_json(&path);
+        assert!(!j["genus"].is_null(), "{name}: no topology");
+        match name {
+            "rocker-arm.obj" => {
+                assert_eq!(j["genus"], 1, "{name}");
+                assert_eq!(j["boundary_loops"], 0, "{name}");
+            }
+            "teapot.obj" | "suzanne.obj" => {
+                assert!(j["boundary_loops"].as_u64().unwrap() >= 1, "{name}");
+                assert!(j["components"].as_u64().unwrap() > 1, "{name}");
+            }
+            "spot.obj" | "fandisk.obj" => {
+                assert_eq!(j["genus"], 0, "{name}");
+                assert_eq!(j["boundary_loops"], 0, "{name}");
+                assert_eq!(j["problems"].as_array().unwrap().len(), 0, "{name}");
+            }
+            _ => {}
+        }
+        let csv = out_dir.path().join(name.replace(".obj", ".csv"));
+        // --repair is needed by the non-manifold ones (beetle, cow, suzanne, teapot) and a
+        // no-op on the others.
+        let out = quadfit(&["curvature", s(&path), "-o", s(&csv), "--repair"]);
+        assert!(out.status.success(), "{name}: {}", stderr(&out));
+        assert!(!stdout(&out).contains("NaN"), "{name}");
+        let (header, rows) = read_csv(&csv);
+        assert_eq!(header, "H,K,k1,k2,nx,ny,nz");
+        assert_eq!(
+            rows.len(),
+            j["vertices"].as_u64().unwrap() as usize,
+            "{name}"
+        );
+        assert!(rows.iter().flatten().all(|x| x.is_finite()), "{name}");
+        if j["connectivity"]["built"] == true {
+            let ply = out_dir.path().join(name.replace(".obj", ".ply"));
+            let out = quadfit(&["curvature", s(&path), "-o", s(&ply), "--scheme", "paper"]);
+            assert!(out.status.success(), "{name}: {}", stderr(&out));
+        }
+    }
+}
