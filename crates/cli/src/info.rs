@@ -57,7 +57,7 @@ const PROBLEMS_SHOWN: usize = 3;
 pub struct InfoArgs {
     /// Mesh file (.obj, .ply, .off or .stl; other extensions are recognized by content).
     pub mesh: PathBuf,
-    /// Print one JSON object (schema in the crate docs / README) instead of text.
+    /// Print one JSON object instead of text (keys documented in crates/cli/src/info.rs).
     #[arg(long)]
     pub json: bool,
 }
