@@ -42,7 +42,7 @@ use std::path::{Path, PathBuf};
 use quadfit_mesh::io::ReadReport;
 use quadfit_mesh::shapes::vertex_valences;
 use quadfit_mesh::validate::validate;
-use quadfit_mesh::{Connectivity, Problem, TriMesh, Vec3};
+use quadfit_mesh::{vertex_components, Connectivity, Problem, TriMesh, Vec3};
 use serde::Serialize;
 
 use crate::error::CliError;
@@ -225,33 +225,14 @@ fn edge_face_counts(mesh: &TriMesh) -> Vec<((u32, u32), usize)> {
         .collect()
 }
 
-/// Number of connected components of faces (union-find over face vertices).
+/// Number of connected components of faces (works on non-manifold meshes too).
 fn face_components(mesh: &TriMesh) -> usize {
-    fn find(parent: &mut [u32], mut x: u32) -> u32 {
-        while parent[x as usize] != x {
-            let p = parent[parent[x as usize] as usize];
-            parent[x as usize] = p;
-            x = p;
-        }
-        x
-    }
-    let mut parent: Vec<u32> = (0..mesh.vertex_count() as u32).collect();
-    for &[a, b, c] in mesh.faces() {
-        for (x, y) in [(a, b), (a, c)] {
-            let (rx, ry) = (find(&mut parent, x), find(&mut parent, y));
-            if rx != ry {
-                parent[rx.max(ry) as usize] = rx.min(ry);
-            }
-        }
-    }
-    let mut roots: Vec<u32> = mesh
-        .faces()
+    let labels = vertex_components(mesh.vertex_count(), mesh.faces());
+    mesh.faces()
         .iter()
-        .map(|f| find(&mut parent, f[0]))
-        .collect();
-    roots.sort_unstable();
-    roots.dedup();
-    roots.len()
+        .map(|f| labels[f[0] as usize] as usize + 1)
+        .max()
+        .unwrap_or(0)
 }
 
 /// The three corner angles of every face, in degrees.

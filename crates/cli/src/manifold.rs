@@ -10,7 +10,7 @@
 //! a path or a cycle of faces and at most its two end faces can share a cut edge afterwards:
 //! the result has no edge with more than two faces and no vertex with more than one fan.
 
-use quadfit_mesh::{MeshError, TriMesh};
+use quadfit_mesh::{MeshError, TriMesh, UnionFind};
 
 /// The result of [`split_non_manifold`].
 #[derive(Debug, Clone)]
@@ -23,23 +23,6 @@ pub struct Split {
     pub split_vertices: Vec<u32>,
     /// Undirected edges that had three or more faces.
     pub cut_edges: usize,
-}
-
-/// Union-find with path halving.
-fn find(parent: &mut [u32], mut x: u32) -> u32 {
-    while parent[x as usize] != x {
-        let p = parent[parent[x as usize] as usize];
-        parent[x as usize] = p;
-        x = p;
-    }
-    x
-}
-
-fn union(parent: &mut [u32], a: u32, b: u32) {
-    let (ra, rb) = (find(parent, a), find(parent, b));
-    if ra != rb {
-        parent[ra.max(rb) as usize] = ra.min(rb);
-    }
 }
 
 /// Splits every vertex into one copy per fan (see the module docs). Cost `O(F log F)`.
@@ -61,13 +44,13 @@ pub fn split_non_manifold(mesh: &TriMesh) -> Result<Split, MeshError> {
         }
     }
     edges.sort_unstable();
-    let mut parent: Vec<u32> = (0..3 * faces.len() as u32).collect();
+    let mut corner_sets = UnionFind::new(3 * faces.len());
     let mut cut_edges = 0;
     for group in edges.chunk_by(|x, y| (x.0, x.1) == (y.0, y.1)) {
         match group {
             [e, g] => {
-                union(&mut parent, e.3, g.3);
-                union(&mut parent, e.4, g.4);
+                corner_sets.union(e.3, g.3);
+                corner_sets.union(e.4, g.4);
             }
             [_] => {}
             _ => cut_edges += 1,
@@ -77,7 +60,7 @@ pub fn split_non_manifold(mesh: &TriMesh) -> Result<Split, MeshError> {
     let mut corners: Vec<(u32, u32, u32)> = (0..3 * faces.len() as u32)
         .map(|c| {
             let v = faces[c as usize / 3][c as usize % 3];
-            (v, find(&mut parent, c), c)
+            (v, corner_sets.find(c), c)
         })
         .collect();
     corners.sort_unstable();

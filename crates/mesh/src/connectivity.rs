@@ -7,7 +7,7 @@
 //! *open* fan of `n − 1` faces that starts and ends on boundary edges: `i → i_1` and `i_n → i`
 //! are boundary half-edges (edges with a single face).
 
-use crate::TriMesh;
+use crate::{TriMesh, UnionFind};
 use thiserror::Error;
 
 /// Topological problems that prevent ordering the one-rings.
@@ -452,38 +452,27 @@ fn trace_boundary_loops(half_edges: &[HalfEdge], n: usize) -> Vec<Vec<u32>> {
 }
 
 /// Component index of every vertex (union–find over face corners), numbered in order of the
-/// first face that touches the component; isolated vertices get `u32::MAX`.
-pub(crate) fn vertex_components(n: usize, faces: &[[u32; 3]]) -> Vec<u32> {
-    let mut parent: Vec<u32> = (0..n as u32).collect();
-    fn find(parent: &mut [u32], mut x: u32) -> u32 {
-        while parent[x as usize] != x {
-            let p = parent[parent[x as usize] as usize];
-            parent[x as usize] = p;
-            x = p;
-        }
-        x
-    }
+/// first face that touches the component; isolated vertices get `u32::MAX`. Works on any mesh,
+/// manifold or not.
+pub fn vertex_components(n: usize, faces: &[[u32; 3]]) -> Vec<u32> {
+    let mut sets = UnionFind::new(n);
     for &[a, b, c] in faces {
-        for (x, y) in [(a, b), (a, c)] {
-            let (rx, ry) = (find(&mut parent, x), find(&mut parent, y));
-            if rx != ry {
-                parent[rx.max(ry) as usize] = rx.min(ry);
-            }
-        }
+        sets.union(a, b);
+        sets.union(a, c);
     }
-    let mut label = vec![u32::MAX; n];
     let mut root_label = vec![u32::MAX; n];
     let mut count = 0u32;
     for f in faces {
-        let r = find(&mut parent, f[0]) as usize;
+        let r = sets.find(f[0]) as usize;
         if root_label[r] == u32::MAX {
             root_label[r] = count;
             count += 1;
         }
     }
+    let mut label = vec![u32::MAX; n];
     for f in faces {
         for &v in f {
-            label[v as usize] = root_label[find(&mut parent, v) as usize];
+            label[v as usize] = root_label[sets.find(v) as usize];
         }
     }
     label

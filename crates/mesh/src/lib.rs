@@ -30,12 +30,16 @@ pub mod mesh;
 pub mod orientation;
 pub mod repair;
 pub mod shapes;
+mod union_find;
 pub mod validate;
 mod vec3;
 
-pub use connectivity::{ComponentInfo, Connectivity, OneRing, TopologyError, VertexKind};
+pub use connectivity::{
+    vertex_components, ComponentInfo, Connectivity, OneRing, TopologyError, VertexKind,
+};
 pub use mesh::{MeshError, TriMesh};
 pub use orientation::{orientation_fix, NonOrientable, OrientationFix};
 pub use repair::{repair, RepairOptions, RepairReport};
+pub use union_find::UnionFind;
 pub use validate::{validate, Problem, ValidationReport};
 pub use vec3::Vec3;

@@ -7,7 +7,7 @@
 
 use crate::connectivity::{edge_groups, sorted_half_edges, HalfEdge};
 use crate::orientation::orientation_fix;
-use crate::{TriMesh, Vec3};
+use crate::{TriMesh, UnionFind, Vec3};
 use std::collections::HashMap;
 use std::fmt;
 
@@ -295,24 +295,13 @@ fn link_components(edges: &[(u32, u32)]) -> usize {
     let mut nodes: Vec<u32> = edges.iter().flat_map(|&(a, b)| [a, b]).collect();
     nodes.sort_unstable();
     nodes.dedup();
-    let idx = |x: u32| nodes.binary_search(&x).unwrap_or(0);
-    let mut parent: Vec<usize> = (0..nodes.len()).collect();
-    fn find(p: &mut [usize], mut x: usize) -> usize {
-        while p[x] != x {
-            p[x] = p[p[x]];
-            x = p[x];
-        }
-        x
-    }
-    let mut components = nodes.len();
-    for &(a, b) in edges {
-        let (ra, rb) = (find(&mut parent, idx(a)), find(&mut parent, idx(b)));
-        if ra != rb {
-            parent[ra] = rb;
-            components -= 1;
-        }
-    }
-    components
+    let idx = |x: u32| nodes.binary_search(&x).unwrap_or(0) as u32;
+    let mut sets = UnionFind::new(nodes.len());
+    let merges = edges
+        .iter()
+        .filter(|&&(a, b)| sets.union(idx(a), idx(b)))
+        .count();
+    nodes.len() - merges
 }
 
 #[cfg(test)]

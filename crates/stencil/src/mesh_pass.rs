@@ -355,7 +355,7 @@ fn fill_block(
         first,
         vertices,
         indices,
-        weights,
+        mut weights,
     } = block;
     let base = offsets[first];
     for (k, result) in vertices.iter_mut().enumerate() {
@@ -372,14 +372,9 @@ fn fill_block(
         if plan.extended {
             ids[1 + ring.len()..].copy_from_slice(&s.points.extra_ids);
         }
-        let slices = WeightSlices {
-            laplace: &mut weights.laplace[r.clone()],
-            gh: &mut weights.gh[r.clone()],
-            grad: &mut weights.grad[r.clone()],
-            diamond: &mut weights.diamond[r.clone()],
-        };
+        let mut slices = weights.range(r);
         let nb = s.points.neighborhood(mesh, conn, v);
-        *result = match fit_planned(&nb, opts, &plan, &mut s.fit, slices) {
+        *result = match fit_planned(&nb, opts, &plan, &mut s.fit, &mut slices) {
             Ok(g) => {
                 let status = if plan.extended {
                     VertexStatus::Extended {
@@ -392,17 +387,10 @@ fn fill_block(
                 VertexCurvature::from_geometry(&g, status)
             }
             Err(reason) => {
-                zero(&mut weights.laplace[r.clone()]);
-                zero(&mut weights.gh[r.clone()]);
-                weights.grad[r.clone()].fill([0.0; 3]);
-                weights.diamond[r].fill([0.0; 3]);
+                slices.clear();
                 let normal = fan_normal(&nb).map_or([0.0; 3], Into::into);
                 VertexCurvature::unfitted(normal, VertexStatus::Unfittable { reason })
             }
         };
     }
-}
-
-fn zero(x: &mut [f64]) {
-    x.fill(0.0);
 }

@@ -78,6 +78,26 @@ pub(crate) struct WeightSlices<'s> {
     pub diamond: &'s mut [[f64; 3]],
 }
 
+impl WeightSlices<'_> {
+    /// The sub-slices `r` of all four arrays.
+    pub(crate) fn range(&mut self, r: std::ops::Range<usize>) -> WeightSlices<'_> {
+        WeightSlices {
+            laplace: &mut self.laplace[r.clone()],
+            gh: &mut self.gh[r.clone()],
+            grad: &mut self.grad[r.clone()],
+            diamond: &mut self.diamond[r],
+        }
+    }
+
+    /// Sets every weight to zero.
+    pub(crate) fn clear(&mut self) {
+        self.laplace.fill(0.0);
+        self.gh.fill(0.0);
+        self.grad.fill([0.0; 3]);
+        self.diamond.fill([0.0; 3]);
+    }
+}
+
 /// Geometry of the fitted surface at one vertex.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct VertexGeometry {
@@ -153,7 +173,7 @@ pub fn fit_vertex(nb: &Neighborhood, opts: &FitOptions) -> Result<VertexFit, Fit
         opts,
         &plan,
         &mut scratch,
-        WeightSlices {
+        &mut WeightSlices {
             laplace: &mut w.laplace,
             gh: &mut w.gh,
             grad: &mut w.grad,
@@ -275,7 +295,7 @@ pub(crate) fn fit_planned(
     opts: &FitOptions,
     plan: &FitPlan,
     scratch: &mut FitScratch,
-    out: WeightSlices,
+    out: &mut WeightSlices,
 ) -> Result<VertexGeometry, FitError> {
     let FitScratch { params, points } = scratch;
     points.clear();
@@ -303,7 +323,7 @@ pub(crate) fn fit_planned(
     let derivatives = fitted_derivatives(&pinv, params, points, inv_h);
     let ff = FundamentalForms::new(&derivatives).ok_or(FitError::NoTangentPlane)?;
     let forms = OperatorForms::new(&pinv.inverse, inv_h, &derivatives, &ff);
-    write_weights(&forms, params, out.laplace, out.gh, out.grad, out.diamond);
+    write_weights(&forms, params, out);
     let geometry = curvature_from_weights(
         nb.center,
         points,
@@ -314,7 +334,7 @@ pub(crate) fn fit_planned(
         &pinv,
         parametrization,
     );
-    check_finite(&geometry, &out)?;
+    check_finite(&geometry, out)?;
     Ok(geometry)
 }
 
@@ -348,14 +368,13 @@ fn fitted_derivatives(
 
 /// Weights at every stencil point; the centre weight is set to `−Σ_{k≥1} w_k`, so every row
 /// annihilates constants exactly (in exact arithmetic it already does, see `fitted_derivatives`).
-fn write_weights(
-    forms: &OperatorForms,
-    params: &[[f64; 2]],
-    laplace: &mut [f64],
-    gh: &mut [f64],
-    grad: &mut [[f64; 3]],
-    diamond: &mut [[f64; 3]],
-) {
+fn write_weights(forms: &OperatorForms, params: &[[f64; 2]], out: &mut WeightSlices) {
+    let WeightSlices {
+        laplace,
+        gh,
+        grad,
+        diamond,
+    } = out;
     let (mut sl, mut sg) = (0.0, 0.0);
     let (mut sgrad, mut sdia) = ([0.0; 3], [0.0; 3]);
     for k in 1..params.len() {

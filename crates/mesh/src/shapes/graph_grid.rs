@@ -1,5 +1,6 @@
 //! The regular grid on a graph surface.
 
+use super::quad_grid::split_quads;
 use super::GraphSurface;
 use crate::TriMesh;
 
@@ -28,17 +29,7 @@ pub fn graph_grid(n: usize, surface: &GraphSurface) -> TriMesh {
         }
     }
     let index = |i: usize, j: usize| (j * side + i) as u32;
-    let mut faces = Vec::with_capacity(2 * n * n);
-    for j in 0..n {
-        for i in 0..n {
-            let (a, b, c, d) = (
-                index(i, j),
-                index(i + 1, j),
-                index(i + 1, j + 1),
-                index(i, j + 1),
-            );
-            faces.extend([[a, b, c], [a, c, d]]);
-        }
-    }
+    let cells = (0..n).flat_map(|j| (0..n).map(move |i| (i, j)));
+    let faces = split_quads(cells, index);
     TriMesh::new(positions, faces).expect("a graph grid is a valid mesh")
 }

@@ -32,6 +32,7 @@ mod graph;
 mod graph_grid;
 mod icosphere;
 mod jitter;
+mod quad_grid;
 mod rng;
 mod shape_operator;
 mod sphere;

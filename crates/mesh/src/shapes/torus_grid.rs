@@ -2,6 +2,7 @@
 
 use std::f64::consts::TAU;
 
+use super::quad_grid::split_quads;
 use crate::TriMesh;
 
 /// The torus `((R + r cos v) cos u, (R + r cos v) sin u, r sin v)` (see [`super::Torus`])
@@ -33,17 +34,7 @@ pub fn torus_grid(n_major: usize, n_minor: usize, major: f64, minor: f64) -> Tri
         }
     }
     let index = |i: usize, j: usize| ((i % n_major) * n_minor + j % n_minor) as u32;
-    let mut faces = Vec::with_capacity(2 * n_major * n_minor);
-    for i in 0..n_major {
-        for j in 0..n_minor {
-            let (a, b, c, d) = (
-                index(i, j),
-                index(i + 1, j),
-                index(i + 1, j + 1),
-                index(i, j + 1),
-            );
-            faces.extend([[a, b, c], [a, c, d]]);
-        }
-    }
+    let cells = (0..n_major).flat_map(|i| (0..n_minor).map(move |j| (i, j)));
+    let faces = split_quads(cells, index);
     TriMesh::new(positions, faces).expect("a torus grid is a valid mesh")
 }
