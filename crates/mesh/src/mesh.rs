@@ -34,6 +34,14 @@ pub enum MeshError {
         /// The offending value.
         value: f64,
     },
+    /// New positions for a mesh do not match its vertex count.
+    #[error("{found} positions given for a mesh of {expected} vertices")]
+    VertexCountMismatch {
+        /// The mesh's vertex count.
+        expected: usize,
+        /// The number of positions given.
+        found: usize,
+    },
     /// More vertices than a `u32` index can address.
     #[error("{count} vertices exceed the u32 index range")]
     TooManyVertices {
@@ -129,8 +137,9 @@ impl TriMesh {
     /// Fails, leaving the mesh untouched, if the count differs or a coordinate is not finite.
     pub fn set_positions(&mut self, positions: Vec<[f64; 3]>) -> Result<(), MeshError> {
         if positions.len() != self.positions.len() {
-            return Err(MeshError::TooManyVertices {
-                count: positions.len(),
+            return Err(MeshError::VertexCountMismatch {
+                expected: self.positions.len(),
+                found: positions.len(),
             });
         }
         for (vertex, p) in positions.iter().enumerate() {
@@ -219,6 +228,19 @@ mod tests {
             TriMesh::new(tri(), vec![[0, 1, 1]]),
             Err(MeshError::RepeatedIndex { face: 0, index: 1 })
         );
+    }
+
+    #[test]
+    fn set_positions_checks_the_count() {
+        let mut m = TriMesh::new(tri(), vec![[0, 1, 2]]).unwrap();
+        assert_eq!(
+            m.set_positions(vec![[0.0; 3]; 2]),
+            Err(MeshError::VertexCountMismatch {
+                expected: 3,
+                found: 2
+            })
+        );
+        assert_eq!(m.positions(), tri().as_slice());
     }
 
     #[test]
