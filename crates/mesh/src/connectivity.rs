@@ -509,17 +509,8 @@ fn component_infos(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_meshes::{bowtie, tetrahedron};
     use std::collections::HashSet;
-
-    fn tetrahedron() -> TriMesh {
-        let v = vec![
-            [0.0, 0.0, 0.0],
-            [1.0, 0.0, 0.0],
-            [0.0, 1.0, 0.0],
-            [0.0, 0.0, 1.0],
-        ];
-        TriMesh::new(v, vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]]).unwrap()
-    }
 
     /// A `n × n` grid of quads on the unit square, each split along the same diagonal.
     pub(crate) fn grid(n: u32) -> TriMesh {
@@ -691,16 +682,7 @@ mod tests {
 
     #[test]
     fn bowtie_vertex_is_rejected() {
-        // Two triangles sharing only vertex 0.
-        let v = vec![
-            [0.0; 3],
-            [1.0, 0.0, 0.0],
-            [1.0, 1.0, 0.0],
-            [-1.0, 0.0, 0.0],
-            [-1.0, -1.0, 0.0],
-        ];
-        let f = vec![[0, 1, 2], [0, 3, 4]];
-        let err = Connectivity::build(&TriMesh::new(v, f).unwrap()).unwrap_err();
+        let err = Connectivity::build(&bowtie()).unwrap_err();
         assert_eq!(err, TopologyError::NonManifoldVertex { vertex: 0, fans: 2 });
     }
 

@@ -30,6 +30,8 @@ pub mod mesh;
 pub mod orientation;
 pub mod repair;
 pub mod shapes;
+#[cfg(test)]
+mod test_meshes;
 mod union_find;
 pub mod validate;
 mod vec3;

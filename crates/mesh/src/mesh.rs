@@ -255,14 +255,7 @@ mod tests {
 
     #[test]
     fn area_and_volume_of_tetrahedron() {
-        let v = vec![
-            [0.0, 0.0, 0.0],
-            [1.0, 0.0, 0.0],
-            [0.0, 1.0, 0.0],
-            [0.0, 0.0, 1.0],
-        ];
-        let f = vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]];
-        let m = TriMesh::new(v, f).unwrap();
+        let m = crate::test_meshes::tetrahedron();
         assert!((m.signed_volume() - 1.0 / 6.0).abs() < 1e-15);
         let expected = 1.5 + 3f64.sqrt() / 2.0;
         assert!((m.area() - expected).abs() < 1e-14);

@@ -128,17 +128,13 @@ fn choose_global_sign(mesh: &TriMesh, component: &[u32], flip: &[bool], boundary
 mod tests {
     use super::*;
 
+    use crate::test_meshes::{TETRAHEDRON_FACES, TETRAHEDRON_POSITIONS};
+
     fn tetrahedron_faces() -> Vec<[u32; 3]> {
-        vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]]
+        TETRAHEDRON_FACES.to_vec()
     }
     fn tetrahedron(f: Vec<[u32; 3]>) -> TriMesh {
-        let v = vec![
-            [0.0, 0.0, 0.0],
-            [1.0, 0.0, 0.0],
-            [0.0, 1.0, 0.0],
-            [0.0, 0.0, 1.0],
-        ];
-        TriMesh::new(v, f).unwrap()
+        TriMesh::new(TETRAHEDRON_POSITIONS.to_vec(), f).unwrap()
     }
 
     #[test]

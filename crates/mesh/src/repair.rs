@@ -219,22 +219,17 @@ fn drop_isolated(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_meshes::{TETRAHEDRON_FACES, TETRAHEDRON_POSITIONS};
     use crate::{validate, Connectivity};
 
     /// A tetrahedron as "triangle soup": every face has its own three vertices (like STL).
     fn soup_tetrahedron() -> TriMesh {
-        let p = [
-            [0.0, 0.0, 0.0],
-            [1.0, 0.0, 0.0],
-            [0.0, 1.0, 0.0],
-            [0.0, 0.0, 1.0],
-        ];
-        let faces = [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]];
+        let (p, faces) = (TETRAHEDRON_POSITIONS, TETRAHEDRON_FACES);
         let mut v = Vec::new();
         let mut f = Vec::new();
         for face in faces {
             let base = v.len() as u32;
-            v.extend(face.map(|i| p[i]));
+            v.extend(face.map(|i| p[i as usize]));
             f.push([base, base + 1, base + 2]);
         }
         TriMesh::new(v, f).unwrap()

@@ -308,14 +308,10 @@ fn link_components(edges: &[(u32, u32)]) -> usize {
 mod tests {
     use super::*;
 
+    use crate::test_meshes::{bowtie, TETRAHEDRON_FACES, TETRAHEDRON_POSITIONS};
+
     fn tetrahedron() -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
-        let v = vec![
-            [0.0, 0.0, 0.0],
-            [1.0, 0.0, 0.0],
-            [0.0, 1.0, 0.0],
-            [0.0, 0.0, 1.0],
-        ];
-        (v, vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
+        (TETRAHEDRON_POSITIONS.to_vec(), TETRAHEDRON_FACES.to_vec())
     }
 
     #[test]
@@ -368,14 +364,7 @@ mod tests {
 
     #[test]
     fn bowtie_is_non_manifold_vertex() {
-        let v = vec![
-            [0.0; 3],
-            [1.0, 0.0, 0.0],
-            [1.0, 1.0, 0.0],
-            [-1.0, 0.0, 0.0],
-            [-1.0, -1.0, 0.0],
-        ];
-        let r = validate(&TriMesh::new(v, vec![[0, 1, 2], [0, 3, 4]]).unwrap());
+        let r = validate(&bowtie());
         assert_eq!(
             r.problems,
             vec![Problem::NonManifoldVertex { vertex: 0, fans: 2 }]
