@@ -167,6 +167,30 @@ fn read_vertices(
     Ok(positions)
 }
 
+/// Walks the records of `element`, skipping every property but the index list at position
+/// `list`, which `read_list(source, record, location, count_type, item_type)` consumes.
+fn for_each_index_list<R: Records>(
+    source: &mut R,
+    element: &Element,
+    list: usize,
+    mut read_list: impl FnMut(&mut R, usize, Location, IntType, IntType) -> Result<(), ReadError>,
+) -> Result<(), ReadError> {
+    for record in 0..element.count as usize {
+        source.begin_record(element, record)?;
+        let at = source.location();
+        for (p, property) in element.properties.iter().enumerate() {
+            match property {
+                Property::List { count, item, .. } if p == list => {
+                    read_list(source, record, at, *count, *item)?
+                }
+                _ => source.skip_property(property)?,
+            }
+        }
+        source.end_record()?;
+    }
+    Ok(())
+}
+
 /// Reads the polygons of a `face` element.
 fn read_faces(
     source: &mut impl Records,
@@ -176,31 +200,21 @@ fn read_faces(
     triangles: &mut Triangles,
 ) -> Result<(), ReadError> {
     let mut corners = Vec::new();
-    for face in 0..element.count as usize {
-        source.begin_record(element, face)?;
-        let at = source.location();
-        for (p, property) in element.properties.iter().enumerate() {
-            match property {
-                Property::List { count, item, .. } if p == list => {
-                    let len = source.list_len(*count, *item)?;
-                    if len < 3 {
-                        return Err(source.error(format!(
-                            "face {face} has {len} corners, at least 3 are needed"
-                        )));
-                    }
-                    corners.clear();
-                    for _ in 0..len {
-                        let index = source.int(*item)?;
-                        corners.push(checked_index(index, vertex_count, face, FORMAT, at)?);
-                    }
-                }
-                _ => source.skip_property(property)?,
-            }
+    for_each_index_list(source, element, list, |source, face, at, count, item| {
+        let len = source.list_len(count, item)?;
+        if len < 3 {
+            return Err(source.error(format!(
+                "face {face} has {len} corners, at least 3 are needed"
+            )));
         }
-        source.end_record()?;
+        corners.clear();
+        for _ in 0..len {
+            let index = source.int(item)?;
+            corners.push(checked_index(index, vertex_count, face, FORMAT, at)?);
+        }
         triangles.push_polygon(&corners, at);
-    }
-    Ok(())
+        Ok(())
+    })
 }
 
 /// Reads the strips of a `tristrips` element; `-1` ends a strip and starts the next.
@@ -212,32 +226,20 @@ fn read_strips(
     triangles: &mut Triangles,
 ) -> Result<(), ReadError> {
     let mut strip = Vec::new();
-    for record in 0..element.count as usize {
-        source.begin_record(element, record)?;
-        let at = source.location();
-        for (p, property) in element.properties.iter().enumerate() {
-            match property {
-                Property::List { count, item, .. } if p == list => {
-                    strip.clear();
-                    for _ in 0..source.list_len(*count, *item)? {
-                        match source.int(*item)? {
-                            -1 => {
-                                triangles.push_strip(&strip);
-                                strip.clear();
-                            }
-                            index => {
-                                strip.push(checked_index(index, vertex_count, record, FORMAT, at)?)
-                            }
-                        }
-                    }
+    for_each_index_list(source, element, list, |source, record, at, count, item| {
+        strip.clear();
+        for _ in 0..source.list_len(count, item)? {
+            match source.int(item)? {
+                -1 => {
                     triangles.push_strip(&strip);
+                    strip.clear();
                 }
-                _ => source.skip_property(property)?,
+                index => strip.push(checked_index(index, vertex_count, record, FORMAT, at)?),
             }
         }
-        source.end_record()?;
-    }
-    Ok(())
+        triangles.push_strip(&strip);
+        Ok(())
+    })
 }
 
 /// Element records in one encoding. Locations are lines for ascii and byte offsets of the
