@@ -210,21 +210,6 @@ fn connectivity(mesh: &TriMesh) -> Result<(Connectivity, Option<RepairChanges>),
     }
 }
 
-/// Unique undirected edges with their face counts.
-fn edge_face_counts(mesh: &TriMesh) -> Vec<((u32, u32), usize)> {
-    let mut edges: Vec<(u32, u32)> = mesh
-        .faces()
-        .iter()
-        .flat_map(|&[a, b, c]| [(a, b), (b, c), (c, a)])
-        .map(|(a, b)| (a.min(b), a.max(b)))
-        .collect();
-    edges.sort_unstable();
-    edges
-        .chunk_by(|x, y| x == y)
-        .map(|run| (run[0], run.len()))
-        .collect()
-}
-
 /// Number of connected components of faces (works on non-manifold meshes too).
 fn face_components(mesh: &TriMesh) -> usize {
     let labels = vertex_components(mesh.vertex_count(), mesh.faces());
@@ -249,7 +234,7 @@ fn face_angles(mesh: &TriMesh) -> impl Iterator<Item = f64> + '_ {
 /// Computes the report.
 fn analyze(path: &Path, mesh: &TriMesh, read_report: &ReadReport) -> InfoReport {
     let problems = validate(mesh).problems;
-    let edges = edge_face_counts(mesh);
+    let edges = mesh.edges_with_face_counts();
     let mut used = vec![false; mesh.vertex_count()];
     for f in mesh.faces() {
         for &v in f {

@@ -193,20 +193,36 @@ impl TriMesh {
             .sum()
     }
 
-    /// Lengths of all unique undirected edges, in no particular order.
-    pub fn edge_lengths(&self) -> Vec<f64> {
-        use crate::Vec3;
-        let mut edges: Vec<(u32, u32)> = self
+    /// Every undirected edge `(min, max)` once, sorted, with the number of faces using it
+    /// (2 for an interior edge of a manifold mesh, 1 on the boundary, more where non-manifold).
+    ///
+    /// ```
+    /// use quadfit_mesh::TriMesh;
+    /// let v = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]];
+    /// let m = TriMesh::new(v, vec![[0, 1, 2], [0, 2, 3]]).unwrap();
+    /// assert_eq!(m.edges_with_face_counts()[1], ((0, 2), 2));
+    /// ```
+    pub fn edges_with_face_counts(&self) -> Vec<((u32, u32), usize)> {
+        let mut sides: Vec<(u32, u32)> = self
             .faces
             .iter()
             .flat_map(|&[a, b, c]| [(a, b), (b, c), (c, a)])
             .map(|(a, b)| (a.min(b), a.max(b)))
             .collect();
-        edges.sort_unstable();
-        edges.dedup();
-        edges
+        sides.sort_unstable();
+        sides
+            .chunk_by(|x, y| x == y)
+            .map(|run| (run[0], run.len()))
+            .collect()
+    }
+
+    /// Lengths of all unique undirected edges, in the order of
+    /// [`TriMesh::edges_with_face_counts`].
+    pub fn edge_lengths(&self) -> Vec<f64> {
+        use crate::Vec3;
+        self.edges_with_face_counts()
             .into_iter()
-            .map(|(a, b)| {
+            .map(|((a, b), _)| {
                 (Vec3::from(self.positions[a as usize]) - Vec3::from(self.positions[b as usize]))
                     .norm()
             })

@@ -2,26 +2,6 @@
 
 use crate::TriMesh;
 
-/// The undirected edge `(min, max)` of every face side, sorted, with repetitions (an interior
-/// edge of a manifold mesh appears twice, a boundary edge once).
-fn sorted_face_sides(mesh: &TriMesh) -> Vec<(u32, u32)> {
-    let mut sides: Vec<(u32, u32)> = mesh
-        .faces()
-        .iter()
-        .flat_map(|&[a, b, c]| [(a, b), (b, c), (c, a)])
-        .map(|(a, b)| (a.min(b), a.max(b)))
-        .collect();
-    sides.sort_unstable();
-    sides
-}
-
-/// All undirected edges `(min, max)` of `mesh`, sorted, each listed once.
-fn unique_edges(mesh: &TriMesh) -> Vec<(u32, u32)> {
-    let mut edges = sorted_face_sides(mesh);
-    edges.dedup();
-    edges
-}
-
 /// Valence of every vertex: the number of *distinct* neighbours, i.e. of distinct undirected
 /// edges `{i, j}` appearing in some face (isolated vertices have valence 0).
 ///
@@ -33,7 +13,7 @@ fn unique_edges(mesh: &TriMesh) -> Vec<(u32, u32)> {
 /// ```
 pub fn vertex_valences(mesh: &TriMesh) -> Vec<usize> {
     let mut valence = vec![0; mesh.vertex_count()];
-    for (a, b) in unique_edges(mesh) {
+    for ((a, b), _) in mesh.edges_with_face_counts() {
         valence[a as usize] += 1;
         valence[b as usize] += 1;
     }
@@ -56,10 +36,10 @@ pub fn edge_length_stats(mesh: &TriMesh) -> (f64, f64, f64) {
 /// `true` for every vertex on a boundary edge (an undirected edge used by exactly one face).
 pub(crate) fn boundary_vertex_mask(mesh: &TriMesh) -> Vec<bool> {
     let mut on_boundary = vec![false; mesh.vertex_count()];
-    for run in sorted_face_sides(mesh).chunk_by(|x, y| x == y) {
-        if let [(a, b)] = run {
-            on_boundary[*a as usize] = true;
-            on_boundary[*b as usize] = true;
+    for ((a, b), faces) in mesh.edges_with_face_counts() {
+        if faces == 1 {
+            on_boundary[a as usize] = true;
+            on_boundary[b as usize] = true;
         }
     }
     on_boundary
