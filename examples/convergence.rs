@@ -33,13 +33,7 @@ fn main() -> Result<(), Box<dyn Error>> {
         let opts = FitOptions::default().with_scheme(scheme);
         for shape in Shape::ALL {
             for family in Family::ALL {
-                let levels: Vec<u32> = match shape {
-                    Shape::Torus => vec![0, 1, 2, 3],
-                    _ => vec![2, 3, 4, 5],
-                }
-                .into_iter()
-                .map(|l| l + finer as u32)
-                .collect();
+                let levels = shape.study_levels(finer);
                 let series = Series::run(shape, family, &levels, &opts);
                 print_series(scheme, &series);
                 let name = format!(

@@ -65,6 +65,16 @@ impl Shape {
             }),
         }
     }
+    /// The five refinement levels of the convergence tests and report: icosphere levels 3–7
+    /// (642–163842 vertices), torus grids 32×16 to 512×256; one level finer with `finer`.
+    pub fn study_levels(&self, finer: bool) -> Vec<u32> {
+        let first = match self {
+            Shape::Torus => 1,
+            _ => 3,
+        } + finer as u32;
+        (first..first + 5).collect()
+    }
+
     /// The regular mesh of refinement `level` (icosphere level, or a `16·2^l × 8·2^l` torus grid).
     pub fn regular_mesh(&self, level: u32) -> TriMesh {
         match self {

@@ -1,10 +1,11 @@
 //! Convergence orders of the quadratic-fitting operators (Corollary 4.2, Remark 4.2), fitted as
 //! the slope of log(error) against log(h) over four refinement levels, for max and RMS errors.
 //!
-//! Default levels are small (icospheres with 162–10242 vertices, tori with 512–32768) so the
-//! suite stays fast in release mode; `cargo test --release -- --ignored` runs one level finer.
-//! The thresholds are the paper's orders with the margins measured here; where the max-error
-//! order is pre-asymptotic at these levels the bound asserted is lower and says so.
+//! Default levels: five per series, icospheres with 642–163842 vertices and tori from 32×16 to
+//! 512×256 (a few seconds in release mode); `cargo test --release --test convergence --
+//! --ignored` runs one level finer. Bounds are the paper's orders with the margin measured here
+//! (see each test); the max error of second-order quantities converges more slowly than the RMS
+//! error on random meshes, where finer levels keep producing worse-shaped one-rings.
 
 use quadfit::convergence::{Family, Series, Shape, QUANTITIES};
 use quadfit::stencil::FitOptions;
@@ -15,14 +16,6 @@ const LAPLACE: usize = 2;
 const GH: usize = 3;
 const H: usize = 4;
 const K: usize = 5;
-
-fn levels(shape: Shape, finer: bool) -> Vec<u32> {
-    let base: &[u32] = match shape {
-        Shape::Torus => &[0, 1, 2, 3],
-        _ => &[2, 3, 4, 5],
-    };
-    base.iter().map(|l| l + finer as u32).collect()
-}
 
 /// Errors that are rounding-level at every level (e.g. the normal on an exact sphere) have no
 /// meaningful order; they pass as exact.
@@ -52,7 +45,7 @@ fn assert_orders(series: &Series, q: usize, min_max: f64, min_rms: f64) {
 }
 
 fn run(shape: Shape, family: Family, opts: &FitOptions, finer: bool) -> Series {
-    Series::run(shape, family, &levels(shape, finer), opts)
+    Series::run(shape, family, &shape.study_levels(finer), opts)
 }
 
 fn jittered(finer: bool) {
@@ -61,10 +54,10 @@ fn jittered(finer: bool) {
         for q in [NORMAL, GRAD] {
             assert_orders(&s, q, 1.8, 1.8);
         }
-        // Second-order quantities: order 1 (RMS); the max error's order is above 0.9 on the
-        // sphere and ellipsoid and pre-asymptotic (0.8–0.9) on the coarse tori.
+        // Second-order quantities: order 1. Measured: max 0.85–0.95, RMS 1.03–1.08 (H and K
+        // on the sphere: 2, every quadric fit of a sphere is O(h²)).
         for q in [LAPLACE, GH, H, K] {
-            assert_orders(&s, q, 0.7, 0.9);
+            assert_orders(&s, q, 0.8, 0.95);
         }
     }
 }
@@ -97,14 +90,15 @@ fn irregular(finer: bool) {
         for q in [NORMAL, GRAD] {
             assert_orders(&s, q, 1.7, 1.8);
         }
+        // Measured: max 0.85–2.0, RMS 1.06–2.1 (default and finer levels).
         for q in [H, K] {
-            assert_orders(&s, q, 0.5, 0.9);
+            assert_orders(&s, q, 0.8, 0.95);
         }
     }
 }
 
-/// Valence-irregular meshes (valences 3–9+): the default adaptive scheme converges, RMS order
-/// ≥ 0.9 for H and K and the max error converging too.
+/// Valence-irregular meshes (valences 3–9+): with the default adaptive scheme H and K converge
+/// at order 1 in max and RMS error.
 #[test]
 fn irregular_meshes_converge_with_the_default_scheme() {
     irregular(false);
@@ -120,7 +114,7 @@ fn irregular_meshes_finer_levels() {
 /// underdetermined): its H error does not converge, which is why the default is adaptive.
 #[test]
 fn paper_scheme_stalls_on_irregular_meshes() {
-    for shape in [Shape::Sphere, Shape::Ellipsoid] {
+    for shape in Shape::ALL {
         let paper = run(shape, Family::Irregular, &FitOptions::paper(), false);
         let adaptive = run(shape, Family::Irregular, &FitOptions::default(), false);
         let (pmax, prms) = paper.order(H);

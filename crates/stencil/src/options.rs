@@ -37,8 +37,9 @@ pub struct FitOptions {
     /// one-ring's *whitened* normal matrix exceeds this (or the fit is rank deficient). Whitening
     /// (`q ↦ Σ^{-1/2} q`, which leaves the fitted surface unchanged by Lemma 4.1) makes the test
     /// blind to mere anisotropy: regular grids keep their one-ring fits. Default `1e3`: on
-    /// jittered ellipsoids it turns the max-error order of H and K from about 0.8 (threshold
-    /// `1e4`) into about 1.2, extending about 13% of the vertices.
+    /// jittered spheres, ellipsoids and tori (icosphere levels 3–7, tori 32×16–512×256) it raises
+    /// the max-error orders of Δf, □f, H and K from 0.68–0.87 (threshold `1e4`, almost no vertex
+    /// extended) to 0.89–0.95, extending 13–17% of the vertices.
     pub max_condition: f64,
     /// Always use the SVD path (for testing the fast path against it).
     pub force_svd: bool,
