@@ -131,3 +131,59 @@ fn paper_scheme_stalls_on_irregular_meshes() {
         assert!(last_a.errors[H].max * 3.0 < last_p.errors[H].max);
     }
 }
+
+/// Principal curvatures and directions against the exact ones on the jittered torus (no
+/// umbilics: k2 = −1/r = −2.5 while k1 ∈ [−0.71, 1.67]). Directions are compared up to sign
+/// by `|d_fit × d_exact|` (the sine of the angle). Measured: k1, k2 max-error order 0.89;
+/// direction order 0.94 (max), 1.05 (RMS); worst direction error 0.020 at 512×256.
+#[test]
+fn principal_curvatures_and_directions_converge_on_the_torus() {
+    use quadfit::convergence::{fitted_order, study_mesh};
+    use quadfit::mesh::Connectivity;
+    use quadfit::stencil::compute_stencils;
+    let shape = Shape::Torus;
+    let surface = shape.surface();
+    let (mut h, mut k_err, mut d_err) = (Vec::new(), Vec::new(), Vec::new());
+    for level in shape.study_levels(false) {
+        let mesh = study_mesh(shape, Family::Jittered, level, 1000 + level as u64);
+        let conn = Connectivity::build(&mesh).unwrap();
+        let st = compute_stencils(&mesh, &conn, &FitOptions::default());
+        let (mut kmax, mut dmax, mut dsum) = (0.0f64, 0.0f64, 0.0);
+        for (v, info) in st.vertices().iter().enumerate() {
+            let p = mesh.position(v);
+            let (k1, k2) = surface.principal_curvatures(p);
+            let [f1, f2] = info.principal_curvatures;
+            kmax = kmax.max((f1 - k1).abs()).max((f2 - k2).abs());
+            let (e1, _) = surface.principal_directions(p);
+            let d = info.principal_directions[0];
+            let cross = [
+                d[1] * e1[2] - d[2] * e1[1],
+                d[2] * e1[0] - d[0] * e1[2],
+                d[0] * e1[1] - d[1] * e1[0],
+            ];
+            let sine = (cross[0] * cross[0] + cross[1] * cross[1] + cross[2] * cross[2]).sqrt();
+            dmax = dmax.max(sine);
+            dsum += sine * sine;
+        }
+        h.push(quadfit::mesh::shapes::edge_length_stats(&mesh).2);
+        k_err.push(kmax);
+        d_err.push((dmax, (dsum / mesh.vertex_count() as f64).sqrt()));
+    }
+    let k_order = fitted_order(&h, &k_err);
+    let d_max_order = fitted_order(&h, &d_err.iter().map(|e| e.0).collect::<Vec<_>>());
+    let d_rms_order = fitted_order(&h, &d_err.iter().map(|e| e.1).collect::<Vec<_>>());
+    assert!(k_order >= 0.8, "k1/k2 max-error order {k_order:.2}");
+    assert!(
+        d_max_order >= 0.8,
+        "direction max-error order {d_max_order:.2}"
+    );
+    assert!(
+        d_rms_order >= 0.95,
+        "direction RMS-error order {d_rms_order:.2}"
+    );
+    assert!(
+        d_err.last().unwrap().0 < 0.2,
+        "worst direction error {:?}",
+        d_err.last()
+    );
+}
