@@ -1,0 +1,1 @@
+//! Classical baselines: cotangent Laplacian with mixed Voronoi areas, angle-deficit Gaussian curvature.
