@@ -46,7 +46,9 @@ mod vertex;
 
 pub use fit::FitMethod;
 pub use geometry::{Derivatives, FundamentalForms};
-pub use mesh_pass::{compute_stencils, MeshStencils, VertexCurvature, VertexStatus, VertexStencil};
+pub use mesh_pass::{
+    compute_stencils, MeshStencils, RefreshError, VertexCurvature, VertexStatus, VertexStencil,
+};
 pub use options::{FitOptions, Scheme};
 pub use parametrization::Parametrization;
 pub use vertex::{fit_vertex, FitError, Neighborhood, StencilWeights, VertexFit, VertexGeometry};

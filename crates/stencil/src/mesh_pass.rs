@@ -113,6 +113,18 @@ pub struct MeshStencils {
     diamond: Vec<[f64; 3]>,
     vertices: Vec<VertexCurvature>,
     boundary: Vec<bool>,
+    plans: Vec<Option<FitPlan>>,
+    options: FitOptions,
+}
+
+/// [`MeshStencils::refresh`] was given a mesh that does not match the stencils.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("the stencils were computed for {expected} vertices, the mesh has {found}")]
+pub struct RefreshError {
+    /// Vertex count of the stencils.
+    pub expected: usize,
+    /// Vertex count of the mesh given.
+    pub found: usize,
 }
 
 /// One vertex's stencil, borrowed from [`MeshStencils`].
@@ -284,9 +296,37 @@ pub fn compute_stencils(mesh: &TriMesh, conn: &Connectivity, opts: &FitOptions) 
             .map(|k| *k == VertexKind::Boundary)
             .collect(),
         offsets,
+        plans,
+        options: *opts,
     };
-    fill_blocks(mesh, conn, opts, &plans, &mut out);
+    fill_blocks(mesh, conn, &mut out);
     out
+}
+
+impl MeshStencils {
+    /// Re-fits every vertex for new positions of the same mesh (same faces, same
+    /// `Connectivity`), keeping each vertex's neighbourhood as planned when the stencils were
+    /// computed, so the stencil indices — the sparsity pattern — do not change. Writes into the
+    /// existing arrays: no per-vertex allocation, only a few per call (one work list and one
+    /// scratch buffer per rayon task).
+    ///
+    /// The result equals [`compute_stencils`] on the moved mesh bit for bit whenever the adaptive
+    /// scheme would plan the same neighbourhoods there (always for [`Scheme::Paper`]).
+    pub fn refresh(&mut self, mesh: &TriMesh, conn: &Connectivity) -> Result<(), RefreshError> {
+        if mesh.vertex_count() != self.vertex_count() {
+            return Err(RefreshError {
+                expected: self.vertex_count(),
+                found: mesh.vertex_count(),
+            });
+        }
+        fill_blocks(mesh, conn, self);
+        Ok(())
+    }
+
+    /// The options the stencils were computed with.
+    pub fn options(&self) -> &FitOptions {
+        &self.options
+    }
 }
 
 /// A block of consecutive vertices with its slices of the output arrays.
@@ -304,14 +344,8 @@ fn take<'a, T>(rest: &mut &'a mut [T], len: usize) -> &'a mut [T] {
     head
 }
 
-fn fill_blocks(
-    mesh: &TriMesh,
-    conn: &Connectivity,
-    opts: &FitOptions,
-    plans: &[Option<FitPlan>],
-    out: &mut MeshStencils,
-) {
-    let offsets = &out.offsets;
+fn fill_blocks(mesh: &TriMesh, conn: &Connectivity, out: &mut MeshStencils) {
+    let (offsets, plans, opts) = (&out.offsets, &out.plans, &out.options);
     let (mut ind, mut lap, mut gh, mut grad, mut dia) = (
         &mut out.indices[..],
         &mut out.laplace[..],

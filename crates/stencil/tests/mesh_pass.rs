@@ -165,3 +165,36 @@ fn isolated_and_coincident_vertices_give_zeros_not_nan() {
         assert!(st.laplace_weights().iter().all(|w| w.is_finite()));
     }
 }
+
+/// Moving the vertices and refreshing gives what a fresh computation gives, bit for bit, when
+/// the neighbourhood plan is unchanged (always with the paper scheme; checked for adaptive).
+#[test]
+fn refresh_equals_fresh_computation() {
+    let mesh = irregular_sphere();
+    let conn = Connectivity::build(&mesh).unwrap();
+    let moved: Vec<[f64; 3]> = mesh
+        .positions()
+        .iter()
+        .map(|p| [1.1 * p[0], 0.9 * p[1] + 0.01 * p[0], p[2] * (1.0 + 0.05 * p[0])])
+        .collect();
+    let mut moved_mesh = mesh.clone();
+    moved_mesh.set_positions(moved).unwrap();
+    for opts in [FitOptions::paper(), FitOptions::default()] {
+        let mut refreshed = compute_stencils(&mesh, &conn, &opts);
+        refreshed.refresh(&moved_mesh, &conn).unwrap();
+        let fresh = compute_stencils(&moved_mesh, &conn, &opts);
+        if fresh.offsets() != refreshed.offsets() {
+            // The adaptive plan changed with the geometry: the refreshed stencils keep the old
+            // pattern by design, so only the paper scheme must match.
+            assert_eq!(opts.scheme, quadfit_stencil::Scheme::Adaptive);
+            continue;
+        }
+        assert_eq!(fresh.indices(), refreshed.indices());
+        assert_eq!(bits(fresh.laplace_weights()), bits(refreshed.laplace_weights()));
+        assert_eq!(bits(fresh.gh_weights()), bits(refreshed.gh_weights()));
+        assert_eq!(bits(&fresh.mean_curvatures()), bits(&refreshed.mean_curvatures()));
+    }
+    let mut st = compute_stencils(&mesh, &conn, &FitOptions::paper());
+    let small = icosphere(1, 1.0);
+    assert!(st.refresh(&small, &Connectivity::build(&small).unwrap()).is_err());
+}
