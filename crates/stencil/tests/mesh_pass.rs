@@ -175,7 +175,13 @@ fn refresh_equals_fresh_computation() {
     let moved: Vec<[f64; 3]> = mesh
         .positions()
         .iter()
-        .map(|p| [1.1 * p[0], 0.9 * p[1] + 0.01 * p[0], p[2] * (1.0 + 0.05 * p[0])])
+        .map(|p| {
+            [
+                1.1 * p[0],
+                0.9 * p[1] + 0.01 * p[0],
+                p[2] * (1.0 + 0.05 * p[0]),
+            ]
+        })
         .collect();
     let mut moved_mesh = mesh.clone();
     moved_mesh.set_positions(moved).unwrap();
@@ -190,11 +196,19 @@ fn refresh_equals_fresh_computation() {
             continue;
         }
         assert_eq!(fresh.indices(), refreshed.indices());
-        assert_eq!(bits(fresh.laplace_weights()), bits(refreshed.laplace_weights()));
+        assert_eq!(
+            bits(fresh.laplace_weights()),
+            bits(refreshed.laplace_weights())
+        );
         assert_eq!(bits(fresh.gh_weights()), bits(refreshed.gh_weights()));
-        assert_eq!(bits(&fresh.mean_curvatures()), bits(&refreshed.mean_curvatures()));
+        assert_eq!(
+            bits(&fresh.mean_curvatures()),
+            bits(&refreshed.mean_curvatures())
+        );
     }
     let mut st = compute_stencils(&mesh, &conn, &FitOptions::paper());
     let small = icosphere(1, 1.0);
-    assert!(st.refresh(&small, &Connectivity::build(&small).unwrap()).is_err());
+    assert!(st
+        .refresh(&small, &Connectivity::build(&small).unwrap())
+        .is_err());
 }
