@@ -43,17 +43,23 @@ impl CsrView<'_> {
             path: path.display().to_string(),
             source,
         };
-        let mut w = BufWriter::new(std::fs::File::create(path).map_err(io)?);
-        writeln!(w, "%%MatrixMarket matrix coordinate real general").map_err(io)?;
-        writeln!(w, "% written by quadfit").map_err(io)?;
-        writeln!(w, "{} {} {}", self.nrows(), self.ncols(), self.nnz()).map_err(io)?;
+        let file = std::fs::File::create(path).map_err(io)?;
+        self.write_matrix_market_to(file).map_err(io)
+    }
+
+    /// [`CsrView::write_matrix_market`] into any writer (buffered here).
+    pub fn write_matrix_market_to(&self, w: impl Write) -> std::io::Result<()> {
+        let mut w = BufWriter::new(w);
+        writeln!(w, "%%MatrixMarket matrix coordinate real general")?;
+        writeln!(w, "% written by quadfit")?;
+        writeln!(w, "{} {} {}", self.nrows(), self.ncols(), self.nnz())?;
         for i in 0..self.nrows() {
             let (cols, vals) = self.row(i);
             for (&j, &v) in cols.iter().zip(vals) {
-                writeln!(w, "{} {} {}", i + 1, j + 1, v).map_err(io)?;
+                writeln!(w, "{} {} {}", i + 1, j + 1, v)?;
             }
         }
-        w.flush().map_err(io)
+        w.flush()
     }
 }
 

@@ -1,4 +1,5 @@
-//! The `quadfit` command: mesh inspection (`info`) and per-vertex curvature (`curvature`).
+//! The `quadfit` command: mesh inspection (`info`), per-vertex curvature (`curvature`) and
+//! operator assembly (`assemble`).
 //!
 //! Exit codes: `0` on success; `2` on any error (unreadable mesh, topology that the
 //! requested computation cannot handle, output that cannot be written, bad arguments). Errors
@@ -6,12 +7,14 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+mod assemble;
 mod curvature;
 mod error;
 mod format;
 mod info;
 mod load;
 mod manifold;
+mod output;
 
 use std::process::ExitCode;
 
@@ -32,6 +35,8 @@ enum Command {
     Info(info::InfoArgs),
     /// Compute per-vertex H, K, k1, k2 and normals and write them as PLY or CSV.
     Curvature(curvature::CurvatureArgs),
+    /// Assemble a global operator (Δ, □, ∇, ◇) and write it as a Matrix Market file.
+    Assemble(assemble::AssembleArgs),
 }
 
 fn main() -> ExitCode {
@@ -39,6 +44,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Info(args) => info::run(&args),
         Command::Curvature(args) => curvature::run(&args),
+        Command::Assemble(args) => assemble::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

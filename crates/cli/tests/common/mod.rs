@@ -22,6 +22,15 @@ pub fn quadfit(args: &[&str]) -> Output {
         .expect("the quadfit binary runs")
 }
 
+/// Runs the built `quadfit` binary with `RAYON_NUM_THREADS` set.
+pub fn quadfit_with_threads(threads: usize, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_quadfit"))
+        .env("RAYON_NUM_THREADS", threads.to_string())
+        .args(args)
+        .output()
+        .expect("the quadfit binary runs")
+}
+
 /// `path` as `&str` (test paths are UTF-8).
 pub fn s(path: &Path) -> &str {
     path.to_str().expect("UTF-8 path")
