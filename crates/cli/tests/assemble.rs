@@ -83,10 +83,7 @@ fn outputs_do_not_depend_on_the_thread_count() {
         }
         files.push([mtx, csv, ply].map(|p| std::fs::read(p).unwrap()));
     }
-    for k in 0..3 {
-        assert_eq!(
-            files[0][k], files[1][k],
-            "output {k} differs between 1 and 2 threads"
-        );
+    for (k, (one, two)) in files[0].iter().zip(&files[1]).enumerate() {
+        assert_eq!(one, two, "output {k} differs between 1 and 2 threads");
     }
 }
