@@ -36,70 +36,13 @@
 //! * a vertex whose mixed area is zero (isolated, or only on skipped faces) gets `H = 0` and
 //!   `K = 0`.
 
+use crate::CsrMatrix;
 use quadfit_mesh::{TriMesh, Vec3};
 use std::f64::consts::{PI, TAU};
 
 /// Bound on `|cot θ|` in [`cotangent_laplacian`] and [`cotan_mean_curvature`]: angles within
 /// about `1e-5` rad of `0` or `π` are clamped (`arccot(1e5) ≈ 1e-5`).
 pub const COT_CLAMP: f64 = 1e5;
-
-/// A plain compressed-sparse-row matrix: row `i` holds the columns `col_idx[row_ptr[i]..row_ptr[i+1]]`
-/// (strictly increasing, the diagonal always present) with the values at the same positions.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct CotanCsr {
-    /// Row offsets, `n + 1` entries, `row_ptr[0] = 0`, `row_ptr[n] = nnz`.
-    pub row_ptr: Vec<usize>,
-    /// Column index of each stored entry, sorted within each row.
-    pub col_idx: Vec<usize>,
-    /// Value of each stored entry.
-    pub values: Vec<f64>,
-}
-
-impl CotanCsr {
-    /// Number of rows (= columns; the matrix is square).
-    pub fn dim(&self) -> usize {
-        self.row_ptr.len().saturating_sub(1)
-    }
-
-    /// Number of stored entries.
-    pub fn nnz(&self) -> usize {
-        self.values.len()
-    }
-
-    /// Entry `(i, j)`, `0.0` if not stored or out of range (binary search in row `i`).
-    pub fn get(&self, i: usize, j: usize) -> f64 {
-        if i >= self.dim() {
-            return 0.0;
-        }
-        let (s, e) = (self.row_ptr[i], self.row_ptr[i + 1]);
-        match self.col_idx[s..e].binary_search(&j) {
-            Ok(k) => self.values[s + k],
-            Err(_) => 0.0,
-        }
-    }
-
-    /// `y = A x`, `y_i = Σ_k values[k] · x[col_idx[k]]` over row `i`.
-    ///
-    /// # Panics
-    /// If `x.len() != self.dim()`.
-    pub fn mul_vec(&self, x: &[f64]) -> Vec<f64> {
-        assert_eq!(
-            x.len(),
-            self.dim(),
-            "CotanCsr::mul_vec: vector length does not match the matrix"
-        );
-        self.row_ptr
-            .windows(2)
-            .map(|w| {
-                self.col_idx[w[0]..w[1]]
-                    .iter()
-                    .zip(&self.values[w[0]..w[1]])
-                    .map(|(&j, &a)| a * x[j])
-                    .sum()
-            })
-            .collect()
-    }
-}
 
 /// Geometry of one face `[a, b, c]`, corner `k` at `idx[k]`, shared by every function here.
 struct Corners {
@@ -177,7 +120,7 @@ impl Corners {
     }
 }
 
-/// The cotangent Laplacian `L` (negative semi-definite, rows summing to zero), as [`CotanCsr`]:
+/// The cotangent Laplacian `L` (negative semi-definite, rows summing to zero), as a [`CsrMatrix`]:
 ///
 /// * `L_ij = ½ (cot α_ij + cot β_ij)` for every edge `ij`, with `α_ij`, `β_ij` the angles
 ///   opposite the edge in its (one or two, or more where non-manifold) used faces;
@@ -190,7 +133,7 @@ impl Corners {
 /// [`COT_CLAMP`] (module docs).
 ///
 /// Cost `O(F)` time (plus sorting each row's few entries), one buffer of `6F + N` entries.
-pub fn cotangent_laplacian(mesh: &TriMesh) -> CotanCsr {
+pub fn cotangent_laplacian(mesh: &TriMesh) -> CsrMatrix {
     let n = mesh.vertex_count();
     // Pass 1: slots per row (one for the diagonal, two per used face corner).
     let mut start = vec![0usize; n + 1];
@@ -255,11 +198,9 @@ pub fn cotangent_laplacian(mesh: &TriMesh) -> CotanCsr {
         values[diag_pos] = -off_sum;
         row_ptr.push(col_idx.len());
     }
-    CotanCsr {
-        row_ptr,
-        col_idx,
-        values,
-    }
+    let n = mesh.vertex_count();
+    CsrMatrix::try_new(n, n, row_ptr, col_idx, values)
+        .expect("rows are built sorted with the diagonal, indices below n")
 }
 
 /// Mixed Voronoi areas `A_i` (Meyer, Desbrun, Schröder, Barr 2003, Fig. 4): each used face of
@@ -367,7 +308,7 @@ pub fn angle_deficit_gaussian_curvature(mesh: &TriMesh) -> Vec<f64> {
             }
         }
     }
-    let boundary = boundary_vertex_mask(mesh);
+    let boundary = mesh.boundary_vertex_mask();
     (0..n)
         .map(|v| {
             if area[v] <= 0.0 {
@@ -382,42 +323,6 @@ pub fn angle_deficit_gaussian_curvature(mesh: &TriMesh) -> Vec<f64> {
             }
         })
         .collect()
-}
-
-/// `true` for every vertex on an undirected edge used by exactly one face. Edges are bucketed
-/// by their smaller endpoint (counting sort, `O(F)`), each bucket sorted.
-fn boundary_vertex_mask(mesh: &TriMesh) -> Vec<bool> {
-    let n = mesh.vertex_count();
-    let edges = || {
-        mesh.faces().iter().flat_map(|&[a, b, c]| {
-            [(a, b), (b, c), (c, a)].map(|(p, q)| (p.min(q) as usize, p.max(q) as usize))
-        })
-    };
-    let mut start = vec![0usize; n + 1];
-    for (lo, _) in edges() {
-        start[lo + 1] += 1;
-    }
-    for v in 0..n {
-        start[v + 1] += start[v];
-    }
-    let mut cursor = start.clone();
-    let mut other = vec![0usize; start[n]];
-    for (lo, hi) in edges() {
-        other[cursor[lo]] = hi;
-        cursor[lo] += 1;
-    }
-    let mut mask = vec![false; n];
-    for v in 0..n {
-        let bucket = &mut other[start[v]..start[v + 1]];
-        bucket.sort_unstable();
-        for run in bucket.chunk_by(|p, q| p == q) {
-            if run.len() == 1 {
-                mask[v] = true;
-                mask[run[0]] = true;
-            }
-        }
-    }
-    mask
 }
 
 #[cfg(test)]
@@ -452,21 +357,5 @@ mod tests {
         .unwrap();
         let a = mixed_voronoi_areas(&m);
         assert!((a[0] - 0.25).abs() < 1e-15 && (a[1] - 0.125).abs() < 1e-15);
-    }
-
-    #[test]
-    fn boundary_mask_of_two_triangles() {
-        let v = vec![
-            [0.0, 0.0, 0.0],
-            [1.0, 0.0, 0.0],
-            [1.0, 1.0, 0.0],
-            [0.0, 1.0, 0.0],
-            [5.0; 3],
-        ];
-        let m = TriMesh::new(v, vec![[0, 1, 2], [0, 2, 3]]).unwrap();
-        assert_eq!(
-            boundary_vertex_mask(&m),
-            vec![true, true, true, true, false]
-        );
     }
 }

@@ -7,8 +7,9 @@
 
 use quadfit_assembly::cotan::{
     angle_deficit_gaussian_curvature, cotan_mean_curvature, cotangent_laplacian,
-    mixed_voronoi_areas, CotanCsr, COT_CLAMP,
+    mixed_voronoi_areas, COT_CLAMP,
 };
+use quadfit_assembly::CsrView;
 use quadfit_mesh::shapes::{
     edge_length_stats, ellipsoid_mesh, graph_grid, icosphere, jitter, torus_grid,
     valence_irregular, Ellipsoid, GraphSurface, IrregularOptions, Sphere, SplitMix64, Surface,
@@ -134,8 +135,8 @@ fn max_rms(err: &[f64]) -> (f64, f64) {
     (max, rms)
 }
 
-fn dense_row_sums(l: &CotanCsr) -> Vec<f64> {
-    l.mul_vec(&vec![1.0; l.dim()])
+fn dense_row_sums(l: &CsrView) -> Vec<f64> {
+    l.mul_vec(&vec![1.0; l.nrows()])
 }
 
 fn is_closed(mesh: &TriMesh) -> bool {
@@ -154,28 +155,29 @@ fn laplacian_rows_sum_to_zero_and_it_is_symmetric_with_sorted_rows() {
     ];
     for mesh in &meshes {
         let l = cotangent_laplacian(mesh);
-        assert_eq!(l.dim(), mesh.vertex_count());
-        assert_eq!(l.row_ptr.len(), mesh.vertex_count() + 1);
-        assert_eq!(*l.row_ptr.last().unwrap(), l.nnz());
-        assert_eq!(l.col_idx.len(), l.nnz());
-        let scale = l.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let l = l.view();
+        assert_eq!(l.nrows(), mesh.vertex_count());
+        assert_eq!(l.row_ptr().len(), mesh.vertex_count() + 1);
+        assert_eq!(*l.row_ptr().last().unwrap(), l.nnz());
+        assert_eq!(l.col_idx().len(), l.nnz());
+        let scale = l.values().iter().fold(0.0f64, |m, v| m.max(v.abs()));
         for (i, s) in dense_row_sums(&l).iter().enumerate() {
             assert!(s.abs() <= 1e-13 * scale, "row {i} sums to {s}");
         }
-        for i in 0..l.dim() {
-            let cols = &l.col_idx[l.row_ptr[i]..l.row_ptr[i + 1]];
+        for i in 0..l.nrows() {
+            let cols = &l.col_idx()[l.row_ptr()[i]..l.row_ptr()[i + 1]];
             assert!(cols.windows(2).all(|w| w[0] < w[1]), "row {i} not sorted");
             assert!(cols.contains(&i), "row {i} lacks its diagonal");
-            for k in l.row_ptr[i]..l.row_ptr[i + 1] {
-                let j = l.col_idx[k];
-                assert_eq!(l.values[k], l.get(j, i), "L[{i},{j}] != L[{j},{i}]");
+            for k in l.row_ptr()[i]..l.row_ptr()[i + 1] {
+                let j = l.col_idx()[k];
+                assert_eq!(l.values()[k], l.get(j, i), "L[{i},{j}] != L[{j},{i}]");
             }
         }
         // Negative semi-definite: −fᵀLf is the Dirichlet energy of the piecewise-linear
         // interpolant of f (obtuse triangles and negative weights included).
         let mut rng = SplitMix64::new(42);
         for _ in 0..5 {
-            let f: Vec<f64> = (0..l.dim()).map(|_| rng.next_f64() - 0.5).collect();
+            let f: Vec<f64> = (0..l.nrows()).map(|_| rng.next_f64() - 0.5).collect();
             let q: f64 = f.iter().zip(&l.mul_vec(&f)).map(|(a, b)| a * b).sum();
             assert!(q <= 1e-12, "fᵀLf = {q} > 0");
         }
@@ -198,6 +200,7 @@ fn laplacian_annihilates_linear_functions_on_a_jittered_plane() {
         .count();
     assert!(obtuse > 20, "only {obtuse} obtuse triangles");
     let l = cotangent_laplacian(&mesh);
+    let l = l.view();
     let f: Vec<f64> = mesh
         .positions()
         .iter()
@@ -207,7 +210,7 @@ fn laplacian_annihilates_linear_functions_on_a_jittered_plane() {
     let mut checked = 0;
     for (i, &inside) in interior.iter().enumerate() {
         if inside {
-            let scale: f64 = l.values[l.row_ptr[i]..l.row_ptr[i + 1]]
+            let scale: f64 = l.values()[l.row_ptr()[i]..l.row_ptr()[i + 1]]
                 .iter()
                 .map(|v| v.abs())
                 .sum();
@@ -239,6 +242,7 @@ fn mean_curvature_matches_the_assembled_matrix() {
     // H_i = ½ n_i · (M⁻¹ L x)_i with L from the CSR matrix and n_i the area-weighted normal.
     let mesh = irregular_sphere(3);
     let l = cotangent_laplacian(&mesh);
+    let l = l.view();
     let a = mixed_voronoi_areas(&mesh);
     let lx: Vec<Vec<f64>> = (0..3)
         .map(|c| l.mul_vec(&mesh.positions().iter().map(|p| p[c]).collect::<Vec<_>>()))
@@ -412,25 +416,26 @@ fn degenerate_faces_and_isolated_vertices_give_finite_output() {
     ];
     let mesh = TriMesh::new(v, f).unwrap();
     let l = cotangent_laplacian(&mesh);
+    let l = l.view();
     let a = mixed_voronoi_areas(&mesh);
     let h = cotan_mean_curvature(&mesh);
     let k = angle_deficit_gaussian_curvature(&mesh);
-    assert!(l.values.iter().all(|x| x.is_finite()));
+    assert!(l.values().iter().all(|x| x.is_finite()));
     assert!(a.iter().chain(&h).chain(&k).all(|x| x.is_finite()));
     // Clamp: |L_ij| ≤ ½ · 2 · COT_CLAMP and the sliver hits the clamp.
     assert!(l
-        .values
+        .values()
         .iter()
         .enumerate()
         .filter(|&(k, _)| {
-            let row = l.row_ptr.partition_point(|&p| p <= k) - 1;
-            l.col_idx[k] != row
+            let row = l.row_ptr().partition_point(|&p| p <= k) - 1;
+            l.col_idx()[k] != row
         })
         .all(|(_, v)| v.abs() <= COT_CLAMP));
     // Edge 0–1: cot 45° = 1 in face [0, 1, 2], the clamped −COT_CLAMP in the sliver.
     assert!((l.get(0, 1) - 0.5 * (1.0 - COT_CLAMP)).abs() < 1e-6);
     // Isolated vertex: diagonal-only zero row, zero area, H = K = 0.
-    assert_eq!(&l.col_idx[l.row_ptr[4]..l.row_ptr[5]], &[4]);
+    assert_eq!(&l.col_idx()[l.row_ptr()[4]..l.row_ptr()[5]], &[4]);
     assert_eq!(l.get(4, 4), 0.0);
     assert_eq!((a[4], h[4], k[4]), (0.0, 0.0, 0.0));
     // Vertices only on zero-area faces: zero area, H = K = 0.
@@ -450,7 +455,8 @@ fn degenerate_faces_and_isolated_vertices_give_finite_output() {
     ] {
         let n = mesh.vertex_count();
         let l = cotangent_laplacian(&mesh);
-        assert_eq!((l.dim(), l.nnz()), (n, n));
+        let l = l.view();
+        assert_eq!((l.nrows(), l.nnz()), (n, n));
         assert_eq!(mixed_voronoi_areas(&mesh), vec![0.0; n]);
         assert_eq!(cotan_mean_curvature(&mesh), vec![0.0; n]);
         assert_eq!(angle_deficit_gaussian_curvature(&mesh), vec![0.0; n]);

@@ -8,6 +8,7 @@
 use std::path::PathBuf;
 
 use clap::ValueEnum;
+use quadfit_assembly::cotan::cotangent_laplacian;
 use quadfit_assembly::{CsrMatrix, Operators};
 use quadfit_mesh::Connectivity;
 use quadfit_stencil::FitOptions;
@@ -27,6 +28,8 @@ pub enum OperatorArg {
     Grad,
     /// Second tangential operator ◇, stacked 3N×N.
     Diamond,
+    /// The classical cotangent Laplacian `L` (N×N, negative semi-definite), for comparison.
+    Cotan,
 }
 
 /// Arguments of `quadfit assemble`.
@@ -55,12 +58,13 @@ pub fn run(args: &AssembleArgs) -> Result<(), CliError> {
         source,
     })?;
     let opts = FitOptions::default().with_scheme(args.scheme.scheme());
-    let ops = Operators::assemble(&mesh, &conn, &opts);
+    let assemble = || Operators::assemble(&mesh, &conn, &opts);
     let matrix: CsrMatrix = match args.op {
-        OperatorArg::Laplace => ops.laplace().to_owned(),
-        OperatorArg::Gh => ops.gh().to_owned(),
-        OperatorArg::Grad => ops.grad_stacked(),
-        OperatorArg::Diamond => ops.diamond_stacked(),
+        OperatorArg::Laplace => assemble().laplace().to_owned(),
+        OperatorArg::Gh => assemble().gh().to_owned(),
+        OperatorArg::Grad => assemble().grad_stacked(),
+        OperatorArg::Diamond => assemble().diamond_stacked(),
+        OperatorArg::Cotan => cotangent_laplacian(&mesh),
     };
     let m = matrix.view();
     write_atomically(&args.output, |w| {

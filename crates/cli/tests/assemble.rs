@@ -40,7 +40,7 @@ fn every_operator_is_written_with_its_shape() {
         assert!(out.status.success(), "{op}: {}", stderr(&out));
         let m = CsrMatrix::read_matrix_market(&out_path).unwrap();
         assert_eq!((m.view().nrows(), m.view().ncols()), (rows, n), "{op}");
-        if op == "laplace" {
+        if op == "laplace" || op == "cotan" {
             // Δ 1 = 0 and Δ z ≈ 2 H n_z: on a torus the z-coordinate's Laplacian is bounded.
             let y = m.view().mul_vec(&vec![1.0; n]);
             assert!(y.iter().all(|v| v.abs() < 1e-9));

@@ -216,6 +216,19 @@ impl TriMesh {
             .collect()
     }
 
+    /// `true` for every vertex on a boundary edge (an undirected edge used by exactly one face).
+    /// Works on non-manifold meshes too.
+    pub fn boundary_vertex_mask(&self) -> Vec<bool> {
+        let mut on_boundary = vec![false; self.vertex_count()];
+        for ((a, b), faces) in self.edges_with_face_counts() {
+            if faces == 1 {
+                on_boundary[a as usize] = true;
+                on_boundary[b as usize] = true;
+            }
+        }
+        on_boundary
+    }
+
     /// Lengths of all unique undirected edges, in the order of
     /// [`TriMesh::edges_with_face_counts`].
     pub fn edge_lengths(&self) -> Vec<f64> {
@@ -257,6 +270,22 @@ mod tests {
             })
         );
         assert_eq!(m.positions(), tri().as_slice());
+    }
+
+    #[test]
+    fn boundary_mask_of_two_triangles() {
+        let v = vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [5.0; 3],
+        ];
+        let m = TriMesh::new(v, vec![[0, 1, 2], [0, 2, 3]]).unwrap();
+        assert_eq!(
+            m.boundary_vertex_mask(),
+            vec![true, true, true, true, false]
+        );
     }
 
     #[test]

@@ -2,7 +2,6 @@
 
 use super::rng::SplitMix64;
 use super::shape_operator::tangent_frame;
-use super::stats::boundary_vertex_mask;
 use super::Surface;
 use crate::{TriMesh, Vec3};
 
@@ -23,7 +22,7 @@ use crate::{TriMesh, Vec3};
 pub fn jitter(mesh: &TriMesh, surface: &dyn Surface, fraction: f64, seed: u64) -> TriMesh {
     let mut rng = SplitMix64::new(seed);
     let shortest = shortest_incident_edges(mesh);
-    let fixed = boundary_vertex_mask(mesh);
+    let fixed = mesh.boundary_vertex_mask();
     let positions = mesh
         .positions()
         .iter()

@@ -33,18 +33,6 @@ pub fn edge_length_stats(mesh: &TriMesh) -> (f64, f64, f64) {
     (min, mean, max)
 }
 
-/// `true` for every vertex on a boundary edge (an undirected edge used by exactly one face).
-pub(crate) fn boundary_vertex_mask(mesh: &TriMesh) -> Vec<bool> {
-    let mut on_boundary = vec![false; mesh.vertex_count()];
-    for ((a, b), faces) in mesh.edges_with_face_counts() {
-        if faces == 1 {
-            on_boundary[a as usize] = true;
-            on_boundary[b as usize] = true;
-        }
-    }
-    on_boundary
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -55,7 +43,7 @@ mod tests {
         let mesh = TriMesh::new(v, vec![[0, 1, 2]]).unwrap();
         assert_eq!(vertex_valences(&mesh), vec![2, 2, 2]);
         assert_eq!(edge_length_stats(&mesh), (3.0, 4.0, 5.0));
-        assert_eq!(boundary_vertex_mask(&mesh), vec![true; 3]);
+        assert_eq!(mesh.boundary_vertex_mask(), vec![true; 3]);
     }
 
     #[test]
