@@ -7,6 +7,7 @@
 //! the maximum edge length (the mean is reported too). The order is the least-squares slope of
 //! `log(error)` against `log(h)`.
 
+use quadfit_assembly::cotan::{angle_deficit_gaussian_curvature, cotan_mean_curvature};
 use quadfit_mesh::shapes::{
     ellipsoid_mesh, icosphere, jitter, torus_grid, valence_irregular, Ellipsoid, IrregularOptions,
     Sphere, Surface, Torus,
@@ -197,8 +198,19 @@ impl ErrorStats {
     }
 }
 
-/// The measured quantities, in table order.
-pub const QUANTITIES: [&str; 6] = ["normal", "grad_f", "laplace_f", "gh_f", "H", "K"];
+/// The measured quantities, in table order: quadfit's normal, ∇f, Δf, □f, H, K, then the
+/// classical baselines for comparison, cotangent mean curvature and angle-deficit Gaussian
+/// curvature (`quadfit_assembly::cotan`; independent of the fitting scheme).
+pub const QUANTITIES: [&str; 8] = [
+    "normal",
+    "grad_f",
+    "laplace_f",
+    "gh_f",
+    "H",
+    "K",
+    "cotan_H",
+    "deficit_K",
+];
 
 /// Errors of one mesh.
 #[derive(Debug, Clone, PartialEq)]
@@ -210,7 +222,7 @@ pub struct LevelErrors {
     /// Mean edge length.
     pub h_mean: f64,
     /// Errors of each of [`QUANTITIES`], in that order.
-    pub errors: [ErrorStats; 6],
+    pub errors: [ErrorStats; 8],
     /// Vertices whose fit used the 2-ring (adaptive scheme).
     pub extended: usize,
 }
@@ -228,7 +240,7 @@ pub fn measure(mesh: &TriMesh, surface: &dyn Surface, opts: &FitOptions) -> Leve
 pub fn measure_stencils(mesh: &TriMesh, surface: &dyn Surface, st: &MeshStencils) -> LevelErrors {
     let f = TestFunction;
     let values: Vec<f64> = mesh.positions().iter().map(|&p| f.value(p)).collect();
-    let mut errs: [Vec<f64>; 6] = Default::default();
+    let mut errs: [Vec<f64>; 8] = Default::default();
     let mut extended = 0;
     for (v, info) in st.vertices().iter().enumerate() {
         let p = mesh.position(v);
@@ -256,6 +268,12 @@ pub fn measure_stencils(mesh: &TriMesh, surface: &dyn Surface, st: &MeshStencils
         errs[3].push((gh - gh_exact).abs());
         errs[4].push((info.mean_curvature - surface.mean_curvature(p)).abs());
         errs[5].push((info.gaussian_curvature - surface.gaussian_curvature(p)).abs());
+    }
+    let cotan_h = cotan_mean_curvature(mesh);
+    let deficit_k = angle_deficit_gaussian_curvature(mesh);
+    for (v, p) in mesh.positions().iter().enumerate() {
+        errs[6].push((cotan_h[v] - surface.mean_curvature(*p)).abs());
+        errs[7].push((deficit_k[v] - surface.gaussian_curvature(*p)).abs());
     }
     let (_, h_mean, h_max) = quadfit_mesh::shapes::edge_length_stats(mesh);
     LevelErrors {

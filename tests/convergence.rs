@@ -187,3 +187,35 @@ fn principal_curvatures_and_directions_converge_on_the_torus() {
         d_err.last()
     );
 }
+
+/// The point of the project: where quadfit's H and K converge, the cotangent mean curvature and
+/// the angle-deficit Gaussian curvature do not (order < 0.3), on the jittered torus and the
+/// valence-irregular sphere (and ellipsoid). On the regular torus grid they do converge, so the
+/// check can fail.
+#[test]
+fn cotangent_and_angle_deficit_do_not_converge_on_irregular_meshes() {
+    const COTAN_H: usize = 6;
+    const DEFICIT_K: usize = 7;
+    for (shape, family) in [
+        (Shape::Torus, Family::Jittered),
+        (Shape::Sphere, Family::Irregular),
+        (Shape::Ellipsoid, Family::Irregular),
+    ] {
+        let s = run(shape, family, &FitOptions::default(), false);
+        for q in [COTAN_H, DEFICIT_K] {
+            let (max, rms) = s.order(q);
+            assert!(
+                max < 0.3 && rms < 0.3,
+                "{} {} {}: {max:.2}/{rms:.2}",
+                shape.name(),
+                family.name(),
+                QUANTITIES[q]
+            );
+        }
+        for q in [H, K] {
+            assert!(s.order(q).1 >= 0.95);
+        }
+    }
+    let regular = run(Shape::Torus, Family::Regular, &FitOptions::default(), false);
+    assert!(regular.order(COTAN_H).1 >= 0.9 && regular.order(DEFICIT_K).1 >= 0.9);
+}
