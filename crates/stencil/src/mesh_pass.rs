@@ -8,10 +8,10 @@
 //! the result is bit-identical whatever the number of threads.
 
 use crate::vertex::{
-    fan_normal, fit_planned, plan_fit, FitError, FitPlan, FitScratch, Neighborhood, VertexGeometry,
-    WeightSlices,
+    fan_normal, fit_planned, needs_extension, plan_with, FitError, FitPlan, FitScratch,
+    Neighborhood, VertexGeometry, WeightSlices,
 };
-use crate::{FitMethod, FitOptions, Scheme};
+use crate::{FitMethod, FitOptions};
 use quadfit_mesh::{Connectivity, TriMesh, VertexKind};
 use rayon::prelude::*;
 
@@ -221,19 +221,22 @@ struct PointScratch {
 }
 
 impl PointScratch {
-    /// Gathers vertex `v`'s ring positions and (adaptive scheme) its 2-ring candidates.
-    fn gather(&mut self, mesh: &TriMesh, conn: &Connectivity, v: usize, scheme: Scheme) {
+    /// Gathers vertex `v`'s ring positions (and clears the extra points).
+    fn gather_ring(&mut self, mesh: &TriMesh, conn: &Connectivity, v: usize) {
         let p = mesh.positions();
         let ring = conn.one_ring(v).neighbors();
         self.ring.clear();
         self.ring.extend(ring.iter().map(|&j| p[j as usize]));
         self.extra_ids.clear();
         self.extra.clear();
-        if scheme == Scheme::Adaptive {
-            two_ring(conn, v, &mut self.seen, &mut self.extra_ids);
-            self.extra
-                .extend(self.extra_ids.iter().map(|&j| p[j as usize]));
-        }
+    }
+
+    /// Adds vertex `v`'s 2-ring candidates (only the vertices the adaptive scheme extends).
+    fn gather_extra(&mut self, mesh: &TriMesh, conn: &Connectivity, v: usize) {
+        let p = mesh.positions();
+        two_ring(conn, v, &mut self.seen, &mut self.extra_ids);
+        self.extra
+            .extend(self.extra_ids.iter().map(|&j| p[j as usize]));
     }
 
     fn neighborhood<'s>(
@@ -273,8 +276,13 @@ pub fn compute_stencils(mesh: &TriMesh, conn: &Connectivity, opts: &FitOptions) 
     let plans: Vec<Option<FitPlan>> = (0..n)
         .into_par_iter()
         .map_init(PassScratch::default, |s, v| {
-            s.points.gather(mesh, conn, v, opts.scheme);
-            plan_fit(&s.points.neighborhood(mesh, conn, v), opts, &mut s.fit).ok()
+            s.points.gather_ring(mesh, conn, v);
+            let nb = s.points.neighborhood(mesh, conn, v);
+            let extend = needs_extension(&nb, opts, &mut s.fit).ok()?;
+            if extend {
+                s.points.gather_extra(mesh, conn, v);
+            }
+            Some(plan_with(s.points.ring.len(), extend, s.points.extra.len()))
         })
         .collect();
     let mut offsets = Vec::with_capacity(n + 1);
@@ -400,7 +408,10 @@ fn fill_block(
         let Some(plan) = plans[v] else {
             continue; // isolated: stencil [v], zero weight, already initialised
         };
-        s.points.gather(mesh, conn, v, opts.scheme);
+        s.points.gather_ring(mesh, conn, v);
+        if plan.extended {
+            s.points.gather_extra(mesh, conn, v);
+        }
         let ring = conn.one_ring(v).neighbors();
         ids[1..=ring.len()].copy_from_slice(ring);
         if plan.extended {

@@ -27,7 +27,7 @@ fn angle_between(a: Vec3, b: Vec3) -> f64 {
 
 /// Algorithm 3.1 step 1 for the one-ring `ring` (ordered, see `quadfit_mesh::OneRing`) around
 /// `center`; appends `q_1 … q_n` to `out` (the caller has pushed `q_0`). Returns the number of
-/// ring points that are not coincident with the centre.
+/// ring points that are not coincident with the centre. Allocates nothing beyond `out`.
 pub(crate) fn normalized_angle_params(
     center: [f64; 3],
     ring: &[[f64; 3]],
@@ -36,16 +36,18 @@ pub(crate) fn normalized_angle_params(
     out: &mut Vec<[f64; 2]>,
 ) -> usize {
     let c = Vec3::from(center);
-    let d: Vec<Vec3> = ring.iter().map(|&p| Vec3::from(p) - c).collect();
-    let usable: Vec<usize> = (0..d.len())
-        .filter(|&k| d[k].norm() > COINCIDENT_RELATIVE * h)
-        .collect();
-    let m = usable.len();
+    let d = |k: usize| Vec3::from(ring[k]) - c;
+    let usable = || (0..ring.len()).filter(move |&k| d(k).norm() > COINCIDENT_RELATIVE * h);
+    let m = usable().count();
     let pairs = if closed { m } else { m.saturating_sub(1) };
-    let alpha: Vec<f64> = (0..pairs)
-        .map(|j| angle_between(d[usable[j]], d[usable[(j + 1) % m]]))
-        .collect();
-    let total: f64 = alpha.iter().sum();
+    // α_j between the j-th and the next usable neighbour (cyclically for a closed fan).
+    let alphas = || {
+        usable()
+            .zip(usable().skip(1).chain(usable().next()))
+            .take(pairs)
+            .map(|(a, b)| angle_between(d(a), d(b)))
+    };
+    let total: f64 = alphas().sum();
     let scale = if closed && total > 0.0 {
         std::f64::consts::TAU / total
     } else {
@@ -54,11 +56,12 @@ pub(crate) fn normalized_angle_params(
     let start = out.len();
     out.resize(start + ring.len(), [0.0, 0.0]);
     let mut theta = 0.0f64;
-    for (j, &k) in usable.iter().enumerate() {
-        let r = d[k].norm();
+    let mut alpha = alphas();
+    for k in usable() {
+        let r = d(k).norm();
         out[start + k] = [r * theta.cos(), r * theta.sin()];
-        if j < alpha.len() {
-            theta += scale * alpha[j];
+        if let Some(a) = alpha.next() {
+            theta += scale * a;
         }
     }
     m

@@ -205,29 +205,24 @@ fn radius(center: [f64; 3], pts: &[[f64; 3]]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Decides whether the adaptive scheme extends the neighbourhood: fewer than five usable ring
-/// points, or a rank-deficient or ill-conditioned one-ring fit (see [`FitOptions::max_condition`]).
-pub(crate) fn plan_fit(
+/// Whether the adaptive scheme must extend the neighbourhood beyond the one-ring: fewer than
+/// five usable ring points, or a rank-deficient or ill-conditioned one-ring fit (see
+/// [`FitOptions::max_condition`]). Looks at `nb.ring` only, so callers can gather the 2-ring
+/// just for the vertices that need it. Always `false` for [`Scheme::Paper`].
+pub(crate) fn needs_extension(
     nb: &Neighborhood,
     opts: &FitOptions,
     scratch: &mut FitScratch,
-) -> Result<FitPlan, FitError> {
+) -> Result<bool, FitError> {
     if nb.ring.is_empty() {
         return Err(FitError::NoNeighbors);
     }
-    let one_ring = FitPlan {
-        len: 1 + nb.ring.len(),
-        extended: false,
-    };
-    if opts.scheme == Scheme::Paper || nb.extra.is_empty() {
-        return Ok(one_ring);
+    if opts.scheme == Scheme::Paper {
+        return Ok(false);
     }
     let h = radius(nb.center, nb.ring);
     if !(h > 0.0 && h.is_finite()) {
-        return Ok(FitPlan {
-            len: one_ring.len + nb.extra.len(),
-            extended: true,
-        });
+        return Ok(true);
     }
     scratch.params.clear();
     scratch.params.push([0.0, 0.0]);
@@ -237,14 +232,27 @@ pub(crate) fn plan_fit(
         let p = pseudo_inverse(&scaled_normal_matrix(&scratch.params, inv), opts);
         p.method.is_full_rank() && p.condition <= opts.max_condition
     };
-    Ok(if well_posed {
-        one_ring
-    } else {
-        FitPlan {
-            len: one_ring.len + nb.extra.len(),
-            extended: true,
-        }
-    })
+    Ok(!well_posed)
+}
+
+/// The plan for a neighbourhood whose candidate extra points are `extra_len` many: extended
+/// when the one-ring needs it and there is something to add.
+pub(crate) fn plan_with(ring_len: usize, extend: bool, extra_len: usize) -> FitPlan {
+    let extended = extend && extra_len > 0;
+    FitPlan {
+        len: 1 + ring_len + if extended { extra_len } else { 0 },
+        extended,
+    }
+}
+
+/// [`needs_extension`] and [`plan_with`] for a neighbourhood that carries its extra points.
+pub(crate) fn plan_fit(
+    nb: &Neighborhood,
+    opts: &FitOptions,
+    scratch: &mut FitScratch,
+) -> Result<FitPlan, FitError> {
+    let extend = needs_extension(nb, opts, scratch)?;
+    Ok(plan_with(nb.ring.len(), extend, nb.extra.len()))
 }
 
 /// Maps the parameters by `L = Σ^{-1/2}` (`Σ = Σ_k q_k q_kᵀ`, their second-moment matrix), in
