@@ -36,40 +36,33 @@ fn csr_bytes(m: &CsrView<'_>) -> u64 {
 }
 
 /// The large arrays an `Operators` keeps, by what they hold (from the public accessors; the
-/// private gather permutation is one `usize` per non-zero, the private per-vertex fit plans are
-/// not counted).
+/// private per-vertex fit plans are not counted). The weight arrays are the CSR values.
 fn retained_bytes(ops: &Operators) -> Vec<(&'static str, u64)> {
     use std::mem::size_of_val;
     let st = ops.stencils();
-    let nnz = ops.laplace().nnz();
-    let csr_values = (0..3)
-        .map(|c| size_of_val(ops.grad(c).values()) + size_of_val(ops.diamond(c).values()))
-        .sum::<usize>()
-        + size_of_val(ops.laplace().values())
-        + size_of_val(ops.gh().values());
+    let vector = |w: fn(&quadfit::stencil::MeshStencils, usize) -> &[f64]| {
+        (0..3).map(|c| size_of_val(w(st, c))).sum::<usize>()
+    };
     let parts = [
         (
-            "stencils: offsets + indices",
+            "stencils: offsets + indices (u32)",
             size_of_val(st.offsets()) + size_of_val(st.indices()),
         ),
         (
-            "stencils: weights Δ, □, ∇, ◇",
+            "weights Δ, □, ∇, ◇ (= CSR values)",
             size_of_val(st.laplace_weights())
                 + size_of_val(st.gh_weights())
-                + size_of_val(st.grad_weights())
-                + size_of_val(st.diamond_weights()),
+                + vector(quadfit::stencil::MeshStencils::grad_weights)
+                + vector(quadfit::stencil::MeshStencils::diamond_weights),
         ),
         (
             "stencils: per-vertex curvature",
             size_of_val(st.vertices()) + size_of_val(st.is_boundary()),
         ),
         (
-            "CSR pattern (shared) + gather",
-            size_of_val(ops.laplace().row_ptr())
-                + size_of_val(ops.laplace().col_idx())
-                + nnz * std::mem::size_of::<usize>(),
+            "CSR column indices (usize)",
+            size_of_val(ops.laplace().col_idx()),
         ),
-        ("CSR values Δ, □, ∇ (3), ◇ (3)", csr_values),
     ];
     parts.into_iter().map(|(w, b)| (w, b as u64)).collect()
 }

@@ -256,7 +256,7 @@ pub fn measure_stencils(mesh: &TriMesh, surface: &dyn Surface, st: &MeshStencils
             lap += s.laplace[k] * fj;
             gh += s.gh[k] * fj;
             for (c, g) in grad.iter_mut().enumerate() {
-                *g += s.grad[k][c] * fj;
+                *g += s.grad[c][k] * fj;
             }
         }
         let n = surface.normal(p);

@@ -5,48 +5,25 @@
 //! `c ∈ {x, y, z}` is an `N×N` matrix ([`Operators::grad`]), and the stacked `3N×N` form
 //! `[G_x; G_y; G_z]` (row `c·N + i`) is available as a copy ([`Operators::grad_stacked`]).
 //!
-//! Assembly runs the stencil pass, then fills the CSR arrays by a gather through a fixed
-//! permutation (stencil position of every CSR entry), rows in parallel; nothing depends on the
+//! Assembly is the stencil pass itself in `quadfit_stencil::StencilLayout::SortedColumns`: each
+//! stencil is written sorted by vertex index, so the stencil arrays *are* the CSR value arrays
+//! (no second copy); only the column indices are widened to `usize` once. Nothing depends on the
 //! thread count. [`Operators::refresh`] repeats the fit for new positions with the
-//! neighbourhoods frozen and gathers into the existing arrays: the pattern never changes, which
-//! is what the semi-implicit flows need for symbolic-factorization reuse.
+//! neighbourhoods frozen, writing into the same arrays: the pattern never changes, which is what
+//! the semi-implicit flows need for symbolic-factorization reuse.
 
 use crate::CsrView;
 use quadfit_mesh::{Connectivity, TriMesh};
-use quadfit_stencil::{compute_stencils, FitOptions, MeshStencils, RefreshError};
+use quadfit_stencil::{
+    compute_stencils_with_layout, FitOptions, MeshStencils, RefreshError, StencilLayout,
+};
 use rayon::prelude::*;
 
 /// Δ, □, ∇ and ◇ of one mesh as sparse matrices with a shared pattern.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Operators {
     stencils: MeshStencils,
-    row_ptr: Vec<usize>,
     col_idx: Vec<usize>,
-    /// Stencil-array position of every CSR entry.
-    gather: Vec<usize>,
-    laplace: Vec<f64>,
-    gh: Vec<f64>,
-    grad: [Vec<f64>; 3],
-    diamond: [Vec<f64>; 3],
-}
-
-/// The sorted pattern of the stencils and the gather permutation into stencil positions.
-fn sorted_pattern(st: &MeshStencils) -> (Vec<usize>, Vec<usize>) {
-    let offsets = st.offsets();
-    let entries: Vec<(usize, usize)> = (0..st.vertex_count())
-        .into_par_iter()
-        .flat_map_iter(|i| {
-            let base = offsets[i];
-            let mut row: Vec<(usize, usize)> = st.indices()[base..offsets[i + 1]]
-                .iter()
-                .enumerate()
-                .map(|(k, &j)| (j as usize, base + k))
-                .collect();
-            row.sort_unstable();
-            row
-        })
-        .collect();
-    entries.into_iter().unzip()
 }
 
 impl Operators {
@@ -64,57 +41,20 @@ impl Operators {
     /// assert!(lz.iter().zip(&z).all(|(l, z)| (l + 2.0 * z).abs() < 0.1));
     /// ```
     pub fn assemble(mesh: &TriMesh, conn: &Connectivity, opts: &FitOptions) -> Self {
-        let stencils = compute_stencils(mesh, conn, opts);
-        let (col_idx, gather) = sorted_pattern(&stencils);
-        let nnz = col_idx.len();
-        let mut ops = Self {
-            row_ptr: stencils.offsets().to_vec(),
-            stencils,
-            col_idx,
-            gather,
-            laplace: vec![0.0; nnz],
-            gh: vec![0.0; nnz],
-            grad: std::array::from_fn(|_| vec![0.0; nnz]),
-            diamond: std::array::from_fn(|_| vec![0.0; nnz]),
-        };
-        ops.gather_values();
-        ops
+        let stencils = compute_stencils_with_layout(mesh, conn, opts, StencilLayout::SortedColumns);
+        let col_idx = stencils.indices().par_iter().map(|&j| j as usize).collect();
+        Self { stencils, col_idx }
     }
 
     /// Re-assembles the values for new positions of the same mesh; the pattern is unchanged
     /// (see `quadfit_stencil::MeshStencils::refresh`). No per-vertex or per-entry allocation.
     pub fn refresh(&mut self, mesh: &TriMesh, conn: &Connectivity) -> Result<(), RefreshError> {
-        self.stencils.refresh(mesh, conn)?;
-        self.gather_values();
-        Ok(())
-    }
-
-    /// Copies the stencil weights into the CSR value arrays through the gather permutation.
-    fn gather_values(&mut self) {
-        let st = &self.stencils;
-        let gather = &self.gather;
-        let scalar = |out: &mut Vec<f64>, w: &[f64]| {
-            out.par_iter_mut()
-                .zip(gather.par_iter())
-                .for_each(|(v, &p)| *v = w[p]);
-        };
-        scalar(&mut self.laplace, st.laplace_weights());
-        scalar(&mut self.gh, st.gh_weights());
-        let vector = |out: &mut [Vec<f64>; 3], w: &[[f64; 3]]| {
-            for (c, values) in out.iter_mut().enumerate() {
-                values
-                    .par_iter_mut()
-                    .zip(gather.par_iter())
-                    .for_each(|(v, &p)| *v = w[p][c]);
-            }
-        };
-        vector(&mut self.grad, st.grad_weights());
-        vector(&mut self.diamond, st.diamond_weights());
+        self.stencils.refresh(mesh, conn)
     }
 
     fn view<'a>(&'a self, values: &'a [f64]) -> CsrView<'a> {
         let n = self.stencils.vertex_count();
-        CsrView::from_checked(n, n, &self.row_ptr, &self.col_idx, values)
+        CsrView::from_checked(n, n, self.stencils.offsets(), &self.col_idx, values)
     }
 
     /// Number of vertices `N`.
@@ -123,36 +63,37 @@ impl Operators {
     }
     /// The Laplace–Beltrami operator Δ (N×N), eq. (3.5).
     pub fn laplace(&self) -> CsrView<'_> {
-        self.view(&self.laplace)
+        self.view(self.stencils.laplace_weights())
     }
     /// The Giaquinta–Hildebrandt operator □ (N×N), eq. (3.6).
     pub fn gh(&self) -> CsrView<'_> {
-        self.view(&self.gh)
+        self.view(self.stencils.gh_weights())
     }
     /// Component `c` (0 = x, 1 = y, 2 = z) of the tangential gradient ∇ (N×N), eq. (3.3).
     pub fn grad(&self, c: usize) -> CsrView<'_> {
-        self.view(&self.grad[c])
+        self.view(self.stencils.grad_weights(c))
     }
     /// Component `c` of the second tangential operator ◇ (N×N), eq. (3.4).
     pub fn diamond(&self, c: usize) -> CsrView<'_> {
-        self.view(&self.diamond[c])
+        self.view(self.stencils.diamond_weights(c))
     }
     /// ∇ as one `3N×N` matrix `[G_x; G_y; G_z]` (row `c·N + i`); a copy.
     pub fn grad_stacked(&self) -> crate::CsrMatrix {
-        self.stacked(&self.grad)
+        self.stacked([0, 1, 2].map(|c| self.stencils.grad_weights(c)))
     }
     /// ◇ as one `3N×N` matrix `[D_x; D_y; D_z]`; a copy.
     pub fn diamond_stacked(&self) -> crate::CsrMatrix {
-        self.stacked(&self.diamond)
+        self.stacked([0, 1, 2].map(|c| self.stencils.diamond_weights(c)))
     }
 
-    fn stacked(&self, parts: &[Vec<f64>; 3]) -> crate::CsrMatrix {
+    fn stacked(&self, parts: [&[f64]; 3]) -> crate::CsrMatrix {
         let n = self.vertex_count();
         let nnz = self.col_idx.len();
+        let offsets = self.stencils.offsets();
         let mut row_ptr = Vec::with_capacity(3 * n + 1);
-        row_ptr.extend_from_slice(&self.row_ptr);
+        row_ptr.extend_from_slice(offsets);
         for c in 1..3 {
-            row_ptr.extend(self.row_ptr[1..].iter().map(|&p| p + c * nnz));
+            row_ptr.extend(offsets[1..].iter().map(|&p| p + c * nnz));
         }
         let col_idx = self.col_idx.repeat(3);
         let values = parts.concat();

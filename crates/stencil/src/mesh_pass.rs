@@ -1,8 +1,10 @@
 //! The per-mesh pass: Algorithm 3.1 at every vertex, in parallel, into flat arrays.
 //!
-//! Layout (CSR-like): vertex `i`'s stencil is `indices[offsets[i]..offsets[i+1]]`, always
-//! starting with `i` itself, then its one-ring in ring order, then (adaptive scheme, where used)
-//! its 2-ring in traversal order; the weight arrays share those offsets. The pass runs in two
+//! Layout (CSR-like): vertex `i`'s stencil is `indices[offsets[i]..offsets[i+1]]`; in the
+//! default [`StencilLayout::CenterFirst`] it starts with `i` itself, then its one-ring in ring
+//! order, then (adaptive scheme, where used) its 2-ring in traversal order, and in
+//! [`StencilLayout::SortedColumns`] it is sorted by vertex index (a CSR row). The weight arrays
+//! share those offsets; ∇ and ◇ are stored as one array per component. The pass runs in two
 //! parallel sweeps — plan the stencil sizes, then fill pre-sized blocks of vertices — so no
 //! per-vertex heap allocation happens and every vertex is computed by the same sequential code:
 //! the result is bit-identical whatever the number of threads.
@@ -109,12 +111,25 @@ pub struct MeshStencils {
     indices: Vec<u32>,
     laplace: Vec<f64>,
     gh: Vec<f64>,
-    grad: Vec<[f64; 3]>,
-    diamond: Vec<[f64; 3]>,
+    grad: [Vec<f64>; 3],
+    diamond: [Vec<f64>; 3],
     vertices: Vec<VertexCurvature>,
     boundary: Vec<bool>,
     plans: Vec<Option<FitPlan>>,
     options: FitOptions,
+    layout: StencilLayout,
+}
+
+/// Order of the points within each vertex's stencil.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum StencilLayout {
+    /// The vertex itself, its one-ring in ring order, then the 2-ring points used (the order of
+    /// Algorithm 3.1).
+    #[default]
+    CenterFirst,
+    /// Increasing vertex index: each stencil is directly a row of a CSR matrix with sorted
+    /// columns (what `quadfit-assembly` stores, without a second copy of the weights).
+    SortedColumns,
 }
 
 /// [`MeshStencils::refresh`] was given a mesh that does not match the stencils.
@@ -130,16 +145,16 @@ pub struct RefreshError {
 /// One vertex's stencil, borrowed from [`MeshStencils`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct VertexStencil<'a> {
-    /// Stencil vertices; `indices[0]` is the vertex itself.
+    /// Stencil vertices ([`StencilLayout::CenterFirst`]: `indices[0]` is the vertex itself).
     pub indices: &'a [u32],
     /// Δ weights.
     pub laplace: &'a [f64],
     /// □ weights.
     pub gh: &'a [f64],
-    /// ∇ weights.
-    pub grad: &'a [[f64; 3]],
-    /// ◇ weights.
-    pub diamond: &'a [[f64; 3]],
+    /// ∇ weights, one slice per component `x, y, z`.
+    pub grad: [&'a [f64]; 3],
+    /// ◇ weights, one slice per component.
+    pub diamond: [&'a [f64]; 3],
 }
 
 impl MeshStencils {
@@ -163,13 +178,17 @@ impl MeshStencils {
     pub fn gh_weights(&self) -> &[f64] {
         &self.gh
     }
-    /// ∇ weights, concatenated.
-    pub fn grad_weights(&self) -> &[[f64; 3]] {
-        &self.grad
+    /// Component `c` (0 = x, 1 = y, 2 = z) of the ∇ weights, concatenated.
+    pub fn grad_weights(&self, c: usize) -> &[f64] {
+        &self.grad[c]
     }
-    /// ◇ weights, concatenated.
-    pub fn diamond_weights(&self) -> &[[f64; 3]] {
-        &self.diamond
+    /// Component `c` of the ◇ weights, concatenated.
+    pub fn diamond_weights(&self, c: usize) -> &[f64] {
+        &self.diamond[c]
+    }
+    /// The order of the points within each stencil.
+    pub fn layout(&self) -> StencilLayout {
+        self.layout
     }
     /// The stencil of vertex `v`.
     pub fn stencil(&self, v: usize) -> VertexStencil<'_> {
@@ -178,8 +197,8 @@ impl MeshStencils {
             indices: &self.indices[r.clone()],
             laplace: &self.laplace[r.clone()],
             gh: &self.gh[r.clone()],
-            grad: &self.grad[r.clone()],
-            diamond: &self.diamond[r],
+            grad: self.grad.each_ref().map(|g| &g[r.clone()]),
+            diamond: self.diamond.each_ref().map(|d| &d[r.clone()]),
         }
     }
     /// Per-vertex curvature results.
@@ -209,6 +228,7 @@ impl MeshStencils {
 struct PassScratch {
     fit: FitScratch,
     points: PointScratch,
+    sort: SortScratch,
 }
 
 /// Positions and 2-ring indices of the vertex being fitted.
@@ -267,11 +287,22 @@ fn two_ring(conn: &Connectivity, v: usize, seen: &mut Vec<u32>, out: &mut Vec<u3
     }
 }
 
-/// Algorithm 3.1 at every vertex of `mesh` (see the module docs).
+/// Algorithm 3.1 at every vertex of `mesh` (see the module docs), stencils in
+/// [`StencilLayout::CenterFirst`] order.
 ///
 /// Never fails and never produces NaN: isolated and unfittable vertices are marked in
 /// [`VertexCurvature::status`] and get zero weights and zero curvature.
 pub fn compute_stencils(mesh: &TriMesh, conn: &Connectivity, opts: &FitOptions) -> MeshStencils {
+    compute_stencils_with_layout(mesh, conn, opts, StencilLayout::CenterFirst)
+}
+
+/// [`compute_stencils`] with the stencil points in the given order.
+pub fn compute_stencils_with_layout(
+    mesh: &TriMesh,
+    conn: &Connectivity,
+    opts: &FitOptions,
+    layout: StencilLayout,
+) -> MeshStencils {
     let n = mesh.vertex_count();
     let plans: Vec<Option<FitPlan>> = (0..n)
         .into_par_iter()
@@ -295,8 +326,8 @@ pub fn compute_stencils(mesh: &TriMesh, conn: &Connectivity, opts: &FitOptions) 
         indices: vec![0; total],
         laplace: vec![0.0; total],
         gh: vec![0.0; total],
-        grad: vec![[0.0; 3]; total],
-        diamond: vec![[0.0; 3]; total],
+        grad: std::array::from_fn(|_| vec![0.0; total]),
+        diamond: std::array::from_fn(|_| vec![0.0; total]),
         vertices: vec![VertexCurvature::unfitted([0.0; 3], VertexStatus::Isolated); n],
         boundary: conn
             .vertex_kinds()
@@ -306,6 +337,7 @@ pub fn compute_stencils(mesh: &TriMesh, conn: &Connectivity, opts: &FitOptions) 
         offsets,
         plans,
         options: *opts,
+        layout,
     };
     fill_blocks(mesh, conn, &mut out);
     out
@@ -353,14 +385,12 @@ fn take<'a, T>(rest: &mut &'a mut [T], len: usize) -> &'a mut [T] {
 }
 
 fn fill_blocks(mesh: &TriMesh, conn: &Connectivity, out: &mut MeshStencils) {
-    let (offsets, plans, opts) = (&out.offsets, &out.plans, &out.options);
-    let (mut ind, mut lap, mut gh, mut grad, mut dia) = (
-        &mut out.indices[..],
-        &mut out.laplace[..],
-        &mut out.gh[..],
-        &mut out.grad[..],
-        &mut out.diamond[..],
-    );
+    let (offsets, plans, opts, layout) = (&out.offsets, &out.plans, &out.options, out.layout);
+    let mut ind = &mut out.indices[..];
+    let mut lap = &mut out.laplace[..];
+    let mut gh = &mut out.gh[..];
+    let mut grad = out.grad.each_mut().map(|g| &mut g[..]);
+    let mut dia = out.diamond.each_mut().map(|d| &mut d[..]);
     let mut blocks = Vec::with_capacity(out.vertices.len() / BLOCK + 1);
     for (b, vertices) in out.vertices.chunks_mut(BLOCK).enumerate() {
         let first = b * BLOCK;
@@ -372,24 +402,26 @@ fn fill_blocks(mesh: &TriMesh, conn: &Connectivity, out: &mut MeshStencils) {
             weights: WeightSlices {
                 laplace: take(&mut lap, len),
                 gh: take(&mut gh, len),
-                grad: take(&mut grad, len),
-                diamond: take(&mut dia, len),
+                grad: grad.each_mut().map(|g| take(g, len)),
+                diamond: dia.each_mut().map(|d| take(d, len)),
             },
         });
     }
     blocks
         .into_par_iter()
         .for_each_init(PassScratch::default, |s, block| {
-            fill_block(mesh, conn, opts, plans, offsets, s, block)
+            fill_block(mesh, conn, opts, plans, offsets, layout, s, block)
         });
 }
 
+#[allow(clippy::too_many_arguments)]
 fn fill_block(
     mesh: &TriMesh,
     conn: &Connectivity,
     opts: &FitOptions,
     plans: &[Option<FitPlan>],
     offsets: &[usize],
+    layout: StencilLayout,
     s: &mut PassScratch,
     block: Block,
 ) {
@@ -437,5 +469,34 @@ fn fill_block(
                 VertexCurvature::unfitted(normal, VertexStatus::Unfittable { reason })
             }
         };
+        if layout == StencilLayout::SortedColumns {
+            sort_row(ids, &mut slices, &mut s.sort);
+        }
+    }
+}
+
+/// Buffers for [`sort_row`].
+#[derive(Default)]
+struct SortScratch {
+    order: Vec<(u32, u32)>,
+    values: Vec<f64>,
+}
+
+/// Reorders one stencil (indices and all eight weight arrays) by increasing vertex index.
+fn sort_row(ids: &mut [u32], w: &mut WeightSlices, scratch: &mut SortScratch) {
+    if ids.windows(2).all(|p| p[0] < p[1]) {
+        return;
+    }
+    let SortScratch { order, values } = scratch;
+    order.clear();
+    order.extend(ids.iter().enumerate().map(|(k, &j)| (j, k as u32)));
+    order.sort_unstable();
+    for (slot, &(j, _)) in ids.iter_mut().zip(order.iter()) {
+        *slot = j;
+    }
+    for a in w.arrays() {
+        values.clear();
+        values.extend(order.iter().map(|&(_, k)| a[k as usize]));
+        a.copy_from_slice(values);
     }
 }

@@ -70,31 +70,47 @@ pub struct StencilWeights {
     pub diamond: Vec<[f64; 3]>,
 }
 
-/// Mutable slices that receive one vertex's weights (all of the stencil's length).
+/// Mutable slices that receive one vertex's weights (all of the stencil's length); the vector
+/// operators ∇ and ◇ one slice per component, as the global matrices store them.
 pub(crate) struct WeightSlices<'s> {
     pub laplace: &'s mut [f64],
     pub gh: &'s mut [f64],
-    pub grad: &'s mut [[f64; 3]],
-    pub diamond: &'s mut [[f64; 3]],
+    pub grad: [&'s mut [f64]; 3],
+    pub diamond: [&'s mut [f64]; 3],
 }
 
 impl WeightSlices<'_> {
-    /// The sub-slices `r` of all four arrays.
+    /// The sub-slices `r` of all eight arrays.
     pub(crate) fn range(&mut self, r: std::ops::Range<usize>) -> WeightSlices<'_> {
         WeightSlices {
             laplace: &mut self.laplace[r.clone()],
             gh: &mut self.gh[r.clone()],
-            grad: &mut self.grad[r.clone()],
-            diamond: &mut self.diamond[r],
+            grad: self.grad.each_mut().map(|g| &mut g[r.clone()]),
+            diamond: self.diamond.each_mut().map(|d| &mut d[r.clone()]),
         }
+    }
+
+    /// All eight arrays, scalar ones first.
+    pub(crate) fn arrays(&mut self) -> [&mut [f64]; 8] {
+        let [gx, gy, gz] = self.grad.each_mut();
+        let [dx, dy, dz] = self.diamond.each_mut();
+        [
+            &mut *self.laplace,
+            &mut *self.gh,
+            &mut **gx,
+            &mut **gy,
+            &mut **gz,
+            &mut **dx,
+            &mut **dy,
+            &mut **dz,
+        ]
     }
 
     /// Sets every weight to zero.
     pub(crate) fn clear(&mut self) {
-        self.laplace.fill(0.0);
-        self.gh.fill(0.0);
-        self.grad.fill([0.0; 3]);
-        self.diamond.fill([0.0; 3]);
+        for a in self.arrays() {
+            a.fill(0.0);
+        }
     }
 }
 
@@ -162,24 +178,30 @@ pub fn fit_vertex(nb: &Neighborhood, opts: &FitOptions) -> Result<VertexFit, Fit
     let mut scratch = FitScratch::default();
     let plan = plan_fit(nb, opts, &mut scratch)?;
     let n = plan.len;
-    let mut w = StencilWeights {
-        laplace: vec![0.0; n],
-        gh: vec![0.0; n],
-        grad: vec![[0.0; 3]; n],
-        diamond: vec![[0.0; 3]; n],
-    };
+    let mut arrays: [Vec<f64>; 8] = std::array::from_fn(|_| vec![0.0; n]);
+    let [laplace, gh, gx, gy, gz, dx, dy, dz] = &mut arrays;
     let geometry = fit_planned(
         nb,
         opts,
         &plan,
         &mut scratch,
         &mut WeightSlices {
-            laplace: &mut w.laplace,
-            gh: &mut w.gh,
-            grad: &mut w.grad,
-            diamond: &mut w.diamond,
+            laplace,
+            gh,
+            grad: [gx, gy, gz],
+            diamond: [dx, dy, dz],
         },
     )?;
+    let [laplace, gh, gx, gy, gz, dx, dy, dz] = arrays;
+    let interleave = |x: &[f64], y: &[f64], z: &[f64]| -> Vec<[f64; 3]> {
+        (0..n).map(|k| [x[k], y[k], z[k]]).collect()
+    };
+    let w = StencilWeights {
+        grad: interleave(&gx, &gy, &gz),
+        diamond: interleave(&dx, &dy, &dz),
+        laplace,
+        gh,
+    };
     Ok(VertexFit {
         mean_curvature: geometry.mean_curvature,
         gaussian_curvature: geometry.gaussian_curvature,
@@ -389,19 +411,21 @@ fn write_weights(forms: &OperatorForms, params: &[[f64; 2]], out: &mut WeightSli
         let (l, g, gr, di) = forms.weights_at(params[k]);
         laplace[k] = l;
         gh[k] = g;
-        grad[k] = gr;
-        diamond[k] = di;
         sl += l;
         sg += g;
         for c in 0..3 {
+            grad[c][k] = gr[c];
+            diamond[c][k] = di[c];
             sgrad[c] += gr[c];
             sdia[c] += di[c];
         }
     }
     laplace[0] = -sl;
     gh[0] = -sg;
-    grad[0] = sgrad.map(|x| -x);
-    diamond[0] = sdia.map(|x| -x);
+    for c in 0..3 {
+        grad[c][0] = -sgrad[c];
+        diamond[c][0] = -sdia[c];
+    }
 }
 
 /// `H n = ½ Σ w^Δ_j x_j`, `H = nᵀ(H n)` (3.7) and likewise `K` from □, principal curvatures.
@@ -448,20 +472,14 @@ fn curvature_from_weights(
     }
 }
 
-fn check_finite(g: &VertexGeometry, w: &WeightSlices) -> Result<(), FitError> {
+fn check_finite(g: &VertexGeometry, w: &mut WeightSlices) -> Result<(), FitError> {
     let scalars = [g.mean_curvature, g.gaussian_curvature]
         .into_iter()
         .chain(g.normal)
         .chain(g.principal_curvatures)
         .chain(g.principal_directions.into_iter().flatten());
-    let weights = w
-        .laplace
-        .iter()
-        .chain(w.gh.iter())
-        .chain(w.grad.iter().flatten())
-        .chain(w.diamond.iter().flatten())
-        .copied();
-    if scalars.chain(weights).all(f64::is_finite) {
+    let weights_finite = w.arrays().iter().all(|a| a.iter().all(|x| x.is_finite()));
+    if weights_finite && scalars.into_iter().all(f64::is_finite) {
         Ok(())
     } else {
         Err(FitError::NonFinite)

@@ -39,16 +39,10 @@ fn bit_identical_for_one_and_four_threads() {
     assert_eq!(a.indices(), b.indices());
     assert_eq!(bits(a.laplace_weights()), bits(b.laplace_weights()));
     assert_eq!(bits(a.gh_weights()), bits(b.gh_weights()));
-    let flat = |s: &MeshStencils| {
-        bits(
-            &s.grad_weights()
-                .iter()
-                .flatten()
-                .copied()
-                .collect::<Vec<_>>(),
-        )
-    };
-    assert_eq!(flat(&a), flat(&b));
+    for c in 0..3 {
+        assert_eq!(bits(a.grad_weights(c)), bits(b.grad_weights(c)));
+        assert_eq!(bits(a.diamond_weights(c)), bits(b.diamond_weights(c)));
+    }
     assert_eq!(bits(&a.mean_curvatures()), bits(&b.mean_curvatures()));
     assert_eq!(
         bits(&a.gaussian_curvatures()),
@@ -211,4 +205,37 @@ fn refresh_equals_fresh_computation() {
     assert!(st
         .refresh(&small, &Connectivity::build(&small).unwrap())
         .is_err());
+}
+
+/// The sorted layout holds the same weights, bit for bit, permuted into increasing vertex
+/// order, and refresh keeps it sorted.
+#[test]
+fn sorted_layout_is_a_permutation_of_the_default_one() {
+    use quadfit_stencil::{compute_stencils_with_layout, StencilLayout};
+    let mesh = irregular_sphere();
+    let conn = Connectivity::build(&mesh).unwrap();
+    let opts = FitOptions::default();
+    let a = compute_stencils(&mesh, &conn, &opts);
+    let mut b = compute_stencils_with_layout(&mesh, &conn, &opts, StencilLayout::SortedColumns);
+    assert_eq!(b.layout(), StencilLayout::SortedColumns);
+    let check = |b: &MeshStencils| {
+        assert_eq!(a.offsets(), b.offsets());
+        for v in 0..mesh.vertex_count() {
+            let (sa, sb) = (a.stencil(v), b.stencil(v));
+            assert!(sb.indices.windows(2).all(|p| p[0] < p[1]), "row {v} sorted");
+            for (k, &j) in sa.indices.iter().enumerate() {
+                let m = sb.indices.iter().position(|&x| x == j).unwrap();
+                assert_eq!(sa.laplace[k].to_bits(), sb.laplace[m].to_bits());
+                assert_eq!(sa.gh[k].to_bits(), sb.gh[m].to_bits());
+                for c in 0..3 {
+                    assert_eq!(sa.grad[c][k].to_bits(), sb.grad[c][m].to_bits());
+                    assert_eq!(sa.diamond[c][k].to_bits(), sb.diamond[c][m].to_bits());
+                }
+            }
+        }
+        assert_eq!(bits(&a.mean_curvatures()), bits(&b.mean_curvatures()));
+    };
+    check(&b);
+    b.refresh(&mesh, &conn).unwrap();
+    check(&b);
 }
