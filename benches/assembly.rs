@@ -2,13 +2,15 @@
 //!
 //! Meshes: icospheres of levels 5, 7 and 8 (10 242 / 163 842 / 655 362 vertices) and a
 //! valence-irregular sphere built from icosphere level 7 (`valence_irregular`, default options,
-//! seed 1). For each mesh, one criterion group with three benchmarks:
+//! seed 1). For each mesh, one criterion group with these benchmarks:
 //!
 //! - `assemble`: `Operators::assemble` — the stencil pass (Δ, □, ∇, ◇ and curvatures of every
-//!   vertex) plus the sorted shared pattern and the gather into the CSR value arrays;
-//! - `refresh`: `Operators::refresh` for positions scaled by 1.001 — values only, the pattern
-//!   and the neighbourhood plans are kept;
-//! - `stencils`: the per-vertex pass `compute_stencils` alone.
+//!   vertex), written sorted so the stencil arrays are the CSR values;
+//! - `assemble_scalar`: `Operators::assemble_scalar` — Δ and □ only (the target:
+//!   Δ + □ at 655k in no more time than libigl's `cotmatrix`);
+//! - `refresh`: `Operators::refresh` (scalar operators) for positions scaled by 1.001 — values
+//!   only, the pattern and the neighbourhood plans are kept;
+//! - `stencils`: the per-vertex curvature pass `compute_stencils` alone (all four operators).
 //!
 //! Throughput is in vertices, so criterion prints vertices/s. The output of `assemble` and
 //! `stencils` is dropped outside the timed region. Sample size 10 with short warm-up and
@@ -100,9 +102,12 @@ fn bench_case(c: &mut Criterion, case: &Case) {
     group.bench_function("assemble", |b| {
         b.iter_with_large_drop(|| Operators::assemble(black_box(mesh), &conn, &opts))
     });
+    group.bench_function("assemble_scalar", |b| {
+        b.iter_with_large_drop(|| Operators::assemble_scalar(black_box(mesh), &conn, &opts))
+    });
 
     let moved = scaled(mesh, 1.001);
-    let mut ops = Operators::assemble(mesh, &conn, &opts);
+    let mut ops = Operators::assemble_scalar(mesh, &conn, &opts);
     let pattern = ops.laplace().col_idx().to_vec();
     group.bench_function("refresh", |b| {
         b.iter(|| {

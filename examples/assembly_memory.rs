@@ -1,10 +1,10 @@
 //! Peak memory of operator assembly against the size of its two main outputs.
 //!
 //! ```text
-//! cargo run --release --example assembly_memory [LEVEL]
+//! cargo run --release --example assembly_memory [LEVEL] [--scalar]
 //! ```
 //! builds an icosphere of the given subdivision level (default 8: 655 362 vertices), assembles
-//! `quadfit_assembly::Operators` (stencils, then Δ, □, ∇, ◇) and prints the vertex count, the
+//! `quadfit_assembly::Operators` (Δ, □, ∇, ◇; with `--scalar` Δ and □ only) and prints the vertex count, the
 //! number of non-zeros, the assembly time and the peak resident memory (`VmHWM` of
 //! `/proc/self/status`, Linux only) before and after assembly, next to the size of Δ and □ in
 //! CSR (`row_ptr` and `col_idx` as `usize`, values as `f64`, each matrix on its own). The
@@ -95,8 +95,13 @@ fn main() -> Result<(), Box<dyn Error>> {
     let hwm_before = proc_status_bytes("VmHWM:");
     let rss_before = proc_status_bytes("VmRSS:");
 
+    let scalar = std::env::args().any(|a| a == "--scalar");
     let start = Instant::now();
-    let ops = Operators::assemble(&mesh, &conn, &FitOptions::default());
+    let ops = if scalar {
+        Operators::assemble_scalar(&mesh, &conn, &FitOptions::default())
+    } else {
+        Operators::assemble(&mesh, &conn, &FitOptions::default())
+    };
     let seconds = start.elapsed().as_secs_f64();
 
     let hwm_after = proc_status_bytes("VmHWM:");
@@ -105,7 +110,12 @@ fn main() -> Result<(), Box<dyn Error>> {
     let gh = ops.gh();
     let outputs = csr_bytes(&laplace) + csr_bytes(&gh);
 
-    println!("icosphere level {level}, {threads} hardware threads");
+    let what = if scalar {
+        "Δ, □ only"
+    } else {
+        "Δ, □, ∇, ◇"
+    };
+    println!("icosphere level {level}, {threads} hardware threads, operators {what}");
     println!("{:<34} {:>10}", "vertices", ops.vertex_count());
     println!(
         "{:<34} {:>10}",

@@ -15,7 +15,7 @@
 use crate::CsrView;
 use quadfit_mesh::{Connectivity, TriMesh};
 use quadfit_stencil::{
-    compute_stencils_with_layout, FitOptions, MeshStencils, RefreshError, StencilLayout,
+    compute_stencils_with, FitOptions, MeshStencils, RefreshError, StencilLayout, StencilStorage,
 };
 use rayon::prelude::*;
 
@@ -41,7 +41,21 @@ impl Operators {
     /// assert!(lz.iter().zip(&z).all(|(l, z)| (l + 2.0 * z).abs() < 0.1));
     /// ```
     pub fn assemble(mesh: &TriMesh, conn: &Connectivity, opts: &FitOptions) -> Self {
-        let stencils = compute_stencils_with_layout(mesh, conn, opts, StencilLayout::SortedColumns);
+        Self::assemble_with(mesh, conn, opts, true)
+    }
+
+    /// Like [`Operators::assemble`] but only Δ and □: the vector operators ∇ and ◇ are neither
+    /// computed nor stored (six of the eight weight arrays), which is what the flows need.
+    pub fn assemble_scalar(mesh: &TriMesh, conn: &Connectivity, opts: &FitOptions) -> Self {
+        Self::assemble_with(mesh, conn, opts, false)
+    }
+
+    fn assemble_with(mesh: &TriMesh, conn: &Connectivity, opts: &FitOptions, vector: bool) -> Self {
+        let storage = StencilStorage {
+            layout: StencilLayout::SortedColumns,
+            vector_operators: vector,
+        };
+        let stencils = compute_stencils_with(mesh, conn, opts, storage);
         let col_idx = stencils.indices().par_iter().map(|&j| j as usize).collect();
         Self { stencils, col_idx }
     }
@@ -69,21 +83,34 @@ impl Operators {
     pub fn gh(&self) -> CsrView<'_> {
         self.view(self.stencils.gh_weights())
     }
-    /// Component `c` (0 = x, 1 = y, 2 = z) of the tangential gradient ∇ (N×N), eq. (3.3).
-    pub fn grad(&self, c: usize) -> CsrView<'_> {
-        self.view(self.stencils.grad_weights(c))
+    /// Whether ∇ and ◇ were assembled ([`Operators::assemble`], not
+    /// [`Operators::assemble_scalar`]).
+    pub fn has_vector_operators(&self) -> bool {
+        self.stencils.has_vector_operators()
     }
-    /// Component `c` of the second tangential operator ◇ (N×N), eq. (3.4).
-    pub fn diamond(&self, c: usize) -> CsrView<'_> {
-        self.view(self.stencils.diamond_weights(c))
+    /// Component `c` (0 = x, 1 = y, 2 = z) of the tangential gradient ∇ (N×N), eq. (3.3);
+    /// `None` after [`Operators::assemble_scalar`].
+    pub fn grad(&self, c: usize) -> Option<CsrView<'_>> {
+        self.has_vector_operators()
+            .then(|| self.view(self.stencils.grad_weights(c)))
     }
-    /// ∇ as one `3N×N` matrix `[G_x; G_y; G_z]` (row `c·N + i`); a copy.
-    pub fn grad_stacked(&self) -> crate::CsrMatrix {
-        self.stacked([0, 1, 2].map(|c| self.stencils.grad_weights(c)))
+    /// Component `c` of the second tangential operator ◇ (N×N), eq. (3.4); `None` after
+    /// [`Operators::assemble_scalar`].
+    pub fn diamond(&self, c: usize) -> Option<CsrView<'_>> {
+        self.has_vector_operators()
+            .then(|| self.view(self.stencils.diamond_weights(c)))
     }
-    /// ◇ as one `3N×N` matrix `[D_x; D_y; D_z]`; a copy.
-    pub fn diamond_stacked(&self) -> crate::CsrMatrix {
-        self.stacked([0, 1, 2].map(|c| self.stencils.diamond_weights(c)))
+    /// ∇ as one `3N×N` matrix `[G_x; G_y; G_z]` (row `c·N + i`); a copy. `None` after
+    /// [`Operators::assemble_scalar`].
+    pub fn grad_stacked(&self) -> Option<crate::CsrMatrix> {
+        self.has_vector_operators()
+            .then(|| self.stacked([0, 1, 2].map(|c| self.stencils.grad_weights(c))))
+    }
+    /// ◇ as one `3N×N` matrix `[D_x; D_y; D_z]`; a copy. `None` after
+    /// [`Operators::assemble_scalar`].
+    pub fn diamond_stacked(&self) -> Option<crate::CsrMatrix> {
+        self.has_vector_operators()
+            .then(|| self.stacked([0, 1, 2].map(|c| self.stencils.diamond_weights(c))))
     }
 
     fn stacked(&self, parts: [&[f64]; 3]) -> crate::CsrMatrix {

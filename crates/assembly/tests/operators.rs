@@ -77,7 +77,7 @@ fn stacked_gradient_of_coordinates_is_the_tangent_projector() {
         5,
     );
     let ops = assemble(&mesh, &FitOptions::default());
-    let g = ops.grad_stacked();
+    let g = ops.grad_stacked().unwrap();
     let n = mesh.vertex_count();
     assert_eq!((g.view().nrows(), g.view().ncols()), (3 * n, n));
     for col in 0..3 {
@@ -90,7 +90,7 @@ fn stacked_gradient_of_coordinates_is_the_tangent_projector() {
         }
     }
     assert_eq!(
-        ops.grad(1).values(),
+        ops.grad(1).unwrap().values(),
         &g.view().values()[g.view().nnz() / 3..2 * g.view().nnz() / 3]
     );
 }
@@ -119,8 +119,8 @@ fn matrices_are_bit_identical_for_one_and_four_threads() {
     assert_eq!(bits(a.laplace()), bits(b.laplace()));
     assert_eq!(bits(a.gh()), bits(b.gh()));
     for c in 0..3 {
-        assert_eq!(bits(a.grad(c)), bits(b.grad(c)));
-        assert_eq!(bits(a.diamond(c)), bits(b.diamond(c)));
+        assert_eq!(bits(a.grad(c).unwrap()), bits(b.grad(c).unwrap()));
+        assert_eq!(bits(a.diamond(c).unwrap()), bits(b.diamond(c).unwrap()));
     }
     let x = coordinates(&mesh, 0);
     let ya = with_threads(1, || a.laplace().mul_vec(&x));
@@ -154,8 +154,11 @@ fn refresh_equals_fresh_assembly() {
     let fresh = Operators::assemble(&moved, &conn, &FitOptions::paper());
     assert_eq!(bits(ops.laplace()), bits(fresh.laplace()));
     assert_eq!(bits(ops.gh()), bits(fresh.gh()));
-    assert_eq!(bits(ops.grad(2)), bits(fresh.grad(2)));
-    assert_eq!(bits(ops.diamond(0)), bits(fresh.diamond(0)));
+    assert_eq!(bits(ops.grad(2).unwrap()), bits(fresh.grad(2).unwrap()));
+    assert_eq!(
+        bits(ops.diamond(0).unwrap()),
+        bits(fresh.diamond(0).unwrap())
+    );
     assert_eq!(
         (
             ops.laplace().row_ptr().to_vec(),
@@ -178,7 +181,7 @@ fn matrix_market_round_trip_is_exact() {
     std::fs::create_dir_all(&dir).unwrap();
     for (name, m) in [
         ("laplace", ops.laplace().to_owned()),
-        ("grad", ops.grad_stacked()),
+        ("grad", ops.grad_stacked().unwrap()),
     ] {
         let path = dir.join(format!("{name}.mtx"));
         m.view().write_matrix_market(&path).unwrap();
@@ -224,4 +227,20 @@ fn conversions_agree_entry_for_entry() {
     for (i, j, &v) in nl.triplet_iter() {
         assert_eq!(l.get(i, j), v);
     }
+}
+
+/// `assemble_scalar` gives the same Δ and □ as `assemble`, and no vector operators.
+#[test]
+fn scalar_assembly_matches_full_assembly() {
+    let mesh = irregular_torus();
+    let full = assemble(&mesh, &FitOptions::default());
+    let scalar = Operators::assemble_scalar(
+        &mesh,
+        &Connectivity::build(&mesh).unwrap(),
+        &FitOptions::default(),
+    );
+    assert_eq!(bits(full.laplace()), bits(scalar.laplace()));
+    assert_eq!(bits(full.gh()), bits(scalar.gh()));
+    assert!(scalar.grad(0).is_none() && scalar.diamond_stacked().is_none());
+    assert!(full.has_vector_operators() && !scalar.has_vector_operators());
 }

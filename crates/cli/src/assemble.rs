@@ -58,12 +58,16 @@ pub fn run(args: &AssembleArgs) -> Result<(), CliError> {
         source,
     })?;
     let opts = FitOptions::default().with_scheme(args.scheme.scheme());
-    let assemble = || Operators::assemble(&mesh, &conn, &opts);
+    let scalar = || Operators::assemble_scalar(&mesh, &conn, &opts);
+    let vector = || Operators::assemble(&mesh, &conn, &opts);
+    let stacked = |m: Option<CsrMatrix>| {
+        m.ok_or_else(|| CliError::Internal("vector operators were not assembled".into()))
+    };
     let matrix: CsrMatrix = match args.op {
-        OperatorArg::Laplace => assemble().laplace().to_owned(),
-        OperatorArg::Gh => assemble().gh().to_owned(),
-        OperatorArg::Grad => assemble().grad_stacked(),
-        OperatorArg::Diamond => assemble().diamond_stacked(),
+        OperatorArg::Laplace => scalar().laplace().to_owned(),
+        OperatorArg::Gh => scalar().gh().to_owned(),
+        OperatorArg::Grad => stacked(vector().grad_stacked())?,
+        OperatorArg::Diamond => stacked(vector().diamond_stacked())?,
         OperatorArg::Cotan => cotangent_laplacian(&mesh),
     };
     let m = matrix.view();

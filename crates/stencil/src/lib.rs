@@ -47,8 +47,8 @@ mod vertex;
 pub use fit::FitMethod;
 pub use geometry::{Derivatives, FundamentalForms};
 pub use mesh_pass::{
-    compute_stencils, compute_stencils_with_layout, MeshStencils, RefreshError, StencilLayout,
-    VertexCurvature, VertexStatus, VertexStencil,
+    compute_stencils, compute_stencils_with, MeshStencils, RefreshError, StencilLayout,
+    StencilStorage, VertexCurvature, VertexStatus, VertexStencil,
 };
 pub use options::{FitOptions, Scheme};
 pub use parametrization::Parametrization;

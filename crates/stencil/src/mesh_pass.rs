@@ -117,7 +117,27 @@ pub struct MeshStencils {
     boundary: Vec<bool>,
     plans: Vec<Option<FitPlan>>,
     options: FitOptions,
-    layout: StencilLayout,
+    storage: StencilStorage,
+}
+
+/// What the mesh pass stores and in which order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StencilStorage {
+    /// Order of the points within each stencil.
+    pub layout: StencilLayout,
+    /// Whether the vector operators ∇ and ◇ are computed and stored (six of the eight weight
+    /// arrays); Δ and □ always are.
+    pub vector_operators: bool,
+}
+
+impl Default for StencilStorage {
+    /// Center-first stencils with all four operators.
+    fn default() -> Self {
+        Self {
+            layout: StencilLayout::CenterFirst,
+            vector_operators: true,
+        }
+    }
 }
 
 /// Order of the points within each vertex's stencil.
@@ -178,17 +198,22 @@ impl MeshStencils {
     pub fn gh_weights(&self) -> &[f64] {
         &self.gh
     }
-    /// Component `c` (0 = x, 1 = y, 2 = z) of the ∇ weights, concatenated.
+    /// Component `c` (0 = x, 1 = y, 2 = z) of the ∇ weights, concatenated; empty when the
+    /// vector operators were not stored ([`StencilStorage::vector_operators`]).
     pub fn grad_weights(&self, c: usize) -> &[f64] {
         &self.grad[c]
     }
-    /// Component `c` of the ◇ weights, concatenated.
+    /// Component `c` of the ◇ weights, concatenated; empty when not stored.
     pub fn diamond_weights(&self, c: usize) -> &[f64] {
         &self.diamond[c]
     }
     /// The order of the points within each stencil.
     pub fn layout(&self) -> StencilLayout {
-        self.layout
+        self.storage.layout
+    }
+    /// Whether ∇ and ◇ weights are stored.
+    pub fn has_vector_operators(&self) -> bool {
+        self.storage.vector_operators
     }
     /// The stencil of vertex `v`.
     pub fn stencil(&self, v: usize) -> VertexStencil<'_> {
@@ -197,8 +222,14 @@ impl MeshStencils {
             indices: &self.indices[r.clone()],
             laplace: &self.laplace[r.clone()],
             gh: &self.gh[r.clone()],
-            grad: self.grad.each_ref().map(|g| &g[r.clone()]),
-            diamond: self.diamond.each_ref().map(|d| &d[r.clone()]),
+            grad: self
+                .grad
+                .each_ref()
+                .map(|g| g.get(r.clone()).unwrap_or(&[])),
+            diamond: self
+                .diamond
+                .each_ref()
+                .map(|d| d.get(r.clone()).unwrap_or(&[])),
         }
     }
     /// Per-vertex curvature results.
@@ -288,20 +319,20 @@ fn two_ring(conn: &Connectivity, v: usize, seen: &mut Vec<u32>, out: &mut Vec<u3
 }
 
 /// Algorithm 3.1 at every vertex of `mesh` (see the module docs), stencils in
-/// [`StencilLayout::CenterFirst`] order.
+/// [`StencilLayout::CenterFirst`] order, all four operators.
 ///
 /// Never fails and never produces NaN: isolated and unfittable vertices are marked in
 /// [`VertexCurvature::status`] and get zero weights and zero curvature.
 pub fn compute_stencils(mesh: &TriMesh, conn: &Connectivity, opts: &FitOptions) -> MeshStencils {
-    compute_stencils_with_layout(mesh, conn, opts, StencilLayout::CenterFirst)
+    compute_stencils_with(mesh, conn, opts, StencilStorage::default())
 }
 
-/// [`compute_stencils`] with the stencil points in the given order.
-pub fn compute_stencils_with_layout(
+/// [`compute_stencils`] with a choice of point order and of stored operators.
+pub fn compute_stencils_with(
     mesh: &TriMesh,
     conn: &Connectivity,
     opts: &FitOptions,
-    layout: StencilLayout,
+    storage: StencilStorage,
 ) -> MeshStencils {
     let n = mesh.vertex_count();
     let plans: Vec<Option<FitPlan>> = (0..n)
@@ -322,12 +353,13 @@ pub fn compute_stencils_with_layout(
         offsets.push(offsets.last().copied().unwrap_or(0) + p.map_or(1, |p| p.len));
     }
     let total = offsets[n];
+    let vector_len = if storage.vector_operators { total } else { 0 };
     let mut out = MeshStencils {
         indices: vec![0; total],
         laplace: vec![0.0; total],
         gh: vec![0.0; total],
-        grad: std::array::from_fn(|_| vec![0.0; total]),
-        diamond: std::array::from_fn(|_| vec![0.0; total]),
+        grad: std::array::from_fn(|_| vec![0.0; vector_len]),
+        diamond: std::array::from_fn(|_| vec![0.0; vector_len]),
         vertices: vec![VertexCurvature::unfitted([0.0; 3], VertexStatus::Isolated); n],
         boundary: conn
             .vertex_kinds()
@@ -337,7 +369,7 @@ pub fn compute_stencils_with_layout(
         offsets,
         plans,
         options: *opts,
-        layout,
+        storage,
     };
     fill_blocks(mesh, conn, &mut out);
     out
@@ -377,6 +409,15 @@ struct Block<'a> {
     weights: WeightSlices<'a>,
 }
 
+/// [`take`], or nothing from an empty slice (an operator that is not stored).
+fn take_or_empty<'a>(rest: &mut &'a mut [f64], len: usize) -> &'a mut [f64] {
+    if rest.is_empty() {
+        std::mem::take(rest)
+    } else {
+        take(rest, len)
+    }
+}
+
 /// Splits `len` entries off the front of a mutable slice held in `rest`.
 fn take<'a, T>(rest: &mut &'a mut [T], len: usize) -> &'a mut [T] {
     let (head, tail) = std::mem::take(rest).split_at_mut(len);
@@ -385,7 +426,8 @@ fn take<'a, T>(rest: &mut &'a mut [T], len: usize) -> &'a mut [T] {
 }
 
 fn fill_blocks(mesh: &TriMesh, conn: &Connectivity, out: &mut MeshStencils) {
-    let (offsets, plans, opts, layout) = (&out.offsets, &out.plans, &out.options, out.layout);
+    let (offsets, plans, opts, layout) =
+        (&out.offsets, &out.plans, &out.options, out.storage.layout);
     let mut ind = &mut out.indices[..];
     let mut lap = &mut out.laplace[..];
     let mut gh = &mut out.gh[..];
@@ -402,8 +444,8 @@ fn fill_blocks(mesh: &TriMesh, conn: &Connectivity, out: &mut MeshStencils) {
             weights: WeightSlices {
                 laplace: take(&mut lap, len),
                 gh: take(&mut gh, len),
-                grad: grad.each_mut().map(|g| take(g, len)),
-                diamond: dia.each_mut().map(|d| take(d, len)),
+                grad: grad.each_mut().map(|g| take_or_empty(g, len)),
+                diamond: dia.each_mut().map(|d| take_or_empty(d, len)),
             },
         });
     }
@@ -494,7 +536,7 @@ fn sort_row(ids: &mut [u32], w: &mut WeightSlices, scratch: &mut SortScratch) {
     for (slot, &(j, _)) in ids.iter_mut().zip(order.iter()) {
         *slot = j;
     }
-    for a in w.arrays() {
+    for a in w.arrays().into_iter().filter(|a| !a.is_empty()) {
         values.clear();
         values.extend(order.iter().map(|&(_, k)| a[k as usize]));
         a.copy_from_slice(values);

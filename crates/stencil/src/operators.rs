@@ -51,12 +51,22 @@ fn first_order_coefficients(p: [f64; 3], d: &Derivatives, g: f64) -> [[f64; 3]; 
     [gu, gv]
 }
 
-/// The ω vectors of all four operators at one vertex (see the module docs).
+/// The ω vectors of the operators at one vertex (see the module docs); ∇ and ◇ only when
+/// asked for.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct OperatorForms {
     inv_h: f64,
     laplace: Vector6<f64>,
     gh: Vector6<f64>,
+    vector: Option<VectorForms>,
+}
+
+/// Weights `(w^∇, w^◇)` of one stencil point.
+pub(crate) type VectorWeights = ([f64; 3], [f64; 3]);
+
+/// The ω vectors of ∇ and ◇, one per component.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct VectorForms {
     grad: [Vector6<f64>; 3],
     diamond: [Vector6<f64>; 3],
 }
@@ -75,14 +85,16 @@ fn omega(pinv: &Matrix6<f64>, inv_h: f64, c: [f64; 5]) -> Vector6<f64> {
 }
 
 impl OperatorForms {
-    /// Builds the ω vectors of ∇, ◇, Δ, □ from the pseudo-inverse and the fitted geometry.
+    /// Builds the ω vectors of Δ, □ and (with `vector`) ∇, ◇ from the pseudo-inverse and the
+    /// fitted geometry.
     pub(crate) fn new(
         pinv: &Matrix6<f64>,
         inv_h: f64,
         d: &Derivatives,
         ff: &FundamentalForms,
+        vector: bool,
     ) -> Self {
-        let vector = |p: [f64; 3]| {
+        let first_order = |p: [f64; 3]| {
             let [gu, gv] = first_order_coefficients(p, d, ff.det_g);
             [0, 1, 2].map(|c| omega(pinv, inv_h, [gu[c], gv[c], 0.0, 0.0, 0.0]))
         };
@@ -90,19 +102,25 @@ impl OperatorForms {
             inv_h,
             laplace: omega(pinv, inv_h, second_order_coefficients(ff.g, ff)),
             gh: omega(pinv, inv_h, second_order_coefficients(ff.b, ff)),
-            grad: vector(ff.g),
-            diamond: vector(ff.b),
+            vector: vector.then(|| VectorForms {
+                grad: first_order(ff.g),
+                diamond: first_order(ff.b),
+            }),
         }
     }
 
-    /// Weights `(w^Δ, w^□, w^∇, w^◇)` of the stencil point with parameter `q`.
-    pub(crate) fn weights_at(&self, q: [f64; 2]) -> (f64, f64, [f64; 3], [f64; 3]) {
+    /// Whether the ∇ and ◇ forms were built.
+    pub(crate) fn has_vector(&self) -> bool {
+        self.vector.is_some()
+    }
+
+    /// Weights `(w^Δ, w^□)` and, when built with `vector`, `(w^∇, w^◇)` of the stencil point with
+    /// parameter `q`.
+    pub(crate) fn weights_at(&self, q: [f64; 2]) -> (f64, f64, Option<VectorWeights>) {
         let b = scaled_basis(q, self.inv_h);
-        (
-            self.laplace.dot(&b),
-            self.gh.dot(&b),
-            self.grad.map(|w| w.dot(&b)),
-            self.diamond.map(|w| w.dot(&b)),
-        )
+        let vector = self
+            .vector
+            .map(|v| (v.grad.map(|w| w.dot(&b)), v.diamond.map(|w| w.dot(&b))));
+        (self.laplace.dot(&b), self.gh.dot(&b), vector)
     }
 }

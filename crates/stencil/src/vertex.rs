@@ -70,8 +70,18 @@ pub struct StencilWeights {
     pub diamond: Vec<[f64; 3]>,
 }
 
+/// `a[r]`, or `a` itself when it is empty (an operator that is not stored).
+pub(crate) fn sub_or_empty(a: &mut [f64], r: std::ops::Range<usize>) -> &mut [f64] {
+    if a.is_empty() {
+        a
+    } else {
+        &mut a[r]
+    }
+}
+
 /// Mutable slices that receive one vertex's weights (all of the stencil's length); the vector
-/// operators ∇ and ◇ one slice per component, as the global matrices store them.
+/// operators ∇ and ◇ one slice per component, as the global matrices store them, or all six
+/// empty when those operators are not stored.
 pub(crate) struct WeightSlices<'s> {
     pub laplace: &'s mut [f64],
     pub gh: &'s mut [f64],
@@ -85,9 +95,14 @@ impl WeightSlices<'_> {
         WeightSlices {
             laplace: &mut self.laplace[r.clone()],
             gh: &mut self.gh[r.clone()],
-            grad: self.grad.each_mut().map(|g| &mut g[r.clone()]),
-            diamond: self.diamond.each_mut().map(|d| &mut d[r.clone()]),
+            grad: self.grad.each_mut().map(|g| sub_or_empty(g, r.clone())),
+            diamond: self.diamond.each_mut().map(|d| sub_or_empty(d, r.clone())),
         }
+    }
+
+    /// Whether ∇ and ◇ weights are stored.
+    pub(crate) fn has_vector(&self) -> bool {
+        !self.grad[0].is_empty()
     }
 
     /// All eight arrays, scalar ones first.
@@ -352,7 +367,7 @@ pub(crate) fn fit_planned(
     let pinv = pseudo_inverse(&scaled_normal_matrix(params, inv_h), opts);
     let derivatives = fitted_derivatives(&pinv, params, points, inv_h);
     let ff = FundamentalForms::new(&derivatives).ok_or(FitError::NoTangentPlane)?;
-    let forms = OperatorForms::new(&pinv.inverse, inv_h, &derivatives, &ff);
+    let forms = OperatorForms::new(&pinv.inverse, inv_h, &derivatives, &ff, out.has_vector());
     write_weights(&forms, params, out);
     let geometry = curvature_from_weights(
         nb.center,
@@ -408,23 +423,27 @@ fn write_weights(forms: &OperatorForms, params: &[[f64; 2]], out: &mut WeightSli
     let (mut sl, mut sg) = (0.0, 0.0);
     let (mut sgrad, mut sdia) = ([0.0; 3], [0.0; 3]);
     for k in 1..params.len() {
-        let (l, g, gr, di) = forms.weights_at(params[k]);
+        let (l, g, vector) = forms.weights_at(params[k]);
         laplace[k] = l;
         gh[k] = g;
         sl += l;
         sg += g;
-        for c in 0..3 {
-            grad[c][k] = gr[c];
-            diamond[c][k] = di[c];
-            sgrad[c] += gr[c];
-            sdia[c] += di[c];
+        if let Some((gr, di)) = vector {
+            for c in 0..3 {
+                grad[c][k] = gr[c];
+                diamond[c][k] = di[c];
+                sgrad[c] += gr[c];
+                sdia[c] += di[c];
+            }
         }
     }
     laplace[0] = -sl;
     gh[0] = -sg;
-    for c in 0..3 {
-        grad[c][0] = -sgrad[c];
-        diamond[c][0] = -sdia[c];
+    if forms.has_vector() {
+        for c in 0..3 {
+            grad[c][0] = -sgrad[c];
+            diamond[c][0] = -sdia[c];
+        }
     }
 }
 

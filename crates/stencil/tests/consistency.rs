@@ -91,10 +91,16 @@ fn fit_random(
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(200))]
+    // A fixed seed keeps CI deterministic; change it locally to explore other cases.
+    #![proptest_config(ProptestConfig {
+        rng_seed: proptest::test_runner::RngSeed::Fixed(20_261_214),
+        ..ProptestConfig::with_cases(200)
+    })]
 
-    /// Σ w^Δ_j x_j = 2Hn and Σ w^□_j x_j = 2Kn: parallel to n, tangential part < 1e-10 relative;
-    /// (3.7) agrees with the fundamental forms; H² − K ≥ 0; rows sum to zero.
+    /// Σ w^Δ_j x_j = 2Hn and Σ w^□_j x_j = 2Kn: parallel to n, tangential part < 1e-10 relative
+    /// (plus the rounding floor 1e-14 Σ_j |w_j||x_j| of the sum itself, which matters when |Δx|
+    /// is tiny against the weights); (3.7) agrees with the fundamental forms; H² − K ≥ 0; rows
+    /// sum to zero.
     #[test]
     fn mean_and_gauss_curvature_normals_are_normal((x0, y0, radii, jitter, h) in ring_strategy()) {
         let (fit, c, ring) = fit_random(x0, y0, &radii, &jitter, h);
@@ -104,7 +110,13 @@ proptest! {
             let v = scalar_apply(w, c, &ring);
             let along = dot(v, n);
             let tangential = norm([v[0] - along * n[0], v[1] - along * n[1], v[2] - along * n[2]]);
-            prop_assert!(tangential <= 1e-10 * norm(v).max(1e-300), "tangential {tangential} of {}", norm(v));
+            let floor: f64 = w
+                .iter()
+                .enumerate()
+                .map(|(k, wk)| wk.abs() * norm(if k == 0 { c } else { ring[k - 1] }))
+                .sum::<f64>()
+                * 1e-14;
+            prop_assert!(tangential <= 1e-10 * norm(v) + floor, "tangential {tangential} of {}", norm(v));
             prop_assert!((along - 2.0 * value).abs() <= 1e-10 * along.abs().max(1.0));
             let sum: f64 = w.iter().sum();
             let scale: f64 = w.iter().map(|x| x.abs()).sum();

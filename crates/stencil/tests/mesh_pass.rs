@@ -211,12 +211,16 @@ fn refresh_equals_fresh_computation() {
 /// order, and refresh keeps it sorted.
 #[test]
 fn sorted_layout_is_a_permutation_of_the_default_one() {
-    use quadfit_stencil::{compute_stencils_with_layout, StencilLayout};
+    use quadfit_stencil::{compute_stencils_with, StencilLayout, StencilStorage};
     let mesh = irregular_sphere();
     let conn = Connectivity::build(&mesh).unwrap();
     let opts = FitOptions::default();
     let a = compute_stencils(&mesh, &conn, &opts);
-    let mut b = compute_stencils_with_layout(&mesh, &conn, &opts, StencilLayout::SortedColumns);
+    let sorted = StencilStorage {
+        layout: StencilLayout::SortedColumns,
+        vector_operators: true,
+    };
+    let mut b = compute_stencils_with(&mesh, &conn, &opts, sorted);
     assert_eq!(b.layout(), StencilLayout::SortedColumns);
     let check = |b: &MeshStencils| {
         assert_eq!(a.offsets(), b.offsets());
@@ -238,4 +242,33 @@ fn sorted_layout_is_a_permutation_of_the_default_one() {
     check(&b);
     b.refresh(&mesh, &conn).unwrap();
     check(&b);
+}
+
+/// Without the vector operators, Δ and □ are the same bit for bit and ∇, ◇ are empty.
+#[test]
+fn scalar_only_storage_keeps_laplace_and_gh() {
+    use quadfit_stencil::{compute_stencils_with, StencilLayout, StencilStorage};
+    let mesh = irregular_sphere();
+    let conn = Connectivity::build(&mesh).unwrap();
+    let opts = FitOptions::default();
+    let all = compute_stencils(&mesh, &conn, &opts);
+    for layout in [StencilLayout::CenterFirst, StencilLayout::SortedColumns] {
+        let storage = StencilStorage {
+            layout,
+            vector_operators: false,
+        };
+        let mut scalar = compute_stencils_with(&mesh, &conn, &opts, storage);
+        scalar.refresh(&mesh, &conn).unwrap();
+        assert!(!scalar.has_vector_operators());
+        assert!(scalar.grad_weights(0).is_empty() && scalar.diamond_weights(2).is_empty());
+        assert!(scalar.stencil(7).grad[1].is_empty());
+        assert_eq!(
+            bits(&all.mean_curvatures()),
+            bits(&scalar.mean_curvatures())
+        );
+        if layout == StencilLayout::CenterFirst {
+            assert_eq!(bits(all.laplace_weights()), bits(scalar.laplace_weights()));
+            assert_eq!(bits(all.gh_weights()), bits(scalar.gh_weights()));
+        }
+    }
 }
