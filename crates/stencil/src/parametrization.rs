@@ -27,7 +27,8 @@ fn angle_between(a: Vec3, b: Vec3) -> f64 {
 
 /// Algorithm 3.1 step 1 for the one-ring `ring` (ordered, see `quadfit_mesh::OneRing`) around
 /// `center`; appends `q_1 … q_n` to `out` (the caller has pushed `q_0`). Returns the number of
-/// ring points that are not coincident with the centre. Allocates nothing beyond `out`.
+/// ring points that are not coincident with the centre. Allocates nothing beyond `out`, which
+/// holds `[r_k, α_k]` between the two sweeps.
 pub(crate) fn normalized_angle_params(
     center: [f64; 3],
     ring: &[[f64; 3]],
@@ -37,31 +38,47 @@ pub(crate) fn normalized_angle_params(
 ) -> usize {
     let c = Vec3::from(center);
     let d = |k: usize| Vec3::from(ring[k]) - c;
-    let usable = || (0..ring.len()).filter(move |&k| d(k).norm() > COINCIDENT_RELATIVE * h);
-    let m = usable().count();
-    let pairs = if closed { m } else { m.saturating_sub(1) };
-    // α_j between the j-th and the next usable neighbour (cyclically for a closed fan).
-    let alphas = || {
-        usable()
-            .zip(usable().skip(1).chain(usable().next()))
-            .take(pairs)
-            .map(|(a, b)| angle_between(d(a), d(b)))
-    };
-    let total: f64 = alphas().sum();
+    let start = out.len();
+    out.resize(start + ring.len(), [0.0, 0.0]);
+    // First sweep: out[start + k] = [r_k, α_k] for usable k (α between k and the next usable
+    // neighbour, cyclically for a closed fan), [0, 0] for coincident ones; m usable in all.
+    let usable = |k: usize| d(k).norm() > COINCIDENT_RELATIVE * h;
+    let first = (0..ring.len()).find(|&k| usable(k));
+    let mut m = 0;
+    let mut total = 0.0;
+    let mut previous: Option<usize> = None;
+    for k in (0..ring.len()).filter(|&k| usable(k)) {
+        m += 1;
+        out[start + k] = [d(k).norm(), f64::NAN];
+        if let Some(p) = previous {
+            let a = angle_between(d(p), d(k));
+            out[start + p][1] = a;
+            total += a;
+        }
+        previous = Some(k);
+    }
+    if let (true, Some(last), Some(first)) = (closed, previous, first) {
+        if m > 0 {
+            let a = angle_between(d(last), d(first));
+            out[start + last][1] = a;
+            total += a;
+        }
+    }
     let scale = if closed && total > 0.0 {
         std::f64::consts::TAU / total
     } else {
         1.0
     };
-    let start = out.len();
-    out.resize(start + ring.len(), [0.0, 0.0]);
+    // Second sweep: q_k = r_k (cos θ_k, sin θ_k), θ advancing by the normalized angles.
     let mut theta = 0.0f64;
-    let mut alpha = alphas();
-    for k in usable() {
-        let r = d(k).norm();
-        out[start + k] = [r * theta.cos(), r * theta.sin()];
-        if let Some(a) = alpha.next() {
-            theta += scale * a;
+    for q in &mut out[start..] {
+        let [r, alpha] = *q;
+        if r == 0.0 && alpha == 0.0 {
+            continue; // coincident with the centre: q = 0
+        }
+        *q = [r * theta.cos(), r * theta.sin()];
+        if !alpha.is_nan() {
+            theta += scale * alpha;
         }
     }
     m
