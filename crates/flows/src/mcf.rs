@@ -1,0 +1,221 @@
+//! Semi-implicit mean curvature flow.
+//!
+//! `x_t = Δx = 2Hn` (DESIGN.md), discretized as `(I − τΔ^k) x^{k+1} = x^k` with `Δ^k` the
+//! quadratic-fitting Laplace–Beltrami matrix assembled on `x^k`: one factorization, three
+//! right-hand sides (the coordinates) per step. A sphere of radius `r0` shrinks as
+//! `r(t)² = r0² − 4t`. Boundary vertices are either free (closed meshes, or open meshes whose
+//! boundary moves with its fitted curvature) or fixed (C0: their rows become identity rows, so
+//! they stay bit-identical).
+
+use crate::observe::{willmore_energy, Observation};
+use crate::solver::{LuSolver, SolveError};
+use quadfit_assembly::{CsrView, Operators};
+use quadfit_mesh::{Connectivity, MeshError, TopologyError, TriMesh};
+use quadfit_stencil::FitOptions;
+use thiserror::Error;
+
+/// How boundary vertices are treated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Boundary {
+    /// Every vertex moves (closed meshes; on open meshes the boundary moves too).
+    #[default]
+    Free,
+    /// Boundary vertices keep their positions (C0).
+    FixedPositions,
+}
+
+/// Why a flow could not start or a step failed. After a failed step the flow keeps the last
+/// good state.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum FlowError {
+    /// The time step is not a positive finite number.
+    #[error("the time step must be positive and finite, got {0}")]
+    TimeStep(f64),
+    /// The mesh's one-rings cannot be ordered.
+    #[error("cannot build connectivity: {0}")]
+    Topology(#[from] TopologyError),
+    /// The linear solve of a step failed.
+    #[error("step {step}: {source}")]
+    Solve {
+        /// The step that failed.
+        step: usize,
+        /// What failed.
+        source: SolveError,
+    },
+    /// A step produced non-finite positions.
+    #[error("step {step}: the new positions are not finite (the flow diverged)")]
+    NonFinite {
+        /// The step that failed.
+        step: usize,
+    },
+    /// Internal: positions were rejected by the mesh.
+    #[error("step {step}: {source}")]
+    Mesh {
+        /// The step that failed.
+        step: usize,
+        /// The mesh error.
+        source: MeshError,
+    },
+}
+
+/// What one step did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepReport {
+    /// The step just completed (1-based).
+    pub step: usize,
+    /// Flow time after the step.
+    pub time: f64,
+    /// Relative residual of the solve.
+    pub residual: f64,
+}
+
+/// A mean-curvature-flow time stepper over a mesh with fixed connectivity.
+#[derive(Debug)]
+pub struct MeanCurvatureFlow {
+    mesh: TriMesh,
+    conn: Connectivity,
+    ops: Operators,
+    solver: LuSolver,
+    fixed: Vec<bool>,
+    diagonal: Vec<usize>,
+    matrix: Vec<f64>,
+    tau: f64,
+    time: f64,
+    step: usize,
+    last_residual: f64,
+}
+
+impl MeanCurvatureFlow {
+    /// Prepares the flow: connectivity, operators on the initial positions, boundary rows.
+    pub fn new(
+        mesh: TriMesh,
+        tau: f64,
+        boundary: Boundary,
+        fit: &FitOptions,
+    ) -> Result<Self, FlowError> {
+        if !(tau > 0.0 && tau.is_finite()) {
+            return Err(FlowError::TimeStep(tau));
+        }
+        let conn = Connectivity::build(&mesh)?;
+        let ops = Operators::assemble_scalar(&mesh, &conn, fit);
+        let fixed = match boundary {
+            Boundary::Free => vec![false; mesh.vertex_count()],
+            Boundary::FixedPositions => mesh.boundary_vertex_mask(),
+        };
+        let diagonal = diagonal_positions(ops.laplace());
+        let nnz = ops.laplace().nnz();
+        Ok(Self {
+            mesh,
+            conn,
+            ops,
+            solver: LuSolver::new(),
+            fixed,
+            diagonal,
+            matrix: vec![0.0; nnz],
+            tau,
+            time: 0.0,
+            step: 0,
+            last_residual: 0.0,
+        })
+    }
+
+    /// The current mesh.
+    pub fn mesh(&self) -> &TriMesh {
+        &self.mesh
+    }
+    /// The operators on the current positions.
+    pub fn operators(&self) -> &Operators {
+        &self.ops
+    }
+    /// Flow time.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    /// Vertices held fixed.
+    pub fn fixed_vertices(&self) -> &[bool] {
+        &self.fixed
+    }
+
+    /// Writes `A = I − τΔ` into `self.matrix`, identity rows for fixed vertices.
+    fn build_matrix(&mut self) {
+        let l = self.ops.laplace();
+        let row_ptr = l.row_ptr();
+        for (i, (&fixed, &d)) in self.fixed.iter().zip(&self.diagonal).enumerate() {
+            let r = row_ptr[i]..row_ptr[i + 1];
+            let row = &mut self.matrix[r.clone()];
+            if fixed {
+                row.fill(0.0);
+            } else {
+                for (a, &w) in row.iter_mut().zip(&l.values()[r]) {
+                    *a = -self.tau * w;
+                }
+            }
+            self.matrix[d] += 1.0;
+        }
+    }
+
+    /// One step `(I − τΔ^k) x^{k+1} = x^k`; on error the state is unchanged.
+    pub fn step(&mut self) -> Result<StepReport, FlowError> {
+        let step = self.step + 1;
+        self.build_matrix();
+        let l = self.ops.laplace();
+        let n = self.mesh.vertex_count();
+        let a = CsrView::try_new(n, n, l.row_ptr(), l.col_idx(), &self.matrix)
+            .expect("A has the pattern of Δ");
+        let mut rhs: Vec<Vec<f64>> = (0..3)
+            .map(|c| self.mesh.positions().iter().map(|p| p[c]).collect())
+            .collect();
+        let residual = self
+            .solver
+            .solve(a, &mut rhs)
+            .map_err(|source| FlowError::Solve { step, source })?;
+        let positions: Vec<[f64; 3]> = (0..n).map(|i| [rhs[0][i], rhs[1][i], rhs[2][i]]).collect();
+        if positions.iter().flatten().any(|c| !c.is_finite()) {
+            return Err(FlowError::NonFinite { step });
+        }
+        let mut mesh = self.mesh.clone();
+        mesh.set_positions(positions)
+            .map_err(|source| FlowError::Mesh { step, source })?;
+        self.ops
+            .refresh(&mesh, &self.conn)
+            .expect("same mesh, same vertex count");
+        self.mesh = mesh;
+        self.time += self.tau;
+        self.step = step;
+        self.last_residual = residual;
+        Ok(StepReport {
+            step,
+            time: self.time,
+            residual,
+        })
+    }
+
+    /// Observers of the current state.
+    pub fn observe(&self) -> Observation {
+        let h = self.ops.stencils().mean_curvatures();
+        let closed = self.conn.boundary_loops().is_empty();
+        Observation {
+            step: self.step,
+            time: self.time,
+            area: self.mesh.area(),
+            volume: closed.then(|| self.mesh.signed_volume()),
+            willmore_energy: willmore_energy(&self.mesh, &h),
+            max_abs_h: h.iter().fold(0.0, |m, x| m.max(x.abs())),
+            solver_iterations: usize::from(self.step > 0),
+            residual: self.last_residual,
+        }
+    }
+}
+
+/// Position of the diagonal entry of every row (stencils contain their centre).
+fn diagonal_positions(l: CsrView) -> Vec<usize> {
+    (0..l.nrows())
+        .map(|i| {
+            let (cols, _) = l.row(i);
+            l.row_ptr()[i]
+                + cols
+                    .binary_search(&i)
+                    .expect("every stencil contains its centre vertex")
+        })
+        .collect()
+}
