@@ -74,8 +74,11 @@ impl LuSolver {
         for (j, col) in b.iter().enumerate() {
             let x: Vec<f64> = (0..n).map(|i| rhs[(i, j)]).collect();
             let residual = relative_residual(a, &x, col);
-            // NaN must fail the test (f64::max would drop it), so compare explicitly.
-            if !(residual <= DIRECT_RESIDUAL_TOLERANCE) || x.iter().any(|v| !v.is_finite()) {
+            // NaN must fail (f64::max would drop it), so it is tested explicitly.
+            if residual.is_nan()
+                || residual > DIRECT_RESIDUAL_TOLERANCE
+                || x.iter().any(|v| !v.is_finite())
+            {
                 return Err(SolveError::Inaccurate {
                     residual,
                     tolerance: DIRECT_RESIDUAL_TOLERANCE,
