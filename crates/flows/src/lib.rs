@@ -5,14 +5,19 @@
 //! current positions (values only, same pattern) and solves one sparse linear system, the
 //! symbolic factorization reused across steps ([`solver`]).
 //!
-//! Implemented: mean curvature flow `x_t = Δx = 2Hn` ([`MeanCurvatureFlow`]), with closed meshes
-//! or fixed boundary positions (C0), and the observers of every step ([`observe`]).
+//! Implemented: mean curvature flow `x_t = Δx = 2Hn` ([`MeanCurvatureFlow`]; closed meshes or
+//! fixed boundary positions, C0), surface diffusion `x_t = −(ΔH) n` and Willmore flow
+//! `x_t = −[ΔH + 2H(H² − K)] n` ([`FourthOrderFlow`], mixed form with `H` as unknown; free, C0
+//! or C1 boundaries), and the observers of every step ([`observe`]).
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+mod fourth_order;
 mod mcf;
 pub mod observe;
+pub mod product;
 pub mod solver;
 
+pub use fourth_order::{FourthOrderBoundary, FourthOrderFlow, FourthOrderKind};
 pub use mcf::{Boundary, FlowError, MeanCurvatureFlow, StepReport};
 pub use observe::Observation;

@@ -7,7 +7,7 @@
 //! boundary moves with its fitted curvature) or fixed (C0: their rows become identity rows, so
 //! they stay bit-identical).
 
-use crate::observe::{willmore_energy, Observation};
+use crate::observe::{observation, Observation};
 use crate::solver::{LuSolver, SolveError};
 use quadfit_assembly::{CsrView, Operators};
 use quadfit_mesh::{Connectivity, MeshError, TopologyError, TriMesh};
@@ -169,7 +169,14 @@ impl MeanCurvatureFlow {
             .solver
             .solve(a, &mut rhs)
             .map_err(|source| FlowError::Solve { step, source })?;
-        let positions: Vec<[f64; 3]> = (0..n).map(|i| [rhs[0][i], rhs[1][i], rhs[2][i]]).collect();
+        // Fixed vertices are copied, not taken from the solve (bit-identical by construction).
+        let old = self.mesh.positions();
+        let positions: Vec<[f64; 3]> = (0..n)
+            .map(|i| match self.fixed[i] {
+                true => old[i],
+                false => [rhs[0][i], rhs[1][i], rhs[2][i]],
+            })
+            .collect();
         if positions.iter().flatten().any(|c| !c.is_finite()) {
             return Err(FlowError::NonFinite { step });
         }
@@ -192,23 +199,19 @@ impl MeanCurvatureFlow {
 
     /// Observers of the current state.
     pub fn observe(&self) -> Observation {
-        let h = self.ops.stencils().mean_curvatures();
-        let closed = self.conn.boundary_loops().is_empty();
-        Observation {
-            step: self.step,
-            time: self.time,
-            area: self.mesh.area(),
-            volume: closed.then(|| self.mesh.signed_volume()),
-            willmore_energy: willmore_energy(&self.mesh, &h),
-            max_abs_h: h.iter().fold(0.0, |m, x| m.max(x.abs())),
-            solver_iterations: usize::from(self.step > 0),
-            residual: self.last_residual,
-        }
+        observation(
+            self.step,
+            self.time,
+            &self.mesh,
+            &self.conn,
+            &self.ops,
+            self.last_residual,
+        )
     }
 }
 
 /// Position of the diagonal entry of every row (stencils contain their centre).
-fn diagonal_positions(l: CsrView) -> Vec<usize> {
+pub(crate) fn diagonal_positions(l: CsrView) -> Vec<usize> {
     (0..l.nrows())
         .map(|i| {
             let (cols, _) = l.row(i);

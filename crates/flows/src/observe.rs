@@ -1,7 +1,8 @@
 //! What is watched at every step: time, area, enclosed volume, Willmore energy, max |H|, and the
 //! solver's iterations and residual.
 
-use quadfit_mesh::{TriMesh, Vec3};
+use quadfit_assembly::Operators;
+use quadfit_mesh::{Connectivity, TriMesh, Vec3};
 
 /// One row of the per-step log.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -43,6 +44,29 @@ impl Observation {
             self.solver_iterations,
             self.residual
         )
+    }
+}
+
+/// The observers of a flow's state, `ops` assembled on `mesh`.
+pub(crate) fn observation(
+    step: usize,
+    time: f64,
+    mesh: &TriMesh,
+    conn: &Connectivity,
+    ops: &Operators,
+    residual: f64,
+) -> Observation {
+    let h = ops.stencils().mean_curvatures();
+    let closed = conn.boundary_loops().is_empty();
+    Observation {
+        step,
+        time,
+        area: mesh.area(),
+        volume: closed.then(|| mesh.signed_volume()),
+        willmore_energy: willmore_energy(mesh, &h),
+        max_abs_h: h.iter().fold(0.0, |m, x| m.max(x.abs())),
+        solver_iterations: usize::from(step > 0),
+        residual,
     }
 }
 
