@@ -18,10 +18,11 @@
 //! solved by sparse LU (pattern of `Δ Δ`, symbolic analysis reused), then `x^{k+1}` follows.
 
 use crate::mcf::{diagonal_positions, FlowError, StepReport};
-use crate::observe::{observation, Observation};
+use crate::observe::Observation;
 use crate::product::SquarePattern;
 use crate::solver::LuSolver;
-use quadfit_assembly::{CsrView, Operators};
+use crate::state::FlowState;
+use quadfit_assembly::CsrView;
 use quadfit_mesh::{Connectivity, TriMesh};
 use quadfit_stencil::FitOptions;
 use rayon::prelude::*;
@@ -51,18 +52,11 @@ pub enum FourthOrderBoundary {
 #[derive(Debug)]
 pub struct FourthOrderFlow {
     kind: FourthOrderKind,
-    mesh: TriMesh,
-    conn: Connectivity,
-    ops: Operators,
+    state: FlowState,
     square: SquarePattern,
     diagonal: Vec<usize>,
     matrix: Vec<f64>,
     solver: LuSolver,
-    fixed: Vec<bool>,
-    tau: f64,
-    time: f64,
-    step: usize,
-    last_residual: f64,
 }
 
 /// Boundary vertices, plus their neighbours for C1.
@@ -93,66 +87,54 @@ impl FourthOrderFlow {
         boundary: FourthOrderBoundary,
         fit: &FitOptions,
     ) -> Result<Self, FlowError> {
-        if !(tau > 0.0 && tau.is_finite()) {
-            return Err(FlowError::TimeStep(tau));
-        }
-        let conn = Connectivity::build(&mesh)?;
-        let ops = Operators::assemble_scalar(&mesh, &conn, fit);
-        let square = SquarePattern::new(ops.laplace());
+        let mut state = FlowState::new(mesh, tau, fit)?;
+        state.fixed = fixed_vertices(&state.mesh, &state.conn, boundary);
+        let square = SquarePattern::new(state.ops.laplace());
         let diagonal = diagonal_positions(square.view());
         let matrix = vec![0.0; square.col_idx.len()];
-        let fixed = fixed_vertices(&mesh, &conn, boundary);
         Ok(Self {
             kind,
-            mesh,
-            conn,
-            ops,
+            state,
             square,
             diagonal,
             matrix,
             solver: LuSolver::new(),
-            fixed,
-            tau,
-            time: 0.0,
-            step: 0,
-            last_residual: 0.0,
         })
     }
 
     /// The current mesh.
     pub fn mesh(&self) -> &TriMesh {
-        &self.mesh
+        &self.state.mesh
     }
     /// Flow time.
     pub fn time(&self) -> f64 {
-        self.time
+        self.state.time
     }
     /// Vertices held fixed.
     pub fn fixed_vertices(&self) -> &[bool] {
-        &self.fixed
+        &self.state.fixed
     }
     /// Observers of the current state.
     pub fn observe(&self) -> Observation {
-        observation(
-            self.step,
-            self.time,
-            &self.mesh,
-            &self.conn,
-            &self.ops,
-            self.last_residual,
-        )
+        self.state.observe()
+    }
+    pub(crate) fn state(&self) -> &FlowState {
+        &self.state
+    }
+    pub(crate) fn state_mut(&mut self) -> &mut FlowState {
+        &mut self.state
     }
 
     /// One step of the mixed scheme (module docs); on error the state is unchanged.
     pub fn step(&mut self) -> Result<StepReport, FlowError> {
-        let step = self.step + 1;
-        let tau = self.tau;
-        let n_vertices = self.mesh.vertex_count();
-        let info = self.ops.stencils().vertices();
+        let step = self.state.step + 1;
+        let tau = self.state.tau;
+        let n_vertices = self.state.mesh.vertex_count();
+        let info = self.state.ops.stencils().vertices();
         let normal: Vec<[f64; 3]> = info.iter().map(|v| v.normal).collect();
         let moving: Vec<[f64; 3]> = normal
             .iter()
-            .zip(&self.fixed)
+            .zip(&self.state.fixed)
             .map(|(n, &f)| if f { [0.0; 3] } else { *n })
             .collect();
         let lower_order: Vec<f64> = match self.kind {
@@ -167,7 +149,8 @@ impl FourthOrderFlow {
         };
         let b: Vec<Vec<f64>> = (0..3)
             .map(|c| {
-                self.mesh
+                self.state
+                    .mesh
                     .positions()
                     .iter()
                     .enumerate()
@@ -175,7 +158,7 @@ impl FourthOrderFlow {
                     .collect()
             })
             .collect();
-        let delta = self.ops.laplace();
+        let delta = self.state.ops.laplace();
         let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
         self.square
             .multiply(delta, |i, k| dot(normal[i], moving[k]));
@@ -205,31 +188,9 @@ impl FourthOrderFlow {
             .solve(a, &mut h_next)
             .map_err(|source| FlowError::Solve { step, source })?;
         let delta_h = delta.mul_vec(&h_next[0]);
-        // Fixed vertices are copied, not recomputed: x − 0·y can turn −0.0 into 0.0.
-        let old = self.mesh.positions();
         let positions: Vec<[f64; 3]> = (0..n_vertices)
-            .map(|i| match self.fixed[i] {
-                true => old[i],
-                false => [0, 1, 2].map(|c| b[c][i] - tau * moving[i][c] * delta_h[i]),
-            })
+            .map(|i| [0, 1, 2].map(|c| b[c][i] - tau * moving[i][c] * delta_h[i]))
             .collect();
-        if positions.iter().flatten().any(|c| !c.is_finite()) {
-            return Err(FlowError::NonFinite { step });
-        }
-        let mut mesh = self.mesh.clone();
-        mesh.set_positions(positions)
-            .map_err(|source| FlowError::Mesh { step, source })?;
-        self.ops
-            .refresh(&mesh, &self.conn)
-            .expect("same mesh, same vertex count");
-        self.mesh = mesh;
-        self.time += tau;
-        self.step = step;
-        self.last_residual = residual;
-        Ok(StepReport {
-            step,
-            time: self.time,
-            residual,
-        })
+        self.state.commit(step, positions, residual, 1)
     }
 }

@@ -12,12 +12,15 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+mod flow;
 mod fourth_order;
 mod mcf;
 pub mod observe;
 pub mod product;
 pub mod solver;
+mod state;
 
+pub use flow::{FixBoundary, Flow, FlowKind, FlowOptions, Preserve};
 pub use fourth_order::{FourthOrderBoundary, FourthOrderFlow, FourthOrderKind};
 pub use mcf::{Boundary, FlowError, MeanCurvatureFlow, StepReport};
 pub use observe::Observation;

@@ -7,10 +7,11 @@
 //! boundary moves with its fitted curvature) or fixed (C0: their rows become identity rows, so
 //! they stay bit-identical).
 
-use crate::observe::{observation, Observation};
+use crate::observe::Observation;
 use crate::solver::{LuSolver, SolveError};
+use crate::state::FlowState;
 use quadfit_assembly::{CsrView, Operators};
-use quadfit_mesh::{Connectivity, MeshError, TopologyError, TriMesh};
+use quadfit_mesh::{MeshError, TopologyError, TriMesh};
 use quadfit_stencil::FitOptions;
 use thiserror::Error;
 
@@ -48,6 +49,18 @@ pub enum FlowError {
         /// The step that failed.
         step: usize,
     },
+    /// The flow options do not fit the mesh (e.g. preserving volume of an open mesh).
+    #[error("{0}")]
+    Options(String),
+    /// A step was rejected (inverted faces, energy increase) and adaptive stepping could not
+    /// rescue it.
+    #[error("step {step} rejected: {reason}")]
+    Rejected {
+        /// The step.
+        step: usize,
+        /// Why.
+        reason: String,
+    },
     /// Internal: positions were rejected by the mesh.
     #[error("step {step}: {source}")]
     Mesh {
@@ -72,17 +85,10 @@ pub struct StepReport {
 /// A mean-curvature-flow time stepper over a mesh with fixed connectivity.
 #[derive(Debug)]
 pub struct MeanCurvatureFlow {
-    mesh: TriMesh,
-    conn: Connectivity,
-    ops: Operators,
+    state: FlowState,
     solver: LuSolver,
-    fixed: Vec<bool>,
     diagonal: Vec<usize>,
     matrix: Vec<f64>,
-    tau: f64,
-    time: f64,
-    step: usize,
-    last_residual: f64,
 }
 
 impl MeanCurvatureFlow {
@@ -93,61 +99,60 @@ impl MeanCurvatureFlow {
         boundary: Boundary,
         fit: &FitOptions,
     ) -> Result<Self, FlowError> {
-        if !(tau > 0.0 && tau.is_finite()) {
-            return Err(FlowError::TimeStep(tau));
+        let mut state = FlowState::new(mesh, tau, fit)?;
+        if boundary == Boundary::FixedPositions {
+            state.fixed = state.mesh.boundary_vertex_mask();
         }
-        let conn = Connectivity::build(&mesh)?;
-        let ops = Operators::assemble_scalar(&mesh, &conn, fit);
-        let fixed = match boundary {
-            Boundary::Free => vec![false; mesh.vertex_count()],
-            Boundary::FixedPositions => mesh.boundary_vertex_mask(),
-        };
-        let diagonal = diagonal_positions(ops.laplace());
-        let nnz = ops.laplace().nnz();
+        let diagonal = diagonal_positions(state.ops.laplace());
+        let nnz = state.ops.laplace().nnz();
         Ok(Self {
-            mesh,
-            conn,
-            ops,
+            state,
             solver: LuSolver::new(),
-            fixed,
             diagonal,
             matrix: vec![0.0; nnz],
-            tau,
-            time: 0.0,
-            step: 0,
-            last_residual: 0.0,
         })
     }
 
     /// The current mesh.
     pub fn mesh(&self) -> &TriMesh {
-        &self.mesh
+        &self.state.mesh
     }
     /// The operators on the current positions.
     pub fn operators(&self) -> &Operators {
-        &self.ops
+        &self.state.ops
     }
     /// Flow time.
     pub fn time(&self) -> f64 {
-        self.time
+        self.state.time
     }
     /// Vertices held fixed.
     pub fn fixed_vertices(&self) -> &[bool] {
-        &self.fixed
+        &self.state.fixed
+    }
+    /// Observers of the current state.
+    pub fn observe(&self) -> Observation {
+        self.state.observe()
+    }
+    pub(crate) fn state(&self) -> &FlowState {
+        &self.state
+    }
+    pub(crate) fn state_mut(&mut self) -> &mut FlowState {
+        &mut self.state
     }
 
     /// Writes `A = I − τΔ` into `self.matrix`, identity rows for fixed vertices.
     fn build_matrix(&mut self) {
-        let l = self.ops.laplace();
+        let l = self.state.ops.laplace();
         let row_ptr = l.row_ptr();
-        for (i, (&fixed, &d)) in self.fixed.iter().zip(&self.diagonal).enumerate() {
+        let tau = self.state.tau;
+        for (i, (&fixed, &d)) in self.state.fixed.iter().zip(&self.diagonal).enumerate() {
             let r = row_ptr[i]..row_ptr[i + 1];
             let row = &mut self.matrix[r.clone()];
             if fixed {
                 row.fill(0.0);
             } else {
                 for (a, &w) in row.iter_mut().zip(&l.values()[r]) {
-                    *a = -self.tau * w;
+                    *a = -tau * w;
                 }
             }
             self.matrix[d] += 1.0;
@@ -156,57 +161,19 @@ impl MeanCurvatureFlow {
 
     /// One step `(I − τΔ^k) x^{k+1} = x^k`; on error the state is unchanged.
     pub fn step(&mut self) -> Result<StepReport, FlowError> {
-        let step = self.step + 1;
+        let step = self.state.step + 1;
         self.build_matrix();
-        let l = self.ops.laplace();
-        let n = self.mesh.vertex_count();
+        let l = self.state.ops.laplace();
+        let n = self.state.mesh.vertex_count();
         let a = CsrView::try_new(n, n, l.row_ptr(), l.col_idx(), &self.matrix)
             .expect("A has the pattern of Δ");
-        let mut rhs: Vec<Vec<f64>> = (0..3)
-            .map(|c| self.mesh.positions().iter().map(|p| p[c]).collect())
-            .collect();
+        let mut rhs = self.state.coordinates();
         let residual = self
             .solver
             .solve(a, &mut rhs)
             .map_err(|source| FlowError::Solve { step, source })?;
-        // Fixed vertices are copied, not taken from the solve (bit-identical by construction).
-        let old = self.mesh.positions();
-        let positions: Vec<[f64; 3]> = (0..n)
-            .map(|i| match self.fixed[i] {
-                true => old[i],
-                false => [rhs[0][i], rhs[1][i], rhs[2][i]],
-            })
-            .collect();
-        if positions.iter().flatten().any(|c| !c.is_finite()) {
-            return Err(FlowError::NonFinite { step });
-        }
-        let mut mesh = self.mesh.clone();
-        mesh.set_positions(positions)
-            .map_err(|source| FlowError::Mesh { step, source })?;
-        self.ops
-            .refresh(&mesh, &self.conn)
-            .expect("same mesh, same vertex count");
-        self.mesh = mesh;
-        self.time += self.tau;
-        self.step = step;
-        self.last_residual = residual;
-        Ok(StepReport {
-            step,
-            time: self.time,
-            residual,
-        })
-    }
-
-    /// Observers of the current state.
-    pub fn observe(&self) -> Observation {
-        observation(
-            self.step,
-            self.time,
-            &self.mesh,
-            &self.conn,
-            &self.ops,
-            self.last_residual,
-        )
+        let positions: Vec<[f64; 3]> = (0..n).map(|i| [rhs[0][i], rhs[1][i], rhs[2][i]]).collect();
+        self.state.commit(step, positions, residual, 1)
     }
 }
 

@@ -1,0 +1,284 @@
+//! One front for all flows, with the run options of `quadfit fair`: boundary conditions, volume
+//! or area preservation, and adaptive time steps.
+//!
+//! Adaptive stepping: a step that fails (solver error, non-finite positions) or that produces
+//! inverted or degenerate faces or raises the flow's energy (area for mean curvature flow and
+//! surface diffusion, `∫H² dA` for Willmore flow) by more than a relative tolerance is undone,
+//! `τ` halved and the step retried, down to a minimum `τ`; without adaptivity such a step is an
+//! error and the state stays at the last good one.
+
+use crate::fourth_order::{FourthOrderBoundary, FourthOrderFlow, FourthOrderKind};
+use crate::mcf::{Boundary, FlowError, MeanCurvatureFlow, StepReport};
+use crate::observe::Observation;
+use crate::state::FlowState;
+use quadfit_mesh::{TriMesh, Vec3};
+use quadfit_stencil::FitOptions;
+
+/// Which flow.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FlowKind {
+    /// `x_t = Δx = 2Hn`.
+    MeanCurvature,
+    /// `x_t = −(ΔH) n`.
+    SurfaceDiffusion,
+    /// `x_t = −[ΔH + 2H(H² − K)] n`.
+    Willmore,
+}
+
+/// Which vertices are held fixed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FixBoundary {
+    /// None.
+    #[default]
+    None,
+    /// Boundary vertices (C0).
+    C0,
+    /// Boundary vertices and their neighbours (C1).
+    C1,
+}
+
+/// What to restore after every step by a uniform scaling about the centroid.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Preserve {
+    /// The enclosed volume (closed meshes).
+    Volume,
+    /// The surface area.
+    Area,
+}
+
+/// Options of a [`Flow`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlowOptions {
+    /// The flow.
+    pub kind: FlowKind,
+    /// Time step `τ` (the initial one with adaptive stepping).
+    pub tau: f64,
+    /// Fixed vertices.
+    pub fix_boundary: FixBoundary,
+    /// Rescaling after every step.
+    pub preserve: Option<Preserve>,
+    /// Halve `τ` and retry rejected steps.
+    pub adaptive: bool,
+    /// Smallest `τ` adaptive stepping may use.
+    pub min_tau: f64,
+    /// Largest relative energy increase accepted in one step.
+    pub energy_tolerance: f64,
+    /// Options of the quadratic fit.
+    pub fit: FitOptions,
+}
+
+impl FlowOptions {
+    /// Fixed `τ`, no fixed vertices, no rescaling, energy tolerance `1e-6`, default fit.
+    pub fn new(kind: FlowKind, tau: f64) -> Self {
+        Self {
+            kind,
+            tau,
+            fix_boundary: FixBoundary::None,
+            preserve: None,
+            adaptive: false,
+            min_tau: tau / 1024.0,
+            energy_tolerance: 1e-6,
+            fit: FitOptions::default(),
+        }
+    }
+}
+
+#[derive(Debug)]
+enum Stepper {
+    Mcf(MeanCurvatureFlow),
+    Fourth(FourthOrderFlow),
+}
+
+/// A flow with its run options (see the module docs).
+#[derive(Debug)]
+pub struct Flow {
+    stepper: Stepper,
+    options: FlowOptions,
+    reference: Option<f64>,
+    halvings: usize,
+}
+
+fn face_normals(mesh: &TriMesh) -> Vec<Vec3> {
+    (0..mesh.face_count())
+        .map(|f| Vec3::from(mesh.face_area_vector(f)))
+        .collect()
+}
+
+impl Flow {
+    /// Prepares the flow. Preserving volume needs a closed mesh; preserving volume or area is
+    /// refused together with fixed vertices (the rescaling would move them).
+    pub fn new(mesh: TriMesh, options: FlowOptions) -> Result<Self, FlowError> {
+        let closed = !mesh.boundary_vertex_mask().iter().any(|&b| b);
+        let reference = match options.preserve {
+            None => None,
+            Some(_) if options.fix_boundary != FixBoundary::None => {
+                return Err(FlowError::Options(
+                    "--preserve cannot be combined with fixed boundary vertices".into(),
+                ))
+            }
+            Some(Preserve::Volume) if !closed => {
+                return Err(FlowError::Options(
+                    "preserving the volume needs a closed mesh".into(),
+                ))
+            }
+            Some(Preserve::Volume) => Some(mesh.signed_volume()),
+            Some(Preserve::Area) => Some(mesh.area()),
+        };
+        let fourth = |kind| {
+            let boundary = match options.fix_boundary {
+                FixBoundary::None => FourthOrderBoundary::Free,
+                FixBoundary::C0 => FourthOrderBoundary::FixedPositions,
+                FixBoundary::C1 => FourthOrderBoundary::FixedRing,
+            };
+            FourthOrderFlow::new(mesh.clone(), kind, options.tau, boundary, &options.fit)
+        };
+        let stepper = match options.kind {
+            FlowKind::MeanCurvature => {
+                let boundary = match options.fix_boundary {
+                    FixBoundary::None => Boundary::Free,
+                    FixBoundary::C0 => Boundary::FixedPositions,
+                    FixBoundary::C1 => {
+                        return Err(FlowError::Options(
+                            "C1 boundaries are for the fourth-order flows; use C0 with mcf".into(),
+                        ))
+                    }
+                };
+                Stepper::Mcf(MeanCurvatureFlow::new(
+                    mesh.clone(),
+                    options.tau,
+                    boundary,
+                    &options.fit,
+                )?)
+            }
+            FlowKind::SurfaceDiffusion => {
+                Stepper::Fourth(fourth(FourthOrderKind::SurfaceDiffusion)?)
+            }
+            FlowKind::Willmore => Stepper::Fourth(fourth(FourthOrderKind::Willmore)?),
+        };
+        Ok(Self {
+            stepper,
+            options,
+            reference,
+            halvings: 0,
+        })
+    }
+
+    fn state(&self) -> &FlowState {
+        match &self.stepper {
+            Stepper::Mcf(f) => f.state(),
+            Stepper::Fourth(f) => f.state(),
+        }
+    }
+
+    fn state_mut(&mut self) -> &mut FlowState {
+        match &mut self.stepper {
+            Stepper::Mcf(f) => f.state_mut(),
+            Stepper::Fourth(f) => f.state_mut(),
+        }
+    }
+
+    /// The current mesh.
+    pub fn mesh(&self) -> &TriMesh {
+        &self.state().mesh
+    }
+    /// The current time step.
+    pub fn tau(&self) -> f64 {
+        self.state().tau
+    }
+    /// Flow time.
+    pub fn time(&self) -> f64 {
+        self.state().time
+    }
+    /// How often adaptive stepping has halved `τ`.
+    pub fn halvings(&self) -> usize {
+        self.halvings
+    }
+    /// Vertices held fixed.
+    pub fn fixed_vertices(&self) -> &[bool] {
+        &self.state().fixed
+    }
+    /// Observers of the current state.
+    pub fn observe(&self) -> Observation {
+        self.state().observe()
+    }
+
+    /// The energy the flow decreases: `∫H² dA` for Willmore flow, the area otherwise.
+    fn energy(&self) -> f64 {
+        match self.options.kind {
+            FlowKind::Willmore => self.observe().willmore_energy,
+            _ => self.mesh().area(),
+        }
+    }
+
+    /// One step with the run options (see the module docs).
+    pub fn step(&mut self) -> Result<StepReport, FlowError> {
+        loop {
+            let snapshot = self.state().snapshot();
+            let before = self.energy();
+            let normals = face_normals(self.mesh());
+            let attempt = match &mut self.stepper {
+                Stepper::Mcf(f) => f.step(),
+                Stepper::Fourth(f) => f.step(),
+            };
+            let problem = match attempt {
+                Err(e) => Some(e),
+                Ok(report) => match self.check_and_rescale(report.step, before, &normals) {
+                    Ok(()) => return Ok(report),
+                    Err(e) => {
+                        self.state_mut().restore(&snapshot)?;
+                        Some(e)
+                    }
+                },
+            };
+            let error = problem.expect("a step that is not accepted has a reason");
+            let half = self.state().tau / 2.0;
+            if !self.options.adaptive || half < self.options.min_tau {
+                return Err(error);
+            }
+            self.state_mut().tau = half;
+            self.halvings += 1;
+        }
+    }
+
+    /// Rejects inverted or degenerate faces and energy increases; applies the rescaling.
+    fn check_and_rescale(
+        &mut self,
+        step: usize,
+        before: f64,
+        normals: &[Vec3],
+    ) -> Result<(), FlowError> {
+        let mesh = self.mesh();
+        for (f, old) in normals.iter().enumerate() {
+            let new = Vec3::from(mesh.face_area_vector(f));
+            if new.dot(*old) <= 0.0 {
+                return Err(FlowError::Rejected {
+                    step,
+                    reason: format!("face {f} inverted or degenerate"),
+                });
+            }
+        }
+        let after = self.energy();
+        if after > before * (1.0 + self.options.energy_tolerance) {
+            return Err(FlowError::Rejected {
+                step,
+                reason: format!("energy increased from {before} to {after}"),
+            });
+        }
+        if let (Some(target), Some(preserve)) = (self.reference, self.options.preserve) {
+            let (current, power) = match preserve {
+                Preserve::Volume => (mesh.signed_volume(), 1.0 / 3.0),
+                Preserve::Area => (mesh.area(), 0.5),
+            };
+            let s = (target / current).powf(power);
+            let n = mesh.vertex_count() as f64;
+            let c = [0, 1, 2].map(|k| mesh.positions().iter().map(|p| p[k]).sum::<f64>() / n);
+            let scaled: Vec<[f64; 3]> = mesh
+                .positions()
+                .iter()
+                .map(|p| [0, 1, 2].map(|k| c[k] + s * (p[k] - c[k])))
+                .collect();
+            self.state_mut().set_positions(scaled, step)?;
+        }
+        Ok(())
+    }
+}

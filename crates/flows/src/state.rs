@@ -1,0 +1,140 @@
+//! The state every flow stepper shares: mesh, connectivity, operators on the current positions,
+//! fixed vertices, time step and clock.
+
+use crate::mcf::{FlowError, StepReport};
+use crate::observe::{observation, Observation};
+use quadfit_assembly::Operators;
+use quadfit_mesh::{Connectivity, TriMesh};
+use quadfit_stencil::FitOptions;
+
+/// Mesh, operators and clock of a flow; the operators always match the current positions.
+#[derive(Debug, Clone)]
+pub(crate) struct FlowState {
+    pub mesh: TriMesh,
+    pub conn: Connectivity,
+    pub ops: Operators,
+    pub fixed: Vec<bool>,
+    pub tau: f64,
+    pub time: f64,
+    pub step: usize,
+    pub last_residual: f64,
+    pub last_iterations: usize,
+}
+
+/// A copy of the movable part of a state, to undo a step (adaptive time stepping).
+#[derive(Debug, Clone)]
+pub(crate) struct Snapshot {
+    positions: Vec<[f64; 3]>,
+    time: f64,
+    step: usize,
+}
+
+impl FlowState {
+    /// Connectivity and Δ, □ on the initial positions.
+    pub fn new(mesh: TriMesh, tau: f64, fit: &FitOptions) -> Result<Self, FlowError> {
+        if !(tau > 0.0 && tau.is_finite()) {
+            return Err(FlowError::TimeStep(tau));
+        }
+        let conn = Connectivity::build(&mesh)?;
+        let ops = Operators::assemble_scalar(&mesh, &conn, fit);
+        let fixed = vec![false; mesh.vertex_count()];
+        Ok(Self {
+            mesh,
+            conn,
+            ops,
+            fixed,
+            tau,
+            time: 0.0,
+            step: 0,
+            last_residual: 0.0,
+            last_iterations: 0,
+        })
+    }
+
+    /// Accepts new positions as step `step`: fixed vertices are copied from the current ones
+    /// (bit-identical by construction), the operators refreshed, the clock advanced.
+    pub fn commit(
+        &mut self,
+        step: usize,
+        mut positions: Vec<[f64; 3]>,
+        residual: f64,
+        iterations: usize,
+    ) -> Result<StepReport, FlowError> {
+        for ((p, &fixed), old) in positions
+            .iter_mut()
+            .zip(&self.fixed)
+            .zip(self.mesh.positions())
+        {
+            if fixed {
+                *p = *old;
+            }
+        }
+        if positions.iter().flatten().any(|c| !c.is_finite()) {
+            return Err(FlowError::NonFinite { step });
+        }
+        self.set_positions(positions, step)?;
+        self.time += self.tau;
+        self.step = step;
+        self.last_residual = residual;
+        self.last_iterations = iterations;
+        Ok(StepReport {
+            step,
+            time: self.time,
+            residual,
+        })
+    }
+
+    /// Moves the vertices (same connectivity) and refreshes the operators.
+    pub fn set_positions(
+        &mut self,
+        positions: Vec<[f64; 3]>,
+        step: usize,
+    ) -> Result<(), FlowError> {
+        let mut mesh = self.mesh.clone();
+        mesh.set_positions(positions)
+            .map_err(|source| FlowError::Mesh { step, source })?;
+        self.ops
+            .refresh(&mesh, &self.conn)
+            .expect("same mesh, same vertex count");
+        self.mesh = mesh;
+        Ok(())
+    }
+
+    /// The current positions and clock.
+    pub fn snapshot(&self) -> Snapshot {
+        Snapshot {
+            positions: self.mesh.positions().to_vec(),
+            time: self.time,
+            step: self.step,
+        }
+    }
+
+    /// Returns to a snapshot of this state.
+    pub fn restore(&mut self, s: &Snapshot) -> Result<(), FlowError> {
+        self.set_positions(s.positions.clone(), s.step)?;
+        self.time = s.time;
+        self.step = s.step;
+        Ok(())
+    }
+
+    /// The observers of the current state.
+    pub fn observe(&self) -> Observation {
+        let mut o = observation(
+            self.step,
+            self.time,
+            &self.mesh,
+            &self.conn,
+            &self.ops,
+            self.last_residual,
+        );
+        o.solver_iterations = self.last_iterations;
+        o
+    }
+
+    /// The current x, y, z coordinate arrays.
+    pub fn coordinates(&self) -> Vec<Vec<f64>> {
+        (0..3)
+            .map(|c| self.mesh.positions().iter().map(|p| p[c]).collect())
+            .collect()
+    }
+}

@@ -1,0 +1,86 @@
+//! The `Flow` front: rescaling, option errors, rejected steps and adaptive halving.
+
+use quadfit_flows::{FixBoundary, Flow, FlowError, FlowKind, FlowOptions, Preserve};
+use quadfit_mesh::shapes::{graph_grid, icosphere, GraphSurface};
+
+#[test]
+fn preserved_volume_and_area_stay_put() {
+    let mesh = icosphere(3, 1.0);
+    for (preserve, measure) in [
+        (
+            Preserve::Volume,
+            (|m: &quadfit_mesh::TriMesh| m.signed_volume()) as fn(&_) -> f64,
+        ),
+        (Preserve::Area, |m: &quadfit_mesh::TriMesh| m.area()),
+    ] {
+        let mut options = FlowOptions::new(FlowKind::MeanCurvature, 1e-3);
+        options.preserve = Some(preserve);
+        let target = measure(&mesh);
+        let mut flow = Flow::new(mesh.clone(), options).unwrap();
+        for _ in 0..10 {
+            flow.step().unwrap();
+            assert!((measure(flow.mesh()) - target).abs() < 1e-12 * target);
+        }
+    }
+}
+
+#[test]
+fn inconsistent_options_are_refused() {
+    let open = graph_grid(8, &GraphSurface::default());
+    let mut o = FlowOptions::new(FlowKind::MeanCurvature, 1e-3);
+    o.preserve = Some(Preserve::Volume);
+    assert!(matches!(
+        Flow::new(open.clone(), o),
+        Err(FlowError::Options(_))
+    ));
+    o.preserve = Some(Preserve::Area);
+    o.fix_boundary = FixBoundary::C0;
+    assert!(matches!(
+        Flow::new(open.clone(), o),
+        Err(FlowError::Options(_))
+    ));
+    let mut o = FlowOptions::new(FlowKind::MeanCurvature, 1e-3);
+    o.fix_boundary = FixBoundary::C1;
+    assert!(matches!(
+        Flow::new(open.clone(), o),
+        Err(FlowError::Options(_))
+    ));
+    let mut o = FlowOptions::new(FlowKind::Willmore, 1e-3);
+    o.fix_boundary = FixBoundary::C1;
+    assert!(Flow::new(open, o).is_ok());
+}
+
+/// A step whose energy does not fall far enough is rejected; the state stays the last good one;
+/// with adaptive stepping τ is halved down to the minimum before giving up.
+#[test]
+fn rejected_steps_keep_the_last_good_state_and_adaptive_halves_tau() {
+    let mesh = icosphere(2, 1.0);
+    let mut o = FlowOptions::new(FlowKind::MeanCurvature, 1e-2);
+    o.energy_tolerance = -0.5; // demand a 50% area decrease per step: never met
+    let mut flow = Flow::new(mesh.clone(), o).unwrap();
+    assert!(matches!(
+        flow.step(),
+        Err(FlowError::Rejected { step: 1, .. })
+    ));
+    assert_eq!(flow.mesh(), &mesh);
+    assert_eq!(flow.time(), 0.0);
+    o.adaptive = true;
+    o.min_tau = 1e-2 / 8.0;
+    let mut flow = Flow::new(mesh.clone(), o).unwrap();
+    assert!(flow.step().is_err());
+    assert_eq!(flow.halvings(), 3);
+    assert_eq!(flow.tau(), 1e-2 / 8.0);
+    assert_eq!(flow.mesh(), &mesh);
+    // A normal tolerance accepts the step at once.
+    let mut ok = Flow::new(
+        mesh,
+        FlowOptions {
+            adaptive: true,
+            ..FlowOptions::new(FlowKind::MeanCurvature, 1e-2)
+        },
+    )
+    .unwrap();
+    ok.step().unwrap();
+    assert_eq!(ok.halvings(), 0);
+    assert!(ok.observe().area < 4.0 * std::f64::consts::PI);
+}
