@@ -36,6 +36,17 @@ pub enum CliError {
         /// Why (one line).
         message: String,
     },
+    /// The command line asks for something impossible (one line says what).
+    #[error("{0}")]
+    Usage(String),
+    /// A flow could not start or a step failed.
+    #[error("{}: {message}", path.display())]
+    Flow {
+        /// The input file.
+        path: PathBuf,
+        /// What failed (one line).
+        message: String,
+    },
     /// The output would replace the input.
     #[error("refusing to overwrite the input file {}", path.display())]
     OverwriteInput {

@@ -1,5 +1,5 @@
 //! The `quadfit` command: mesh inspection (`info`), per-vertex curvature (`curvature`) and
-//! operator assembly (`assemble`).
+//! operator assembly (`assemble`), fairing flows (`fair`).
 //!
 //! Exit codes: `0` on success; `2` on any error (unreadable mesh, topology that the
 //! requested computation cannot handle, output that cannot be written, bad arguments). Errors
@@ -10,6 +10,7 @@
 mod assemble;
 mod curvature;
 mod error;
+mod fair;
 mod format;
 mod info;
 mod load;
@@ -37,6 +38,8 @@ enum Command {
     Curvature(curvature::CurvatureArgs),
     /// Assemble a global operator (Δ, □, ∇, ◇) and write it as a Matrix Market file.
     Assemble(assemble::AssembleArgs),
+    /// Fair a mesh by mean curvature flow, surface diffusion or Willmore flow.
+    Fair(fair::FairArgs),
 }
 
 fn main() -> ExitCode {
@@ -45,6 +48,7 @@ fn main() -> ExitCode {
         Command::Info(args) => info::run(&args),
         Command::Curvature(args) => curvature::run(&args),
         Command::Assemble(args) => assemble::run(&args),
+        Command::Fair(args) => fair::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,237 @@
+//! `quadfit fair`: run a geometric flow on a mesh and write the faired mesh.
+//!
+//! The output (and every frame) is written atomically; the input is never overwritten unless
+//! `--force`. A step that fails (solver error, divergence, rejected step without `--adaptive`)
+//! stops the run: the last good state is still written to the output (and the log up to it),
+//! and the command exits with status 2 naming the step.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use clap::ValueEnum;
+use indicatif::{ProgressBar, ProgressStyle};
+use quadfit_flows::{FixBoundary, Flow, FlowKind, FlowOptions, Observation, Preserve};
+use quadfit_mesh::io::{write_obj, write_off, write_ply, Format, PlyEncoding, VertexAttributes};
+use quadfit_mesh::TriMesh;
+use quadfit_stencil::FitOptions;
+
+use crate::error::CliError;
+use crate::load::{read_mesh, topology_hint};
+use crate::output::{refuse_input_overwrite, write_atomically, SchemeArg};
+
+/// The flow to run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum FlowArg {
+    /// Mean curvature flow `x_t = Δx`.
+    Mcf,
+    /// Surface diffusion `x_t = −(ΔH) n`.
+    SurfaceDiffusion,
+    /// Willmore flow `x_t = −[ΔH + 2H(H² − K)] n`.
+    Willmore,
+}
+
+/// Fixed vertices.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum FixArg {
+    /// Every vertex moves.
+    None,
+    /// Boundary vertices fixed.
+    C0,
+    /// Boundary vertices and their neighbours fixed (fourth-order flows).
+    C1,
+}
+
+/// Quantity kept constant by rescaling after every step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PreserveArg {
+    /// Enclosed volume (closed meshes).
+    Volume,
+    /// Surface area.
+    Area,
+}
+
+/// Arguments of `quadfit fair`.
+#[derive(Debug, clap::Args)]
+pub struct FairArgs {
+    /// Input mesh (.obj, .ply, .off or .stl); manifold and consistently oriented.
+    pub mesh: PathBuf,
+    /// Output mesh (.ply, .obj or .off).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// The flow.
+    #[arg(long, value_enum)]
+    pub flow: FlowArg,
+    /// Number of steps.
+    #[arg(long, default_value_t = 10)]
+    pub steps: usize,
+    /// Time step τ.
+    #[arg(long)]
+    pub dt: f64,
+    /// Fixed vertices.
+    #[arg(long, value_enum, default_value = "none")]
+    pub fix_boundary: FixArg,
+    /// Rescale after every step to keep volume or area.
+    #[arg(long, value_enum)]
+    pub preserve: Option<PreserveArg>,
+    /// Halve τ and retry when a step fails or is rejected (down to τ/1024).
+    #[arg(long)]
+    pub adaptive: bool,
+    /// Fitting scheme of the operators.
+    #[arg(long, value_enum, default_value = "adaptive")]
+    pub scheme: SchemeArg,
+    /// Write the per-step observers as CSV.
+    #[arg(long)]
+    pub log: Option<PathBuf>,
+    /// Write a frame every K steps (with --frames).
+    #[arg(long, requires = "frames")]
+    pub every: Option<usize>,
+    /// Directory for the frames (`frame_00010.ply`, …).
+    #[arg(long, requires = "every")]
+    pub frames: Option<PathBuf>,
+    /// Allow the output to replace the input file.
+    #[arg(long)]
+    pub force: bool,
+}
+
+impl FairArgs {
+    fn options(&self) -> FlowOptions {
+        let kind = match self.flow {
+            FlowArg::Mcf => FlowKind::MeanCurvature,
+            FlowArg::SurfaceDiffusion => FlowKind::SurfaceDiffusion,
+            FlowArg::Willmore => FlowKind::Willmore,
+        };
+        let mut o = FlowOptions::new(kind, self.dt);
+        o.fix_boundary = match self.fix_boundary {
+            FixArg::None => FixBoundary::None,
+            FixArg::C0 => FixBoundary::C0,
+            FixArg::C1 => FixBoundary::C1,
+        };
+        o.preserve = self.preserve.map(|p| match p {
+            PreserveArg::Volume => Preserve::Volume,
+            PreserveArg::Area => Preserve::Area,
+        });
+        o.adaptive = self.adaptive;
+        o.fit = FitOptions::default().with_scheme(self.scheme.scheme());
+        o
+    }
+}
+
+/// Writes `mesh` in the format of `path`'s extension, atomically.
+fn write_mesh(path: &Path, mesh: &TriMesh) -> Result<(), CliError> {
+    let format = Format::from_path(path).ok_or_else(|| {
+        CliError::Usage(format!(
+            "{}: the output must end in .ply, .obj or .off",
+            path.display()
+        ))
+    })?;
+    write_atomically(path, |w| match format {
+        Format::Obj => write_obj(w, mesh),
+        Format::Off => write_off(w, mesh),
+        _ => write_ply(
+            w,
+            mesh,
+            &VertexAttributes::new(),
+            PlyEncoding::BinaryLittleEndian,
+        ),
+    })
+}
+
+/// Runs `quadfit fair`.
+pub fn run(args: &FairArgs) -> Result<(), CliError> {
+    if !args.force {
+        refuse_input_overwrite(&args.mesh, &args.output)?;
+    }
+    if matches!(Format::from_path(&args.output), None | Some(Format::Stl)) {
+        return Err(CliError::Usage(format!(
+            "{}: the output must end in .ply, .obj or .off",
+            args.output.display()
+        )));
+    }
+    if args.every == Some(0) {
+        return Err(CliError::Usage("--every must be at least 1".into()));
+    }
+    let mesh = read_mesh(&args.mesh)?.mesh;
+    let hint = topology_hint(&mesh);
+    let mut flow = Flow::new(mesh, args.options()).map_err(|e| CliError::Flow {
+        path: args.mesh.clone(),
+        message: format!("{e}; {hint}"),
+    })?;
+    if let Some(dir) = &args.frames {
+        std::fs::create_dir_all(dir).map_err(|source| CliError::Io {
+            path: dir.clone(),
+            what: "cannot create the frames directory",
+            source,
+        })?;
+    }
+    let mut log = vec![flow.observe()];
+    let bar = ProgressBar::new(args.steps as u64).with_style(
+        ProgressStyle::with_template("{bar:30} {pos}/{len} steps  {msg}  ETA {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let mut failure = None;
+    for _ in 0..args.steps {
+        match flow.step() {
+            Ok(_) => {
+                let o = flow.observe();
+                bar.set_message(format!(
+                    "W = {:.6}, area = {:.6}",
+                    o.willmore_energy, o.area
+                ));
+                bar.inc(1);
+                log.push(o);
+                if let (Some(k), Some(dir)) = (args.every, &args.frames) {
+                    if o.step % k == 0 {
+                        write_mesh(&dir.join(format!("frame_{:05}.ply", o.step)), flow.mesh())?;
+                    }
+                }
+            }
+            Err(e) => {
+                failure = Some(e);
+                break;
+            }
+        }
+    }
+    bar.finish_and_clear();
+    write_mesh(&args.output, flow.mesh())?;
+    if let Some(path) = &args.log {
+        write_log(path, &log)?;
+    }
+    let last = log.last().copied().unwrap_or_else(|| flow.observe());
+    if let Some(e) = failure {
+        return Err(CliError::Flow {
+            path: args.mesh.clone(),
+            message: format!(
+                "{e}; the last good state (step {}) was written to {}",
+                last.step,
+                args.output.display()
+            ),
+        });
+    }
+    println!(
+        "{} steps of {:?}: t = {}, area {} -> {}, W {} -> {}, τ halved {} times; wrote {}",
+        last.step,
+        args.flow,
+        last.time,
+        log[0].area,
+        last.area,
+        log[0].willmore_energy,
+        last.willmore_energy,
+        flow.halvings(),
+        args.output.display()
+    );
+    Ok(())
+}
+
+/// Writes the observers as CSV (header `step,time,area,volume,willmore_energy,max_abs_h,
+/// solver_iterations,residual`), atomically.
+fn write_log(path: &Path, log: &[Observation]) -> Result<(), CliError> {
+    let mut text = String::new();
+    let _ = writeln!(text, "{}", quadfit_flows::observe::CSV_HEADER);
+    for o in log {
+        let _ = writeln!(text, "{}", o.csv_row());
+    }
+    write_atomically(path, |w| {
+        use std::io::Write;
+        w.write_all(text.as_bytes()).map_err(Into::into)
+    })
+}

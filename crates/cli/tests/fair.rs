@@ -1,0 +1,167 @@
+//! `quadfit fair` end to end.
+
+mod common;
+
+use common::*;
+use quadfit_mesh::io::{read_path, write_path, VertexAttributes};
+use quadfit_mesh::shapes::{graph_grid, icosphere, GraphSurface};
+
+fn write(dir: &std::path::Path, name: &str, mesh: &quadfit_mesh::TriMesh) -> std::path::PathBuf {
+    let path = dir.join(name);
+    write_path(&path, mesh, &VertexAttributes::new()).unwrap();
+    path
+}
+
+#[test]
+fn mcf_on_a_sphere_writes_mesh_log_and_frames() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "sphere.ply", &icosphere(3, 1.0));
+    let out = dir.path().join("faired.obj");
+    let log = dir.path().join("steps.csv");
+    let frames = dir.path().join("frames");
+    let o = quadfit(&[
+        "fair",
+        s(&input),
+        "-o",
+        s(&out),
+        "--flow",
+        "mcf",
+        "--steps",
+        "6",
+        "--dt",
+        "0.01",
+        "--log",
+        s(&log),
+        "--every",
+        "2",
+        "--frames",
+        s(&frames),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let faired = read_path(&out).unwrap().mesh;
+    let r2: f64 = faired
+        .positions()
+        .iter()
+        .map(|p| p[0] * p[0] + p[1] * p[1] + p[2] * p[2])
+        .sum::<f64>()
+        / faired.vertex_count() as f64;
+    assert!((r2 - (1.0 - 4.0 * 0.06)).abs() < 0.03, "r² = {r2}");
+    let text = std::fs::read_to_string(&log).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "step,time,area,volume,willmore_energy,max_abs_h,solver_iterations,residual"
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 7);
+    let area: Vec<f64> = rows.iter().map(|r| r[2].parse().unwrap()).collect();
+    assert!(
+        area.windows(2).all(|w| w[1] < w[0]),
+        "area decreases: {area:?}"
+    );
+    let mut names: Vec<String> = std::fs::read_dir(&frames)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        ["frame_00002.ply", "frame_00004.ply", "frame_00006.ply"]
+    );
+}
+
+#[test]
+fn willmore_c1_on_an_open_patch_keeps_the_boundary() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = graph_grid(12, &GraphSurface::default());
+    let input = write(dir.path(), "patch.off", &mesh);
+    let out = dir.path().join("faired.ply");
+    let o = quadfit(&[
+        "fair",
+        s(&input),
+        "-o",
+        s(&out),
+        "--flow",
+        "willmore",
+        "--steps",
+        "3",
+        "--dt",
+        "1e-5",
+        "--fix-boundary",
+        "c1",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let faired = read_path(&out).unwrap().mesh;
+    for (v, &b) in mesh.boundary_vertex_mask().iter().enumerate() {
+        if b {
+            assert_eq!(faired.position(v), mesh.position(v));
+        }
+    }
+}
+
+#[test]
+fn refuses_to_overwrite_the_input_unless_forced_and_checks_options() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "sphere.ply", &icosphere(2, 1.0));
+    let before = std::fs::read(&input).unwrap();
+    let o = quadfit(&[
+        "fair",
+        s(&input),
+        "-o",
+        s(&input),
+        "--flow",
+        "mcf",
+        "--dt",
+        "0.01",
+    ]);
+    assert!(!o.status.success());
+    assert_eq!(std::fs::read(&input).unwrap(), before);
+    let o = quadfit(&[
+        "fair",
+        s(&input),
+        "-o",
+        s(&input),
+        "--flow",
+        "mcf",
+        "--dt",
+        "0.01",
+        "--steps",
+        "1",
+        "--force",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_ne!(std::fs::read(&input).unwrap(), before);
+    // Preserving the volume of an open patch is refused with one line, no output written.
+    let patch = write(
+        dir.path(),
+        "patch.obj",
+        &graph_grid(6, &GraphSurface::default()),
+    );
+    let out = dir.path().join("x.ply");
+    let o = quadfit(&[
+        "fair",
+        s(&patch),
+        "-o",
+        s(&out),
+        "--flow",
+        "mcf",
+        "--dt",
+        "0.01",
+        "--preserve",
+        "volume",
+    ]);
+    assert!(!o.status.success());
+    assert_eq!(stderr(&o).lines().count(), 1, "{}", stderr(&o));
+    assert!(!out.exists());
+    let o = quadfit(&[
+        "fair",
+        s(&patch),
+        "-o",
+        s(&dir.path().join("x.stl")),
+        "--flow",
+        "mcf",
+        "--dt",
+        "0.01",
+    ]);
+    assert!(!o.status.success());
+}
