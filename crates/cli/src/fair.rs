@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 
 use clap::ValueEnum;
 use indicatif::{ProgressBar, ProgressStyle};
-use quadfit_flows::{FixBoundary, Flow, FlowKind, FlowOptions, Observation, Preserve};
+use quadfit_flows::{FixBoundary, Flow, FlowKind, FlowOptions, Observation, Preserve, SolverKind};
 use quadfit_mesh::io::{write_obj, write_off, write_ply, Format, PlyEncoding, VertexAttributes};
 use quadfit_mesh::TriMesh;
 use quadfit_stencil::FitOptions;
@@ -48,6 +48,17 @@ pub enum PreserveArg {
     Volume,
     /// Surface area.
     Area,
+}
+
+/// The linear solver of the steps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SolverArg {
+    /// By size.
+    Auto,
+    /// Sparse LU (symbolic analysis reused).
+    Lu,
+    /// BiCGStab with ILU(1), warm-started.
+    Bicgstab,
 }
 
 /// Arguments of `quadfit fair`.
@@ -88,6 +99,9 @@ pub struct FairArgs {
     /// Directory for the frames (`frame_00010.ply`, …).
     #[arg(long, requires = "every")]
     pub frames: Option<PathBuf>,
+    /// Linear solver (auto: sparse LU below 200 000 vertices, BiCGStab with ILU(1) above).
+    #[arg(long, value_enum, default_value = "auto")]
+    pub solver: SolverArg,
     /// Allow the output to replace the input file.
     #[arg(long)]
     pub force: bool,
@@ -112,6 +126,11 @@ impl FairArgs {
         });
         o.adaptive = self.adaptive;
         o.fit = FitOptions::default().with_scheme(self.scheme.scheme());
+        o.solver = match self.solver {
+            SolverArg::Auto => None,
+            SolverArg::Lu => Some(SolverKind::Lu),
+            SolverArg::Bicgstab => Some(SolverKind::BiCgStab),
+        };
         o
     }
 }

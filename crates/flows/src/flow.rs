@@ -10,6 +10,7 @@
 use crate::fourth_order::{FourthOrderBoundary, FourthOrderFlow, FourthOrderKind};
 use crate::mcf::{Boundary, FlowError, MeanCurvatureFlow, StepReport};
 use crate::observe::Observation;
+use crate::solver::SolverKind;
 use crate::state::FlowState;
 use quadfit_mesh::{TriMesh, Vec3};
 use quadfit_stencil::FitOptions;
@@ -65,6 +66,8 @@ pub struct FlowOptions {
     pub energy_tolerance: f64,
     /// Options of the quadratic fit.
     pub fit: FitOptions,
+    /// Linear solver; `None` chooses by size ([`crate::solver::Solver::auto`]).
+    pub solver: Option<SolverKind>,
 }
 
 impl FlowOptions {
@@ -79,6 +82,7 @@ impl FlowOptions {
             min_tau: tau / 1024.0,
             energy_tolerance: 1e-6,
             fit: FitOptions::default(),
+            solver: None,
         }
     }
 }
@@ -130,7 +134,12 @@ impl Flow {
                 FixBoundary::C0 => FourthOrderBoundary::FixedPositions,
                 FixBoundary::C1 => FourthOrderBoundary::FixedRing,
             };
-            FourthOrderFlow::new(mesh.clone(), kind, options.tau, boundary, &options.fit)
+            FourthOrderFlow::new(mesh.clone(), kind, options.tau, boundary, &options.fit).map(|f| {
+                match options.solver {
+                    Some(k) => f.with_solver(k),
+                    None => f,
+                }
+            })
         };
         let stepper = match options.kind {
             FlowKind::MeanCurvature => {
@@ -143,12 +152,11 @@ impl Flow {
                         ))
                     }
                 };
-                Stepper::Mcf(MeanCurvatureFlow::new(
-                    mesh.clone(),
-                    options.tau,
-                    boundary,
-                    &options.fit,
-                )?)
+                let f = MeanCurvatureFlow::new(mesh.clone(), options.tau, boundary, &options.fit)?;
+                Stepper::Mcf(match options.solver {
+                    Some(k) => f.with_solver(k),
+                    None => f,
+                })
             }
             FlowKind::SurfaceDiffusion => {
                 Stepper::Fourth(fourth(FourthOrderKind::SurfaceDiffusion)?)

@@ -20,7 +20,7 @@
 use crate::mcf::{diagonal_positions, FlowError, StepReport};
 use crate::observe::Observation;
 use crate::product::SquarePattern;
-use crate::solver::LuSolver;
+use crate::solver::{Solver, SolverKind};
 use crate::state::FlowState;
 use quadfit_assembly::CsrView;
 use quadfit_mesh::{Connectivity, TriMesh};
@@ -56,7 +56,7 @@ pub struct FourthOrderFlow {
     square: SquarePattern,
     diagonal: Vec<usize>,
     matrix: Vec<f64>,
-    solver: LuSolver,
+    solver: Solver,
 }
 
 /// Boundary vertices, plus their neighbours for C1.
@@ -92,16 +92,26 @@ impl FourthOrderFlow {
         let square = SquarePattern::new(state.ops.laplace());
         let diagonal = diagonal_positions(square.view());
         let matrix = vec![0.0; square.col_idx.len()];
+        let n_unknowns = state.mesh.vertex_count();
         Ok(Self {
             kind,
             state,
             square,
             diagonal,
             matrix,
-            solver: LuSolver::new(),
+            solver: Solver::auto(n_unknowns),
         })
     }
 
+    /// Uses a solver of `kind` instead of the automatic choice.
+    pub fn with_solver(mut self, kind: SolverKind) -> Self {
+        self.solver = Solver::new(kind);
+        self
+    }
+    /// The solver in use.
+    pub fn solver_kind(&self) -> SolverKind {
+        self.solver.kind()
+    }
     /// The current mesh.
     pub fn mesh(&self) -> &TriMesh {
         &self.state.mesh
@@ -183,7 +193,7 @@ impl FourthOrderFlow {
         )
         .expect("A has the pattern of Δ Δ");
         let mut h_next = vec![rhs];
-        let residual = self
+        let stats = self
             .solver
             .solve(a, &mut h_next)
             .map_err(|source| FlowError::Solve { step, source })?;
@@ -191,6 +201,7 @@ impl FourthOrderFlow {
         let positions: Vec<[f64; 3]> = (0..n_vertices)
             .map(|i| [0, 1, 2].map(|c| b[c][i] - tau * moving[i][c] * delta_h[i]))
             .collect();
-        self.state.commit(step, positions, residual, 1)
+        self.state
+            .commit(step, positions, stats.residual, stats.iterations)
     }
 }

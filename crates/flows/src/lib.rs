@@ -24,3 +24,4 @@ pub use flow::{FixBoundary, Flow, FlowKind, FlowOptions, Preserve};
 pub use fourth_order::{FourthOrderBoundary, FourthOrderFlow, FourthOrderKind};
 pub use mcf::{Boundary, FlowError, MeanCurvatureFlow, StepReport};
 pub use observe::Observation;
+pub use solver::{Solver, SolverKind};

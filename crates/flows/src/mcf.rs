@@ -8,7 +8,7 @@
 //! they stay bit-identical).
 
 use crate::observe::Observation;
-use crate::solver::{LuSolver, SolveError};
+use crate::solver::{SolveError, Solver, SolverKind};
 use crate::state::FlowState;
 use quadfit_assembly::{CsrView, Operators};
 use quadfit_mesh::{MeshError, TopologyError, TriMesh};
@@ -86,7 +86,7 @@ pub struct StepReport {
 #[derive(Debug)]
 pub struct MeanCurvatureFlow {
     state: FlowState,
-    solver: LuSolver,
+    solver: Solver,
     diagonal: Vec<usize>,
     matrix: Vec<f64>,
 }
@@ -105,14 +105,25 @@ impl MeanCurvatureFlow {
         }
         let diagonal = diagonal_positions(state.ops.laplace());
         let nnz = state.ops.laplace().nnz();
+        let n_unknowns = state.mesh.vertex_count();
         Ok(Self {
             state,
-            solver: LuSolver::new(),
+            solver: Solver::auto(n_unknowns),
             diagonal,
             matrix: vec![0.0; nnz],
         })
     }
 
+    /// Uses a solver of `kind` instead of the automatic choice (LU below
+    /// [`crate::solver::AUTO_BICGSTAB_THRESHOLD`] unknowns).
+    pub fn with_solver(mut self, kind: SolverKind) -> Self {
+        self.solver = Solver::new(kind);
+        self
+    }
+    /// The solver in use.
+    pub fn solver_kind(&self) -> SolverKind {
+        self.solver.kind()
+    }
     /// The current mesh.
     pub fn mesh(&self) -> &TriMesh {
         &self.state.mesh
@@ -168,12 +179,13 @@ impl MeanCurvatureFlow {
         let a = CsrView::try_new(n, n, l.row_ptr(), l.col_idx(), &self.matrix)
             .expect("A has the pattern of Δ");
         let mut rhs = self.state.coordinates();
-        let residual = self
+        let stats = self
             .solver
             .solve(a, &mut rhs)
             .map_err(|source| FlowError::Solve { step, source })?;
         let positions: Vec<[f64; 3]> = (0..n).map(|i| [rhs[0][i], rhs[1][i], rhs[2][i]]).collect();
-        self.state.commit(step, positions, residual, 1)
+        self.state
+            .commit(step, positions, stats.residual, stats.iterations)
     }
 }
 

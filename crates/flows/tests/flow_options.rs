@@ -84,3 +84,54 @@ fn rejected_steps_keep_the_last_good_state_and_adaptive_halves_tau() {
     assert_eq!(ok.halvings(), 0);
     assert!(ok.observe().area < 4.0 * std::f64::consts::PI);
 }
+
+/// LU and BiCGStab give the same step to 1e-8 relative, for mean curvature flow (three
+/// right-hand sides) and Willmore flow (the fourth-order system), on a regular icosphere.
+#[test]
+fn lu_and_bicgstab_steps_agree() {
+    use quadfit_flows::SolverKind;
+    let mesh = icosphere(4, 1.0);
+    for (kind, tau) in [
+        (FlowKind::MeanCurvature, 1e-3),
+        (FlowKind::Willmore, 1e-4),
+        (FlowKind::SurfaceDiffusion, 1e-4),
+    ] {
+        let mut meshes = Vec::new();
+        for solver in [SolverKind::Lu, SolverKind::BiCgStab] {
+            let mut bumpy = mesh.clone();
+            bumpy
+                .set_positions(
+                    mesh.positions()
+                        .iter()
+                        .map(|p| p.map(|c| c * (1.0 + 0.1 * p[0] * p[1])))
+                        .collect(),
+                )
+                .unwrap();
+            let mut o = FlowOptions::new(kind, tau);
+            o.solver = Some(solver);
+            let mut flow = Flow::new(bumpy, o).unwrap();
+            for _ in 0..3 {
+                flow.step().unwrap();
+            }
+            if solver == SolverKind::BiCgStab {
+                assert!(flow.observe().solver_iterations > 1);
+            }
+            meshes.push(flow.mesh().clone());
+        }
+        let scale = meshes[0]
+            .positions()
+            .iter()
+            .flatten()
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        for (p, q) in meshes[0].positions().iter().zip(meshes[1].positions()) {
+            for k in 0..3 {
+                assert!(
+                    (p[k] - q[k]).abs() <= 1e-8 * scale,
+                    "{kind:?}: {} vs {}",
+                    p[k],
+                    q[k]
+                );
+            }
+        }
+    }
+}
