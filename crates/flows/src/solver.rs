@@ -738,6 +738,18 @@ pub enum Solver {
     Lu(LuSolver),
     /// Preconditioned BiCGStab.
     BiCgStab(BiCgStabSolver),
+    /// BiCGStab, switching to LU for good the first time it does not converge (what
+    /// [`Solver::auto`] uses for large systems: BiCGStab does not converge on indefinite
+    /// systems — large τ on valence-irregular meshes, the fourth-order flows' `I + τ/2 M` —
+    /// where LU still works).
+    BiCgStabThenLu {
+        /// The iterative solver, while it works.
+        iterative: BiCgStabSolver,
+        /// The fallback.
+        lu: LuSolver,
+        /// Whether BiCGStab has failed once.
+        switched: bool,
+    },
 }
 
 impl Solver {
@@ -749,13 +761,18 @@ impl Solver {
         }
     }
 
-    /// LU below [`AUTO_BICGSTAB_THRESHOLD`] unknowns, BiCGStab from there on.
+    /// LU below [`AUTO_BICGSTAB_THRESHOLD`] unknowns; from there on BiCGStab with LU as the
+    /// fallback ([`Solver::BiCgStabThenLu`]).
     pub fn auto(n_unknowns: usize) -> Self {
-        Self::new(if n_unknowns < AUTO_BICGSTAB_THRESHOLD {
-            SolverKind::Lu
+        if n_unknowns < AUTO_BICGSTAB_THRESHOLD {
+            Self::new(SolverKind::Lu)
         } else {
-            SolverKind::BiCgStab
-        })
+            Solver::BiCgStabThenLu {
+                iterative: BiCgStabSolver::new(),
+                lu: LuSolver::new(),
+                switched: false,
+            }
+        }
     }
 
     /// The kind in use.
@@ -763,18 +780,41 @@ impl Solver {
         match self {
             Solver::Lu(_) => SolverKind::Lu,
             Solver::BiCgStab(_) => SolverKind::BiCgStab,
+            Solver::BiCgStabThenLu { switched, .. } => {
+                if *switched {
+                    SolverKind::Lu
+                } else {
+                    SolverKind::BiCgStab
+                }
+            }
         }
     }
 
     /// Solves `A X = B` for the columns of `b` (overwritten with `X` on success, untouched on
     /// error); see [`LuSolver::solve`] and [`BiCgStabSolver::solve`].
     pub fn solve(&mut self, a: CsrView, b: &mut [Vec<f64>]) -> Result<SolveStats, SolveError> {
-        match self {
-            Solver::Lu(lu) => lu.solve(a, b).map(|residual| SolveStats {
+        let lu_solve = |lu: &mut LuSolver, b: &mut [Vec<f64>]| {
+            lu.solve(a, b).map(|residual| SolveStats {
                 iterations: 1,
                 residual,
-            }),
+            })
+        };
+        match self {
+            Solver::Lu(lu) => lu_solve(lu, b),
             Solver::BiCgStab(it) => it.solve(a, b),
+            Solver::BiCgStabThenLu {
+                iterative,
+                lu,
+                switched,
+            } => {
+                if !*switched {
+                    match iterative.solve(a, b) {
+                        Err(SolveError::NotConverged { .. }) => *switched = true,
+                        other => return other,
+                    }
+                }
+                lu_solve(lu, b)
+            }
         }
     }
 }
@@ -795,6 +835,29 @@ impl From<BiCgStabSolver> for Solver {
 mod tests {
     use super::*;
     use quadfit_assembly::CsrMatrix;
+
+    #[test]
+    fn bicgstab_then_lu_switches_when_bicgstab_fails() {
+        // A diagonal, indefinite 5×5 system: one BiCGStab iteration spans two Krylov
+        // directions, not enough for five distinct eigenvalues.
+        let d = [1.0, -2.0, 3.0, -4.0, 5.0];
+        let a = CsrMatrix::try_new(5, 5, (0..=5).collect(), (0..5).collect(), d.to_vec()).unwrap();
+        let mut iterative = BiCgStabSolver::new();
+        iterative.options.max_iterations = 1;
+        iterative.options.tolerance = 1e-300;
+        iterative.options.preconditioner = Preconditioner::None;
+        let mut s = Solver::BiCgStabThenLu {
+            iterative,
+            lu: LuSolver::new(),
+            switched: false,
+        };
+        assert_eq!(s.kind(), SolverKind::BiCgStab);
+        let mut b = vec![d.to_vec()];
+        let stats = s.solve(a.view(), &mut b).unwrap();
+        assert_eq!(s.kind(), SolverKind::Lu);
+        assert_eq!(stats.iterations, 1);
+        assert!(b[0].iter().all(|x| (x - 1.0).abs() < 1e-14), "{:?}", b[0]);
+    }
 
     #[test]
     fn solves_a_nonsymmetric_system_and_reuses_the_analysis() {

@@ -1,0 +1,49 @@
+//! One-off timing and peak memory of flow steps on large icospheres (complements
+//! `cargo bench --bench flow_step`, which covers the sizes criterion can sample in minutes).
+//!
+//! ```text
+//! /usr/bin/time -v cargo run --release --example flow_step_timing -- LEVEL mcf|willmore lu|bicgstab [STEPS]
+//! ```
+//! prints the set-up time and the time of each step (operator refresh plus solve) at τ = 1e-3
+//! on the unit icosphere of the given level, with the solver's iterations and residual.
+
+use quadfit::flows::{Flow, FlowKind, FlowOptions, SolverKind};
+use quadfit::mesh::shapes::icosphere;
+use std::time::Instant;
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let level: u32 = args.first().map_or(Ok(7), |a| a.parse())?;
+    let kind = match args.get(1).map(String::as_str) {
+        Some("willmore") => FlowKind::Willmore,
+        _ => FlowKind::MeanCurvature,
+    };
+    let solver = match args.get(2).map(String::as_str) {
+        Some("lu") => SolverKind::Lu,
+        _ => SolverKind::BiCgStab,
+    };
+    let steps: usize = args.get(3).map_or(Ok(3), |a| a.parse())?;
+    let mesh = icosphere(level, 1.0);
+    let n = mesh.vertex_count();
+    let start = Instant::now();
+    let mut options = FlowOptions::new(kind, 1e-3);
+    options.solver = Some(solver);
+    let mut flow = Flow::new(mesh, options)?;
+    println!(
+        "{kind:?}, {solver:?}, {n} vertices: set-up {:.3} s",
+        start.elapsed().as_secs_f64()
+    );
+    for _ in 0..steps {
+        let t = Instant::now();
+        flow.step()?;
+        let o = flow.observe();
+        println!(
+            "step {}: {:.3} s, {} iterations, residual {:.1e}",
+            o.step,
+            t.elapsed().as_secs_f64(),
+            o.solver_iterations,
+            o.residual
+        );
+    }
+    Ok(())
+}
