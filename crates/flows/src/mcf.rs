@@ -87,6 +87,8 @@ pub struct StepReport {
 pub struct MeanCurvatureFlow {
     state: FlowState,
     solver: Solver,
+    /// Coordinates before the last accepted step (for the extrapolated initial guess).
+    previous: Option<Vec<Vec<f64>>>,
     diagonal: Vec<usize>,
     matrix: Vec<f64>,
 }
@@ -108,6 +110,7 @@ impl MeanCurvatureFlow {
         let n_unknowns = state.mesh.vertex_count();
         Ok(Self {
             state,
+            previous: None,
             solver: Solver::auto(n_unknowns),
             diagonal,
             matrix: vec![0.0; nnz],
@@ -179,13 +182,26 @@ impl MeanCurvatureFlow {
         let a = CsrView::try_new(n, n, l.row_ptr(), l.col_idx(), &self.matrix)
             .expect("A has the pattern of Δ");
         let mut rhs = self.state.coordinates();
+        if let Some(previous) = &self.previous {
+            // Linear extrapolation x^k + (x^k − x^{k−1}) as the iterative solver's first guess.
+            let guess = rhs
+                .iter()
+                .zip(previous)
+                .map(|(now, before)| now.iter().zip(before).map(|(a, b)| 2.0 * a - b).collect())
+                .collect();
+            self.solver.set_initial_guess(guess);
+        }
+        let before = rhs.clone();
         let stats = self
             .solver
             .solve(a, &mut rhs)
             .map_err(|source| FlowError::Solve { step, source })?;
         let positions: Vec<[f64; 3]> = (0..n).map(|i| [rhs[0][i], rhs[1][i], rhs[2][i]]).collect();
-        self.state
-            .commit(step, positions, stats.residual, stats.iterations)
+        let report = self
+            .state
+            .commit(step, positions, stats.residual, stats.iterations)?;
+        self.previous = Some(before);
+        Ok(report)
     }
 }
 

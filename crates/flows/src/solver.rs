@@ -504,6 +504,12 @@ impl BiCgStabSolver {
         self.previous.clear();
     }
 
+    /// Uses `guess` (one vector per right-hand-side column) as the initial guess of the next
+    /// call instead of the previous solutions.
+    pub fn set_initial_guess(&mut self, guess: Vec<Vec<f64>>) {
+        self.previous = guess;
+    }
+
     /// Solves `A X = B` for the columns of `b` (overwritten with `X` on success, untouched on
     /// error). Panics if `a` is not square or a column's length is not `a.nrows()`.
     pub fn solve(&mut self, a: CsrView, b: &mut [Vec<f64>]) -> Result<SolveStats, SolveError> {
@@ -771,6 +777,16 @@ impl Solver {
                 iterative: BiCgStabSolver::new(),
                 lu: LuSolver::new(),
                 switched: false,
+            }
+        }
+    }
+
+    /// Initial guess of the next solve for the iterative solvers (ignored by LU).
+    pub fn set_initial_guess(&mut self, guess: Vec<Vec<f64>>) {
+        match self {
+            Solver::Lu(_) => {}
+            Solver::BiCgStab(it) | Solver::BiCgStabThenLu { iterative: it, .. } => {
+                it.set_initial_guess(guess)
             }
         }
     }

@@ -110,11 +110,13 @@ fn lu_and_bicgstab_steps_agree() {
             let mut o = FlowOptions::new(kind, tau);
             o.solver = Some(solver);
             let mut flow = Flow::new(bumpy, o).unwrap();
-            for _ in 0..3 {
+            for step in 0..3 {
                 flow.step().unwrap();
-            }
-            if solver == SolverKind::BiCgStab {
-                assert!(flow.observe().solver_iterations > 1);
+                if step == 0 && solver == SolverKind::BiCgStab {
+                    // The first step starts from the old positions: BiCGStab has to iterate
+                    // (later MCF steps start from an extrapolated guess and may need one).
+                    assert!(flow.observe().solver_iterations > 1);
+                }
             }
             meshes.push(flow.mesh().clone());
         }
