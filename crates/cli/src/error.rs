@@ -7,11 +7,11 @@ use quadfit_mesh::TopologyError;
 use thiserror::Error;
 
 /// Everything that makes a `quadfit` subcommand fail. `main` prints `error: {self}` and
-/// exits with status 2.
+/// exits with status 2 ([`CliError::Interrupted`]: 130).
 #[derive(Debug, Error)]
 pub enum CliError {
     /// The mesh file could not be read or parsed.
-    #[error("{}: {source}", path.display())]
+    #[error("{}", read_message(path, source))]
     Read {
         /// The input file.
         path: PathBuf,
@@ -77,7 +77,27 @@ pub enum CliError {
     /// Internal: the JSON report could not be serialized.
     #[error("cannot serialize the JSON report: {0}")]
     Json(#[from] serde_json::Error),
+    /// The run was stopped by SIGINT/SIGTERM after a step; what was written is said.
+    #[error("{}: interrupted: {message}", path.display())]
+    Interrupted {
+        /// The input file.
+        path: PathBuf,
+        /// What was written (one line).
+        message: String,
+    },
     /// Internal inconsistency that should not happen (reported rather than panicking).
     #[error("internal error: {0}")]
     Internal(String),
+}
+
+/// `"{path}: {error}"`, without repeating the path where the reader's message names it.
+fn read_message(path: &std::path::Path, source: &ReadError) -> String {
+    match source {
+        ReadError::Io { source, .. } => format!("{}: cannot read: {source}", path.display()),
+        ReadError::UnknownFormat { .. } => format!(
+            "{}: unknown mesh format (expected .obj, .ply, .off or .stl)",
+            path.display()
+        ),
+        other => format!("{}: {other}", path.display()),
+    }
 }

@@ -3,7 +3,9 @@
 //! The output (and every frame) is written atomically; the input is never overwritten unless
 //! `--force`. A step that fails (solver error, divergence, rejected step without `--adaptive`)
 //! stops the run: the last good state is still written to the output (and the log up to it),
-//! and the command exits with status 2 naming the step.
+//! and the command exits with status 2 naming the step. SIGINT/SIGTERM stops the run after the
+//! current step in the same way (exit status 130); a second signal aborts at once, leaving the
+//! previous output file (see [`crate::interrupt`]).
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -188,7 +190,13 @@ pub fn run(args: &FairArgs) -> Result<(), CliError> {
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let mut failure = None;
+    let mut interrupted = false;
+    crate::interrupt::set_graceful();
     for _ in 0..args.steps {
+        if crate::interrupt::requested() {
+            interrupted = true;
+            break;
+        }
         match flow.step() {
             Ok(_) => {
                 let o = flow.observe();
@@ -216,6 +224,17 @@ pub fn run(args: &FairArgs) -> Result<(), CliError> {
         write_log(path, &log)?;
     }
     let last = log.last().copied().unwrap_or_else(|| flow.observe());
+    if interrupted {
+        return Err(CliError::Interrupted {
+            path: args.mesh.clone(),
+            message: format!(
+                "stopped after step {} of {}; that state was written to {}",
+                last.step,
+                args.steps,
+                args.output.display()
+            ),
+        });
+    }
     if let Some(e) = failure {
         return Err(CliError::Flow {
             path: args.mesh.clone(),

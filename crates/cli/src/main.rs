@@ -2,8 +2,9 @@
 //! operator assembly (`assemble`), fairing flows (`fair`).
 //!
 //! Exit codes: `0` on success; `2` on any error (unreadable mesh, topology that the
-//! requested computation cannot handle, output that cannot be written, bad arguments). Errors
-//! are printed as a single line `error: …` on stderr.
+//! requested computation cannot handle, output that cannot be written, bad arguments); `130`
+//! when interrupted by SIGINT or SIGTERM (see [`interrupt`]). Errors are printed as a single
+//! line `error: …` on stderr.
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
@@ -13,6 +14,7 @@ mod error;
 mod fair;
 mod format;
 mod info;
+mod interrupt;
 mod load;
 mod manifold;
 mod output;
@@ -44,6 +46,7 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    interrupt::install();
     let result = match cli.command {
         Command::Info(args) => info::run(&args),
         Command::Curvature(args) => curvature::run(&args),
@@ -54,7 +57,10 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");
-            ExitCode::from(2)
+            match e {
+                error::CliError::Interrupted { .. } => ExitCode::from(interrupt::EXIT_INTERRUPTED),
+                _ => ExitCode::from(2),
+            }
         }
     }
 }

@@ -80,6 +80,7 @@ pub fn write_atomically(
         .suffix(".tmp")
         .tempfile_in(dir)
         .map_err(|e| io("cannot create a temporary file in the output directory", e))?;
+    let _guard = crate::interrupt::track_temp_file(tmp.path());
     write(tmp.as_file_mut()).map_err(|source| CliError::Write {
         path: path.to_path_buf(),
         source,

@@ -111,7 +111,21 @@ fn face_normals(mesh: &TriMesh) -> Vec<Vec3> {
 impl Flow {
     /// Prepares the flow. Preserving volume needs a closed mesh; preserving volume or area is
     /// refused together with fixed vertices (the rescaling would move them).
+    /// A mesh with zero-area faces is refused ([`FlowError::DegenerateInput`]): the step check
+    /// below rejects any face whose normal does not keep its direction, so no step could pass.
     pub fn new(mesh: TriMesh, options: FlowOptions) -> Result<Self, FlowError> {
+        let degenerate: Vec<usize> = face_normals(&mesh)
+            .iter()
+            .enumerate()
+            .filter(|(_, n)| n.dot(**n) == 0.0)
+            .map(|(f, _)| f)
+            .collect();
+        if let Some(&first) = degenerate.first() {
+            return Err(FlowError::DegenerateInput {
+                count: degenerate.len(),
+                first,
+            });
+        }
         let closed = !mesh.boundary_vertex_mask().iter().any(|&b| b);
         let reference = match options.preserve {
             None => None,

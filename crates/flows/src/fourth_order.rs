@@ -16,6 +16,13 @@
 //! ```
 //!
 //! solved by sparse LU (pattern of `Δ Δ`, symbolic analysis reused), then `x^{k+1}` follows.
+//!
+//! LU is the default at every size, not [`Solver::auto`]'s size rule: `I + τ/2 M` is indefinite
+//! for the τ people use (τ/h⁴ ≫ 1), and BiCGStab-ILU(1) does not converge on it (checked at
+//! 164k vertices, τ = 1e-3 on the unit icosphere). Measured on 2 cores, unit icosphere,
+//! τ = 1e-3 (`/usr/bin/time -v target/release/examples/flow_step_timing 8 willmore lu 2`):
+//! 655 362 vertices, 87 s for the first step (with the symbolic analysis), 74 s per step after,
+//! peak RSS 12.3 GB — it fits this 24 GiB machine; 164k: 7.0 s and 2.4 GB.
 
 use crate::mcf::{diagonal_positions, FlowError, StepReport};
 use crate::observe::Observation;
@@ -92,14 +99,13 @@ impl FourthOrderFlow {
         let square = SquarePattern::new(state.ops.laplace());
         let diagonal = diagonal_positions(square.view());
         let matrix = vec![0.0; square.col_idx.len()];
-        let n_unknowns = state.mesh.vertex_count();
         Ok(Self {
             kind,
             state,
             square,
             diagonal,
             matrix,
-            solver: Solver::auto(n_unknowns),
+            solver: Solver::new(SolverKind::Lu),
         })
     }
 

@@ -49,6 +49,14 @@ pub enum FlowError {
         /// The step that failed.
         step: usize,
     },
+    /// The input mesh has faces of zero area: every step would be rejected as degenerate.
+    #[error("the input has {count} zero-area faces (first: face {first}); drop them first (`quadfit curvature --repair` lists them, `quadfit info` counts them)")]
+    DegenerateInput {
+        /// Number of zero-area faces.
+        count: usize,
+        /// The first one.
+        first: usize,
+    },
     /// The flow options do not fit the mesh (e.g. preserving volume of an open mesh).
     #[error("{0}")]
     Options(String),

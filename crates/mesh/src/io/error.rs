@@ -28,7 +28,8 @@ impl fmt::Display for Location {
 }
 
 /// Why a mesh file could not be read. Every variant's message is one line saying what went
-/// wrong and, where it applies, where (line or byte offset); a CLI can print
+/// wrong and, where it applies, where (line or byte offset). [`ReadError::Io`] and
+/// [`ReadError::UnknownFormat`] name the file themselves; for the others a CLI can print
 /// `"{path}: {error}"`.
 #[derive(Debug, Error)]
 pub enum ReadError {
