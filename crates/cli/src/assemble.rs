@@ -54,7 +54,7 @@ pub fn run(args: &AssembleArgs) -> Result<(), CliError> {
     let mesh = read_mesh(&args.mesh)?.mesh;
     let conn = Connectivity::build(&mesh).map_err(|source| CliError::Topology {
         path: args.mesh.clone(),
-        hint: topology_hint(&mesh),
+        hint: topology_hint(&mesh, false),
         source,
     })?;
     let opts = FitOptions::default().with_scheme(args.scheme.scheme());

@@ -145,7 +145,7 @@ pub fn run(args: &CurvatureArgs) -> Result<(), CliError> {
     } else {
         let conn = Connectivity::build(&read.mesh).map_err(|source| CliError::Topology {
             path: args.mesh.clone(),
-            hint: topology_hint(&read.mesh),
+            hint: topology_hint(&read.mesh, true),
             source,
         })?;
         (None, read.mesh, conn)

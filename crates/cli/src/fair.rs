@@ -12,13 +12,15 @@ use std::path::{Path, PathBuf};
 
 use clap::ValueEnum;
 use indicatif::{ProgressBar, ProgressStyle};
-use quadfit_flows::{FixBoundary, Flow, FlowKind, FlowOptions, Observation, Preserve, SolverKind};
+use quadfit_flows::{
+    FixBoundary, Flow, FlowError, FlowKind, FlowOptions, Observation, Preserve, SolverKind,
+};
 use quadfit_mesh::io::{write_obj, write_off, write_ply, Format, PlyEncoding, VertexAttributes};
 use quadfit_mesh::TriMesh;
 use quadfit_stencil::FitOptions;
 
 use crate::error::CliError;
-use crate::load::{read_mesh, topology_hint};
+use crate::load::{read_mesh, repair_for_connectivity, topology_hint};
 use crate::output::{refuse_input_overwrite, write_atomically, SchemeArg};
 
 /// The flow to run.
@@ -89,6 +91,10 @@ pub struct FairArgs {
     /// Halve τ and retry when a step fails or is rejected (down to τ/1024).
     #[arg(long)]
     pub adaptive: bool,
+    /// Largest relative increase of the flow's energy (area for mcf and surface diffusion,
+    /// ∫H² dA for willmore) a step may cause before it is rejected.
+    #[arg(long, default_value_t = 1e-6)]
+    pub energy_tolerance: f64,
     /// Fitting scheme of the operators.
     #[arg(long, value_enum, default_value = "adaptive")]
     pub scheme: SchemeArg,
@@ -104,6 +110,12 @@ pub struct FairArgs {
     /// Linear solver (auto: sparse LU below 200 000 vertices, BiCGStab with ILU(1) above).
     #[arg(long, value_enum, default_value = "auto")]
     pub solver: SolverArg,
+    /// Repair first, as `curvature --repair` does: drop zero-area and duplicated faces, split
+    /// non-manifold vertices and edges into manifold fans (the copies are appended after the
+    /// input's vertices and flow independently), re-orient faces. The output is the repaired
+    /// mesh; without splits its vertices are the input's in input order.
+    #[arg(long)]
+    pub repair: bool,
     /// Allow the output to replace the input file.
     #[arg(long)]
     pub force: bool,
@@ -127,6 +139,7 @@ impl FairArgs {
             PreserveArg::Area => Preserve::Area,
         });
         o.adaptive = self.adaptive;
+        o.energy_tolerance = self.energy_tolerance;
         o.fit = FitOptions::default().with_scheme(self.scheme.scheme());
         o.solver = match self.solver {
             SolverArg::Auto => None,
@@ -168,14 +181,38 @@ pub fn run(args: &FairArgs) -> Result<(), CliError> {
             args.output.display()
         )));
     }
+    if args.energy_tolerance.is_nan() || args.energy_tolerance < 0.0 {
+        return Err(CliError::Usage(
+            "--energy-tolerance must be a non-negative number".into(),
+        ));
+    }
     if args.every == Some(0) {
         return Err(CliError::Usage("--every must be at least 1".into()));
     }
-    let mesh = read_mesh(&args.mesh)?.mesh;
-    let hint = topology_hint(&mesh);
-    let mut flow = Flow::new(mesh, args.options()).map_err(|e| CliError::Flow {
-        path: args.mesh.clone(),
-        message: format!("{e}; {hint}"),
+    let mut mesh = read_mesh(&args.mesh)?.mesh;
+    if args.repair {
+        let r = repair_for_connectivity(&mesh).map_err(|message| CliError::Repair {
+            path: args.mesh.clone(),
+            message,
+        })?;
+        let changes = r.changes.phrases();
+        if !changes.is_empty() {
+            println!("repair: {}", changes.join(", "));
+        }
+        mesh = r.mesh;
+    }
+    let hint_mesh = (!args.repair).then(|| mesh.clone());
+    let mut flow = Flow::new(mesh, args.options()).map_err(|e| {
+        let message = match (&e, &hint_mesh) {
+            (FlowError::Topology(_) | FlowError::DegenerateInput { .. }, Some(m)) => {
+                format!("{e}; {}", topology_hint(m, true))
+            }
+            _ => e.to_string(),
+        };
+        CliError::Flow {
+            path: args.mesh.clone(),
+            message,
+        }
     })?;
     if let Some(dir) = &args.frames {
         std::fs::create_dir_all(dir).map_err(|source| CliError::Io {

@@ -124,11 +124,15 @@ pub fn repair_for_connectivity(mesh: &TriMesh) -> Result<Repaired, String> {
 }
 
 /// A one-line hint for a mesh whose connectivity cannot be built: whether `--repair` would
-/// fix it, and how.
-pub fn topology_hint(mesh: &TriMesh) -> String {
+/// fix it, and how. `has_repair`: whether the command at hand has a `--repair` option.
+pub fn topology_hint(mesh: &TriMesh, has_repair: bool) -> String {
     match repair_for_connectivity(mesh) {
-        Ok(r) => format!(
+        Ok(r) if has_repair => format!(
             "rerun with --repair (it would: {})",
+            r.changes.phrases().join(", ")
+        ),
+        Ok(r) => format!(
+            "repair the mesh first (`quadfit curvature --repair` would: {})",
             r.changes.phrases().join(", ")
         ),
         Err(e) => format!("--repair cannot fix this either: {e}"),

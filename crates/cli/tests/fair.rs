@@ -165,3 +165,56 @@ fn refuses_to_overwrite_the_input_unless_forced_and_checks_options() {
     ]);
     assert!(!o.status.success());
 }
+
+/// Non-manifold input (the bundled Suzanne: a duplicated face, a non-manifold edge) is refused
+/// with the repair hint, and faired with `--repair`; a negative energy tolerance is a usage
+/// error.
+#[test]
+fn repair_makes_non_manifold_input_fairable() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = data("suzanne.obj");
+    let out_path = dir.path().join("faired.ply");
+    let base = [
+        "fair",
+        s(&input),
+        "-o",
+        s(&out_path),
+        "--flow",
+        "mcf",
+        "--steps",
+        "3",
+        "--dt",
+        "1e-5",
+        "--fix-boundary",
+        "c0",
+    ];
+    let out = quadfit(&base);
+    assert_eq!(out.status.code(), Some(2));
+    let err = stderr(&out);
+    assert!(err.contains("non-manifold edge"), "{err}");
+    assert!(err.contains("rerun with --repair (it would: "), "{err}");
+    assert!(!out_path.exists());
+
+    let mut args = base.to_vec();
+    args.push("--repair");
+    let out = quadfit(&args);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(
+        stdout(&out).starts_with("repair: 1 duplicated faces dropped"),
+        "{}",
+        stdout(&out)
+    );
+    let faired = quadfit_mesh::io::read_path(&out_path).unwrap().mesh;
+    let original = quadfit_mesh::io::read_path(&input).unwrap().mesh;
+    assert_eq!(faired.face_count(), original.face_count() - 1);
+    assert!(faired.positions().iter().flatten().all(|x| x.is_finite()));
+
+    args.push("--energy-tolerance=-1");
+    let out = quadfit(&args);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("--energy-tolerance"),
+        "{}",
+        stderr(&out)
+    );
+}

@@ -66,3 +66,64 @@ fn shared_meshes_info_and_curvature() {
         }
     }
 }
+
+/// Every model through 20 steps of `fair --repair --adaptive` (C0 where it has boundary),
+/// `dt = 1e-5`: mean curvature flow completes on all of them; Willmore flow either completes
+/// or stops with a "step N rejected" error (inverted faces or an energy increase that halving τ
+/// down to τ/1024 does not cure — on the models with creases, split non-manifold vertices and
+/// tiny triangles), and in both cases the output holds a finite mesh (the last good state).
+#[test]
+fn shared_meshes_fair() {
+    let dir = repo_root().join("../shared/data/meshes");
+    if !dir.is_dir() {
+        println!("skipping: {} not found", dir.display());
+        return;
+    }
+    let out_dir = tempfile::tempdir().unwrap();
+    for name in [
+        "beetle.obj",
+        "cow.obj",
+        "fandisk.obj",
+        "rocker-arm.obj",
+        "spot.obj",
+        "suzanne.obj",
+        "teapot.obj",
+        "woody.obj",
+    ] {
+        let path = dir.join(name);
+        let open = info_json(&path)["boundary_loops"].as_u64().unwrap() > 0;
+        for flow in ["mcf", "willmore"] {
+            let out_path = out_dir.path().join(format!("{flow}-{name}.ply"));
+            let mut args = vec![
+                "fair",
+                s(&path),
+                "-o",
+                s(&out_path),
+                "--flow",
+                flow,
+                "--steps",
+                "20",
+                "--dt",
+                "1e-5",
+                "--repair",
+                "--adaptive",
+            ];
+            if open {
+                args.extend(["--fix-boundary", "c0"]);
+            }
+            let out = quadfit(&args);
+            let err = stderr(&out);
+            match (flow, out.status.code()) {
+                (_, Some(0)) => {}
+                ("willmore", Some(2)) => assert!(err.contains("rejected"), "{name}: {err}"),
+                _ => panic!("{name} {flow}: {err}"),
+            }
+            let mesh = quadfit_mesh::io::read_path(&out_path).unwrap().mesh;
+            assert!(
+                mesh.positions().iter().flatten().all(|x| x.is_finite()),
+                "{name} {flow}"
+            );
+            println!("{name} {flow}: exit {:?} {}", out.status.code(), err.trim());
+        }
+    }
+}

@@ -50,7 +50,9 @@ pub enum FlowError {
         step: usize,
     },
     /// The input mesh has faces of zero area: every step would be rejected as degenerate.
-    #[error("the input has {count} zero-area faces (first: face {first}); drop them first (`quadfit curvature --repair` lists them, `quadfit info` counts them)")]
+    #[error(
+        "the input has {count} zero-area faces (first: face {first}); no step could pass the check for degenerate faces"
+    )]
     DegenerateInput {
         /// Number of zero-area faces.
         count: usize,

@@ -137,3 +137,28 @@ fn lu_and_bicgstab_steps_agree() {
         }
     }
 }
+
+/// Zero-area input faces are refused up front (no step could pass the degeneracy check),
+/// naming how many and the first.
+#[test]
+fn zero_area_input_faces_are_refused() {
+    let mesh = icosphere(2, 1.0);
+    let mut positions = mesh.positions().to_vec();
+    let f = mesh.faces()[7];
+    positions[f[2] as usize] = positions[f[1] as usize];
+    let degenerate = quadfit_mesh::TriMesh::new(positions, mesh.faces().to_vec()).unwrap();
+    let expected = (0..degenerate.face_count())
+        .filter(|&g| degenerate.face_area_vector(g) == [0.0; 3])
+        .collect::<Vec<_>>();
+    assert!(expected.contains(&7));
+    for kind in [FlowKind::MeanCurvature, FlowKind::Willmore] {
+        let err = Flow::new(degenerate.clone(), FlowOptions::new(kind, 1e-3)).unwrap_err();
+        assert_eq!(
+            err,
+            FlowError::DegenerateInput {
+                count: expected.len(),
+                first: expected[0]
+            }
+        );
+    }
+}

@@ -18,6 +18,21 @@
 //! Entry points: [`fit_vertex`] for one vertex given its points, [`compute_stencils`] for a
 //! whole mesh (parallel, bit-identical whatever the thread count).
 //!
+//! ## Edge cases (asserted in `tests/edge_cases.rs` and `tests/mesh_pass.rs`)
+//!
+//! Every weight, normal and curvature is finite whatever the input geometry:
+//!
+//! * valence 3 and 4: [`Scheme::Paper`] returns the minimum-norm fit (flagged
+//!   [`VertexStatus::is_rank_deficient`], not accurate); [`Scheme::Adaptive`] adds the 2-ring
+//!   and reproduces a quadric exactly where the face normal is the true one;
+//! * needle and cap triangles (angles below 0.1° or above 179.9°) and neighbours 1e-9 h apart:
+//!   adaptive H and K within 0.5% on a quadric;
+//! * planar regions: `H = K = k1 = k2 = 0` exactly;
+//! * boundary corners of a single face: fitted (2-ring for the adaptive scheme), normal close
+//!   to the face normal; a lone triangle gets its face normal and zero curvature;
+//! * isolated vertices and vertices whose points all coincide: zeros and
+//!   [`VertexStatus::Isolated`] / [`VertexStatus::Unfittable`].
+//!
 //! ```
 //! use quadfit_stencil::{fit_vertex, FitOptions, Neighborhood};
 //! // A regular hexagon of neighbours on the paraboloid z = (x² + y²)/2 (H = 1, K = 1 at 0).

@@ -383,7 +383,7 @@ impl MeshStencils {
     /// scratch buffer per rayon task).
     ///
     /// The result equals [`compute_stencils`] on the moved mesh bit for bit whenever the adaptive
-    /// scheme would plan the same neighbourhoods there (always for [`Scheme::Paper`]).
+    /// scheme would plan the same neighbourhoods there (always for [`Scheme::Paper`](crate::Scheme::Paper)).
     pub fn refresh(&mut self, mesh: &TriMesh, conn: &Connectivity) -> Result<(), RefreshError> {
         if mesh.vertex_count() != self.vertex_count() {
             return Err(RefreshError {
