@@ -67,21 +67,44 @@ fn refuses_bad_input_and_writes_nothing() {
 #[test]
 fn outputs_do_not_depend_on_the_thread_count() {
     let dir = tempfile::tempdir().unwrap();
-    let (input, _) = torus_file(dir.path());
+    // 8192 vertices: 16 work blocks of the mesh pass, so two threads really split the work.
+    let t = Torus {
+        major: 1.0,
+        minor: 0.4,
+    };
+    let mesh = valence_irregular(
+        &torus_grid(128, 64, 1.0, 0.4),
+        &t,
+        3,
+        &IrregularOptions::default(),
+    );
+    let input = dir.path().join("torus.ply");
+    write_path(&input, &mesh, &VertexAttributes::new()).unwrap();
     let mut files = Vec::new();
     for threads in [1, 2] {
-        let mtx = dir.path().join(format!("l{threads}.mtx"));
-        let csv = dir.path().join(format!("k{threads}.csv"));
-        let ply = dir.path().join(format!("k{threads}.ply"));
-        for args in [
-            vec!["assemble", s(&input), "--op", "grad", "-o", s(&mtx)],
-            vec!["curvature", s(&input), "-o", s(&csv)],
-            vec!["curvature", s(&input), "-o", s(&ply)],
-        ] {
-            let out = quadfit_with_threads(threads, &args);
+        let mut outputs = Vec::new();
+        for op in ["laplace", "gh", "grad", "diamond"] {
+            let mtx = dir.path().join(format!("{op}{threads}.mtx"));
+            let out =
+                quadfit_with_threads(threads, &["assemble", s(&input), "--op", op, "-o", s(&mtx)]);
             assert!(out.status.success(), "{}", stderr(&out));
+            outputs.push(mtx);
         }
-        files.push([mtx, csv, ply].map(|p| std::fs::read(p).unwrap()));
+        for (scheme, ext) in [("adaptive", "csv"), ("paper", "csv"), ("adaptive", "ply")] {
+            let path = dir.path().join(format!("k-{scheme}{threads}.{ext}"));
+            let out = quadfit_with_threads(
+                threads,
+                &["curvature", s(&input), "-o", s(&path), "--scheme", scheme],
+            );
+            assert!(out.status.success(), "{}", stderr(&out));
+            outputs.push(path);
+        }
+        files.push(
+            outputs
+                .into_iter()
+                .map(|p| std::fs::read(p).unwrap())
+                .collect::<Vec<_>>(),
+        );
     }
     for (k, (one, two)) in files[0].iter().zip(&files[1]).enumerate() {
         assert_eq!(one, two, "output {k} differs between 1 and 2 threads");
