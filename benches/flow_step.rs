@@ -8,6 +8,9 @@
 //!   fourth-order system at this τ; the 164k LU step, 7 s and 2.4 GB, is in
 //!   `examples/flow_step_timing.rs`).
 //!
+//! With `QUADFIT_BENCH_LARGE=1` it also samples the large direct solves: Willmore LU at 164k
+//! and 655k vertices (≈ 74 s a step at 655k: about 15 minutes) and MCF LU at 655k.
+//!
 //! Each sample runs one step of a flow that keeps going, so later samples see a slightly
 //! smaller sphere; the per-step work is the same.
 
@@ -55,6 +58,11 @@ fn flow_step(c: &mut Criterion) {
         &[SolverKind::BiCgStab],
     );
     bench(c, "willmore_41k", 6, FlowKind::Willmore, &[SolverKind::Lu]);
+    if std::env::var_os("QUADFIT_BENCH_LARGE").is_some_and(|v| v == "1") {
+        bench(c, "willmore_164k", 7, FlowKind::Willmore, &[SolverKind::Lu]);
+        bench(c, "mcf_655k_lu", 8, FlowKind::MeanCurvature, &[SolverKind::Lu]);
+        bench(c, "willmore_655k", 8, FlowKind::Willmore, &[SolverKind::Lu]);
+    }
 }
 
 criterion_group!(benches, flow_step);
