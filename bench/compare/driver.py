@@ -1,0 +1,178 @@
+#!/usr/bin/env python3
+"""Runs the quadfit and peer measurements of the comparison, interleaved, one process each.
+
+    python driver.py --data DIR --quadfit BIN --out results.jsonl [--rounds R] [--reps K]
+                     [--willmore-655k] [--only-mesh NAME ...]
+
+For every mesh of DIR/meshes.json (smallest first) and every round 1..R, the quadfit jobs and the
+peer jobs are run alternately (quadfit, peer, quadfit, peer, ...), so that slow drift of the
+machine affects both sides alike.  Each job is a fresh process that loads the mesh, runs its
+method once as a warm-up and then K times (`--reps`, default 1); the report takes the median
+over all R x K timed runs (default 5 x 1).  The peak resident memory of every job is also read
+by this driver from os.wait4 (ru_maxrss of the child), the same way for both sides.
+
+quadfit jobs: assemble_scalar (Delta + Box), assemble (Delta, Box, grad, diamond), curvature
+(compute_stencils), the same two passes with RAYON_NUM_THREADS=1, mcf_lu, mcf_bicgstab, and
+willmore_lu (only up to 200k vertices unless --willmore-655k; one 655k step takes ~75 s and
+12 GB).  Peer jobs: cotmatrix, massmatrix, gaussian_curvature, principal_curvature, mcf_cholmod,
+mcf_cg (see peers.py).  A peer job that reports itself skipped (missing package, or
+principal_curvature slower than the limit) is not run again for that mesh or larger ones; a job
+that fails (non-zero exit, e.g. BiCGStab not converging) is not repeated in the later rounds of
+the same mesh (the failures are deterministic).
+"""
+
+import argparse
+import itertools
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+QUADFIT_JOBS = [
+    ("assemble_scalar", {}),
+    ("assemble", {}),
+    ("curvature", {}),
+    ("assemble_scalar", {"RAYON_NUM_THREADS": "1"}),
+    ("curvature", {"RAYON_NUM_THREADS": "1"}),
+    ("mcf_lu", {}),
+    ("mcf_bicgstab", {}),
+    ("willmore_lu", {}),
+]
+PEER_JOBS = ["cotmatrix", "massmatrix", "gaussian_curvature", "principal_curvature",
+             "mcf_cholmod", "mcf_cg"]
+PEER_TOOL = {"mcf_cholmod": "cholmod", "mcf_cg": "scipy"}
+WILLMORE_DEFAULT_MAX_VERTICES = 200_000
+
+
+def run(cmd, env, timeout):
+    """Runs cmd, returns (returncode, stdout, stderr, child max RSS in bytes, wall seconds)."""
+    with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err:
+        start = time.perf_counter()
+        p = subprocess.Popen(cmd, stdout=out, stderr=err, env=env)
+        deadline = start + timeout
+        while True:
+            pid, status, usage = os.wait4(p.pid, os.WNOHANG)
+            if pid:
+                break
+            if time.perf_counter() > deadline:
+                p.kill()  # this job only, by its pid
+                pid, status, usage = os.wait4(p.pid, 0)
+                break
+            time.sleep(0.05)
+        p.returncode = os.waitstatus_to_exitcode(status)
+        wall = time.perf_counter() - start
+        out.seek(0)
+        err.seek(0)
+        return (p.returncode, out.read().decode(errors="replace"),
+                err.read().decode(errors="replace"), usage.ru_maxrss * 1024, wall)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--data", required=True)
+    ap.add_argument("--quadfit", required=True, help="the compare_quadfit binary")
+    ap.add_argument("--python", default=sys.executable)
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--reps", type=int, default=1)
+    ap.add_argument("--willmore-655k", action="store_true")
+    ap.add_argument("--limit", type=float, default=60.0, help="principal_curvature time limit per run (s)")
+    ap.add_argument("--timeout", type=float, default=3600.0, help="per-job timeout (s)")
+    ap.add_argument("--only-mesh", action="append", default=[], metavar="NAME",
+                    help="measure only this mesh of meshes.json (repeatable)")
+    ap.add_argument("--peer-ld-library-path", default="",
+                    help="LD_LIBRARY_PATH for the peer jobs (e.g. an optimized BLAS for CHOLMOD)")
+    a = ap.parse_args()
+
+    with open(os.path.join(a.data, "meshes.json")) as f:
+        meshes = sorted(json.load(f), key=lambda m: m["vertices"])
+    if a.only_mesh:
+        meshes = [m for m in meshes if m["name"] in a.only_mesh]
+    skipped_peers = {}  # method -> reason, carried to larger meshes
+    base_env = dict(os.environ)
+    peer_env = dict(base_env)
+    if a.peer_ld_library_path:
+        peer_env["LD_LIBRARY_PATH"] = ":".join(
+            p for p in [a.peer_ld_library_path, base_env.get("LD_LIBRARY_PATH", "")] if p)
+    t0 = time.perf_counter()
+    with open(a.out, "w") as out:
+        def record(rec):
+            out.write(json.dumps(rec) + "\n")
+            out.flush()
+
+        record({"meta": "start", "time": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+                "loadavg": os.getloadavg(), "rounds": a.rounds, "reps": a.reps,
+                "willmore_655k": a.willmore_655k, "limit_s": a.limit,
+                "peer_ld_library_path": a.peer_ld_library_path,
+                "meshes": meshes})
+
+        for mesh in meshes:
+            stem = os.path.join(a.data, mesh["name"])
+            n = mesh["vertices"]
+            qjobs = [(m, e) for (m, e) in QUADFIT_JOBS
+                     if m != "willmore_lu" or n <= WILLMORE_DEFAULT_MAX_VERTICES or a.willmore_655k]
+            failed = set()  # jobs that failed on this mesh: deterministic, not repeated
+            for rnd in range(1, a.rounds + 1):
+                pjobs = [m for m in PEER_JOBS if m not in skipped_peers and m not in failed]
+                for q, p in itertools.zip_longest(
+                        [q for q in qjobs if job_id(q) not in failed], pjobs):
+                    if q is not None:
+                        method, extra = q
+                        env = {**base_env, **extra}
+                        cmd = [a.quadfit, "measure", stem, method, "--reps", str(a.reps)]
+                        rec = job(record, cmd, env, a.timeout, "quadfit", mesh, method, rnd, extra)
+                        if rec.get("error"):
+                            failed.add(job_id(q))
+                    if p is not None and p not in skipped_peers:
+                        cmd = [a.python, os.path.join(HERE, "peers.py"), "measure", stem, p,
+                               "--reps", str(a.reps), "--limit", str(a.limit)]
+                        rec = job(record, cmd, peer_env, a.timeout, "peer", mesh, p, rnd, {})
+                        if rec.get("skipped"):
+                            skipped_peers[p] = rec.get("reason", "skipped")
+                            print(f"  {p}: skipped from here on ({skipped_peers[p]})", file=sys.stderr)
+                        elif rec.get("error"):
+                            failed.add(p)
+            print(f"[{time.perf_counter() - t0:7.1f} s] {mesh['name']} done", file=sys.stderr)
+        record({"meta": "end", "time": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+                "loadavg": os.getloadavg(), "total_s": time.perf_counter() - t0,
+                "skipped_peers": skipped_peers})
+    print(f"total {time.perf_counter() - t0:.1f} s", file=sys.stderr)
+
+
+def job_id(q):
+    method, extra = q
+    return method + "".join(f" {k}={v}" for k, v in sorted(extra.items()))
+
+
+def job(record, cmd, env, timeout, side, mesh, method, rnd, extra):
+    rc, stdout, stderr, maxrss, wall = run(cmd, env, timeout)
+    lines = [l for l in stdout.splitlines() if l.startswith("{")]
+    if rc == 0 and lines:
+        rec = json.loads(lines[-1])
+    else:
+        tool = "quadfit" if side == "quadfit" else PEER_TOOL.get(method, "libigl")
+        rec = {"tool": tool, "mesh": mesh["name"],
+               "vertices": mesh["vertices"], "method": method, "error": True,
+               "returncode": rc, "stderr_tail": stderr[-2000:]}
+    rec["mesh"] = mesh["name"]
+    rec["vertices"] = mesh["vertices"]
+    rec["round"] = rnd
+    rec["child_maxrss_bytes"] = maxrss
+    rec["job_wall_s"] = wall
+    if extra:
+        rec["env"] = extra
+    record(rec)
+    status = ("skipped" if rec.get("skipped") else "ERROR" if rec.get("error")
+              else f"median {rec.get('median_s', float('nan')):.4g} s")
+    threads = f" ({extra['RAYON_NUM_THREADS']} thread)" if "RAYON_NUM_THREADS" in extra else ""
+    print(f"  r{rnd} {mesh['name']:>20} {rec['tool']:>8} {method}{threads}: {status}, "
+          f"max RSS {maxrss / 2**20:.0f} MiB, job {wall:.1f} s", file=sys.stderr, flush=True)
+    return rec
+
+
+if __name__ == "__main__":
+    main()
