@@ -104,7 +104,11 @@ def main():
             out.write(json.dumps(rec) + "\n")
             out.flush()
 
+        root = os.path.dirname(os.path.dirname(HERE))
+        git = lambda *c: subprocess.run(["git", *c], cwd=root, capture_output=True, text=True).stdout.strip()
         record({"meta": "start", "time": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+                "commit": git("rev-parse", "HEAD"),
+                "dirty": bool(git("status", "--porcelain", "--untracked-files=no")),
                 "loadavg": os.getloadavg(), "rounds": a.rounds, "reps": a.reps,
                 "willmore_655k": a.willmore_655k, "limit_s": a.limit,
                 "peer_ld_library_path": a.peer_ld_library_path,
