@@ -60,7 +60,13 @@ fn flow_step(c: &mut Criterion) {
     bench(c, "willmore_41k", 6, FlowKind::Willmore, &[SolverKind::Lu]);
     if std::env::var_os("QUADFIT_BENCH_LARGE").is_some_and(|v| v == "1") {
         bench(c, "willmore_164k", 7, FlowKind::Willmore, &[SolverKind::Lu]);
-        bench(c, "mcf_655k_lu", 8, FlowKind::MeanCurvature, &[SolverKind::Lu]);
+        bench(
+            c,
+            "mcf_655k_lu",
+            8,
+            FlowKind::MeanCurvature,
+            &[SolverKind::Lu],
+        );
         bench(c, "willmore_655k", 8, FlowKind::Willmore, &[SolverKind::Lu]);
     }
 }

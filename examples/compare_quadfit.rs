@@ -29,8 +29,10 @@
 //!
 //! - `assemble_scalar`: `Operators::assemble_scalar` — Δ and □ (the stencil pass, sorted CSR);
 //! - `assemble`: `Operators::assemble` — Δ, □, ∇ and ◇;
-//! - `curvature`: `compute_stencils` — the per-vertex fits giving normals, `H`, `K`, `k1`, `k2`
-//!   (and all four operators' weights);
+//! - `curvature`: `compute_stencils_with` without the vector operators — the per-vertex fits
+//!   giving normals, `H`, `K`, `k1`, `k2` (and the Δ and □ weights);
+//! - `connectivity`: `Connectivity::build` — the ordered one-rings the passes above need, which
+//!   libigl's functions build internally from `V, F`; the report adds it to them;
 //! - `mcf_lu`, `mcf_bicgstab`: one step of mean curvature flow `(I − τΔ)x' = x` at τ = 1e-3 with
 //!   sparse LU or BiCGStab-ILU(1) (tolerance 1e-10): `MeanCurvatureFlow::step`, the solve plus
 //!   the operator refresh on the new positions. The flow is set up once (not timed); the warm-up
@@ -44,7 +46,7 @@
 //! irregular meshes; the work of a step is the same either way.
 //!
 //! Connectivity (`Connectivity::build`) is built once per process, outside the timed region,
-//! for the assembly and curvature methods.
+//! for the assembly and curvature methods; it is timed on its own as `connectivity`.
 
 use quadfit::flows::{
     Boundary, FlowError, FourthOrderBoundary, FourthOrderFlow, FourthOrderKind, MeanCurvatureFlow,
@@ -54,7 +56,7 @@ use quadfit::mesh::shapes::{
     icosphere, jitter, torus_grid, valence_irregular, IrregularOptions, Sphere, Surface, Torus,
 };
 use quadfit::mesh::{Connectivity, TriMesh};
-use quadfit::stencil::{compute_stencils, FitOptions};
+use quadfit::stencil::{compute_stencils_with, FitOptions, StencilLayout, StencilStorage};
 use quadfit_assembly::Operators;
 use std::error::Error;
 use std::fmt::Write as _;
@@ -467,6 +469,14 @@ impl Stepper {
     }
 }
 
+/// What the curvature pass stores: Δ and □ weights (always computed by the fit), no ∇ and ◇.
+fn curvature_storage() -> StencilStorage {
+    StencilStorage {
+        layout: StencilLayout::CenterFirst,
+        vector_operators: false,
+    }
+}
+
 fn measure(stem: &Path, method: &str, reps: usize) -> Result<()> {
     let (mesh, exact) = load(stem)?;
     let rss_loaded = peak_rss_bytes();
@@ -474,7 +484,7 @@ fn measure(stem: &Path, method: &str, reps: usize) -> Result<()> {
     let opts = FitOptions::default();
     let mut extra = String::new();
     let (warmup, times) = match method {
-        "assemble_scalar" | "assemble" | "curvature" => {
+        "assemble_scalar" | "assemble" | "curvature" | "connectivity" => {
             let conn = Connectivity::build(&mesh)?;
             let r = match method {
                 "assemble_scalar" => time_runs(reps, || {
@@ -483,10 +493,13 @@ fn measure(stem: &Path, method: &str, reps: usize) -> Result<()> {
                 "assemble" => {
                     time_runs(reps, || timed(|| Operators::assemble(&mesh, &conn, &opts)))?
                 }
-                _ => time_runs(reps, || timed(|| compute_stencils(&mesh, &conn, &opts)))?,
+                "connectivity" => time_runs(reps, || timed(|| Connectivity::build(&mesh)))?,
+                _ => time_runs(reps, || {
+                    timed(|| compute_stencils_with(&mesh, &conn, &opts, curvature_storage()))
+                })?,
             };
             if method == "curvature" {
-                let st = compute_stencils(&mesh, &conn, &opts);
+                let st = compute_stencils_with(&mesh, &conn, &opts, curvature_storage());
                 let v = st.vertices();
                 let (h_max, h_rms) = errors(
                     v.iter().map(|c| c.mean_curvature),

@@ -33,6 +33,7 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 
 QUADFIT_JOBS = [
+    ("connectivity", {}),
     ("assemble_scalar", {}),
     ("assemble", {}),
     ("curvature", {}),

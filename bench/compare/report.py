@@ -21,7 +21,8 @@ from collections import defaultdict
 QUADFIT_LABELS = {
     "assemble_scalar": "Δ+□ assembly (assemble_scalar)",
     "assemble": "Δ, □, ∇, ◇ assembly (assemble)",
-    "curvature": "curvature pass (compute_stencils)",
+    "curvature": "curvature pass (compute_stencils_with, no ∇/◇)",
+    "connectivity": "connectivity (Connectivity::build)",
     "mcf_lu": "MCF step, LU",
     "mcf_bicgstab": "MCF step, BiCGStab-ILU(1)",
     "willmore_lu": "Willmore step, LU",
@@ -274,7 +275,12 @@ def med(res, mesh, tool, method):
 def ratio_tables(res):
     rows = [
         ("Δ+□ assembly / cotmatrix", [("quadfit", "assemble_scalar")], [("libigl", "cotmatrix")]),
-        ("Δ+□ assembly + curvature pass / cotmatrix", [("quadfit", "assemble_scalar"), ("quadfit", "curvature")],
+        ("(connectivity + Δ+□ assembly, which includes the curvature pass) / cotmatrix",
+         [("quadfit", "connectivity"), ("quadfit", "assemble_scalar")], [("libigl", "cotmatrix")]),
+        ("(connectivity + curvature pass) / principal_curvature",
+         [("quadfit", "connectivity"), ("quadfit", "curvature")], [("libigl", "principal_curvature")]),
+        ("Δ+□ assembly + a second, separate curvature pass / cotmatrix",
+         [("quadfit", "assemble_scalar"), ("quadfit", "curvature")],
          [("libigl", "cotmatrix")]),
         ("Δ+□ assembly / (cotmatrix + massmatrix)", [("quadfit", "assemble_scalar")],
          [("libigl", "cotmatrix"), ("libigl", "massmatrix")]),
@@ -374,15 +380,25 @@ def targets(res):
     # 1
     if big:
         a = med(res, big["name"], "quadfit", "assemble_scalar")
+        cn = med(res, big["name"], "quadfit", "connectivity")
         c = med(res, big["name"], "quadfit", "curvature")
         cot = med(res, big["name"], "libigl", "cotmatrix")
-        r = ratio(None if None in (a, c) else a + c, cot)
+        both = None if None in (a, cn) else a + cn
+        r = ratio(both, cot)
+        r_sum = ratio(None if None in (both, c) else both + c, cot)
         out.append(f"1. Δ+□ assembly + curvature pass ≤ 1.0 × libigl cotmatrix (655k icosphere): "
-                   f"{verdict(None if r is None else r <= 1.0)} — {fmt_s(a)} s + {fmt_s(c)} s vs "
-                   f"{fmt_s(cot)} s, ratio {fmt_r(r)}{where(big, 'icosphere8')}")
+                   f"{verdict(None if r is None else r <= 1.0)} — connectivity {fmt_s(cn)} s + "
+                   f"`assemble_scalar` {fmt_s(a)} s (from V, F, as cotmatrix) vs cotmatrix {fmt_s(cot)} s, "
+                   f"ratio {fmt_r(r)} (without the connectivity, which flows build once: "
+                   f"{fmt_r(ratio(a, cot))}). `assemble_scalar` *is* the curvature pass too: its one sweep "
+                   f"of per-vertex fits writes Δ and □ and every vertex's normal, H, K, k1, k2 "
+                   f"(`Operators::stencils().vertices()`); running the curvature pass again separately "
+                   f"({fmt_s(c)} s) would give ratio {fmt_r(r_sum)}{where(big, 'icosphere8')}")
     # 2
     if torus:
-        c = med(res, torus["name"], "quadfit", "curvature")
+        c0 = med(res, torus["name"], "quadfit", "curvature")
+        cn = med(res, torus["name"], "quadfit", "connectivity")
+        c = None if None in (c0, cn) else c0 + cn
         pc = med(res, torus["name"], "libigl", "principal_curvature")
         qa = res.first(torus["name"], "quadfit", "curvature", "accuracy") or {}
         pa = res.first(torus["name"], "libigl", "principal_curvature", "accuracy") or {}
@@ -396,7 +412,7 @@ def targets(res):
         ok = None if speed is None or acc_ok is None else (speed >= 10 and acc_ok)
         out.append(f"2. curvature pass ≥ 10× faster than principal_curvature (radius 2) with H and K RMS "
                    f"no worse (jittered torus): {verdict(ok)} — speed-up {fmt_r(speed)}× "
-                   f"({fmt_s(c)} s vs {fmt_s(pc)} s: {'met' if speed and speed >= 10 else 'missed'}); "
+                   f"(connectivity + curvature pass {fmt_s(c)} s vs {fmt_s(pc)} s: {'met' if speed and speed >= 10 else 'missed'}); "
                    f"{acc_text} ({'met' if acc_ok else 'missed' if acc_ok is not None else 'n/a'})"
                    f"{where(torus, 'torus_jitter')}")
     # 3
@@ -415,14 +431,15 @@ def targets(res):
     # 4
     if len(icos) >= 2:
         parts, passes_ok = [], True
-        for method in ("assemble_scalar", "assemble", "curvature", "mcf_bicgstab", "mcf_lu", "willmore_lu"):
+        for method in ("connectivity", "assemble_scalar", "assemble", "curvature", "mcf_bicgstab", "mcf_lu",
+                       "willmore_lu"):
             per = [(m["vertices"], med(res, m["name"], "quadfit", method)) for m in icos]
             per = [(n, t / n) for n, t in per if t is not None]
             if len(per) < 2:
                 continue
             vals = [p for _, p in per]
             spread = max(vals) / min(vals)
-            if method in ("assemble_scalar", "assemble", "curvature"):
+            if method in ("connectivity", "assemble_scalar", "assemble", "curvature"):
                 passes_ok &= spread <= 1.5
             parts.append(f"{method} {spread:.2f}× ({', '.join(f'{p * 1e6:.3g}' for p in vals)} µs/vertex)")
         span = f"{icos[0]['vertices']:,} to {icos[-1]['vertices']:,} vertices"

@@ -8,6 +8,7 @@
 //! are boundary half-edges (edges with a single face).
 
 use crate::{TriMesh, UnionFind};
+use rayon::prelude::*;
 use thiserror::Error;
 
 /// Topological problems that prevent ordering the one-rings.
@@ -121,18 +122,42 @@ pub(crate) struct HalfEdge {
 /// All half-edges of `faces`, sorted by undirected edge `(min, max)` then direction then face:
 /// each run of equal undirected keys is one edge of the mesh.
 pub(crate) fn sorted_half_edges(faces: &[[u32; 3]]) -> Vec<HalfEdge> {
-    let mut h: Vec<HalfEdge> = faces
-        .iter()
-        .enumerate()
-        .flat_map(|(f, &[a, b, c])| {
+    // A counting sort by the smaller endpoint, then a sort of each (small) bucket by
+    // (larger endpoint, from, face): the order of one global sort by the full key, in O(F).
+    let n = faces.iter().flatten().max().map_or(0, |&m| m as usize + 1);
+    let half_edges = || {
+        faces.iter().enumerate().flat_map(|(f, &[a, b, c])| {
             [(a, b), (b, c), (c, a)].map(|(from, to)| HalfEdge {
                 from,
                 to,
                 face: f as u32,
             })
         })
-        .collect();
-    h.sort_unstable_by_key(|e| (e.from.min(e.to), e.from.max(e.to), e.from, e.face));
+    };
+    let mut start = vec![0usize; n + 1];
+    for e in half_edges() {
+        start[e.from.min(e.to) as usize + 1] += 1;
+    }
+    for i in 0..n {
+        start[i + 1] += start[i];
+    }
+    let mut fill = start.clone();
+    let mut h = vec![
+        HalfEdge {
+            from: 0,
+            to: 0,
+            face: 0
+        };
+        faces.len() * 3
+    ];
+    for e in half_edges() {
+        let slot = &mut fill[e.from.min(e.to) as usize];
+        h[*slot] = e;
+        *slot += 1;
+    }
+    for w in start.windows(2) {
+        h[w[0]..w[1]].sort_unstable_by_key(|e| (e.from.max(e.to), e.from, e.face));
+    }
     h
 }
 
@@ -337,25 +362,66 @@ type OrderedRings = (Vec<u32>, Vec<u32>, Vec<VertexKind>);
 /// fan starts at the neighbour that comes first in face order; an open fan at the neighbour
 /// `i_1` that no pair ends in (the boundary half-edge `i → i_1`).
 fn order_one_rings(n: usize, faces: &[[u32; 3]]) -> Result<OrderedRings, TopologyError> {
+    /// Vertices per parallel work item.
+    const BLOCK: usize = 8192;
     let (offsets, mut pairs) = fan_pairs(n, faces);
+    // Split the fan pairs at block boundaries so that every block sorts its own fans.
+    let mut blocks: Vec<(usize, &mut [(u32, u32)])> = Vec::with_capacity(n.div_ceil(BLOCK));
+    let mut rest = &mut pairs[..];
+    for first in (0..n).step_by(BLOCK) {
+        let last = (first + BLOCK).min(n);
+        let len = (offsets[last] - offsets[first]) as usize;
+        let (head, tail) = std::mem::take(&mut rest).split_at_mut(len);
+        blocks.push((first, head));
+        rest = tail;
+    }
+    // Each block orders its fans independently; the blocks are joined in vertex order, so the
+    // result (and the first error reported) does not depend on the thread count.
+    // Per block: ring lengths (not offsets), rings, kinds.
+    let parts: Vec<Result<OrderedRings, TopologyError>> = blocks
+        .into_par_iter()
+        .map(|(first, block_pairs)| {
+            let last = (first + BLOCK).min(n);
+            let base = offsets[first] as usize;
+            let mut lengths = Vec::with_capacity(last - first);
+            let mut ring = Vec::with_capacity(block_pairs.len() + (last - first));
+            let mut kinds = Vec::with_capacity(last - first);
+            let mut ends = Vec::new();
+            for v in first..last {
+                let (s, e) = (offsets[v] as usize - base, offsets[v + 1] as usize - base);
+                let before = ring.len();
+                kinds.push(order_fan(
+                    v as u32,
+                    &mut block_pairs[s..e],
+                    &mut ring,
+                    &mut ends,
+                )?);
+                lengths.push((ring.len() - before) as u32);
+            }
+            Ok((lengths, ring, kinds))
+        })
+        .collect();
     let mut ring_offsets = Vec::with_capacity(n + 1);
     ring_offsets.push(0u32);
     let mut ring = Vec::with_capacity(pairs.len() + n);
     let mut kinds = Vec::with_capacity(n);
-    for v in 0..n {
-        let fan = &mut pairs[offsets[v] as usize..offsets[v + 1] as usize];
-        let kind = order_fan(v as u32, fan, &mut ring)?;
-        kinds.push(kind);
-        ring_offsets.push(ring.len() as u32);
+    for part in parts {
+        let (lengths, block_ring, block_kinds) = part?;
+        for len in lengths {
+            ring_offsets.push(ring_offsets.last().copied().unwrap_or(0) + len);
+        }
+        ring.extend_from_slice(&block_ring);
+        kinds.extend_from_slice(&block_kinds);
     }
     Ok((ring_offsets, ring, kinds))
 }
 
-/// Orders one vertex's fan pairs, appending the ring to `ring`.
+/// Orders one vertex's fan pairs, appending the ring to `ring` (`ends`: scratch space).
 fn order_fan(
     v: u32,
     fan: &mut [(u32, u32)],
     ring: &mut Vec<u32>,
+    ends: &mut Vec<u32>,
 ) -> Result<VertexKind, TopologyError> {
     if fan.is_empty() {
         return Ok(VertexKind::Isolated);
@@ -364,16 +430,19 @@ fn order_fan(
     fan.sort_unstable();
     let next =
         |a: u32| -> Option<u32> { fan.binary_search_by_key(&a, |p| p.0).ok().map(|k| fan[k].1) };
-    let mut ends: Vec<u32> = fan.iter().map(|p| p.1).collect();
+    ends.clear();
+    ends.extend(fan.iter().map(|p| p.1));
     ends.sort_unstable();
     let is_end = |a: u32| ends.binary_search(&a).is_ok();
-    let starts: Vec<u32> = fan.iter().map(|p| p.0).filter(|&a| !is_end(a)).collect();
+    let mut starts = fan.iter().map(|p| p.0).filter(|&a| !is_end(a));
+    let first_start = starts.next();
+    let other_starts = starts.count();
     let non_manifold = |fans| TopologyError::NonManifoldVertex { vertex: v, fans };
-    if starts.len() > 1 {
-        return Err(non_manifold(starts.len()));
+    if other_starts > 0 {
+        return Err(non_manifold(1 + other_starts));
     }
-    let (start, kind) = match starts.first() {
-        Some(&s) => (s, VertexKind::Boundary),
+    let (start, kind) = match first_start {
+        Some(s) => (s, VertexKind::Boundary),
         None => (first_in_face_order, VertexKind::Interior),
     };
     let begin = ring.len();
