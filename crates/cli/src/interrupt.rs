@@ -6,6 +6,9 @@
 //! handler installed here removes the temporary files still being written before it exits
 //! with status 130.
 //!
+//! A signal that arrives just after the output was renamed into place still exits with 130;
+//! the output is then the complete new one.
+//!
 //! `quadfit fair` asks for a *graceful* stop ([`set_graceful`]): the first signal only sets a
 //! flag, the run stops after the current step, writes the last good state (output, log) and
 //! exits with status 130; a second signal exits at once as above.
@@ -50,7 +53,7 @@ fn on_signal() {
         return;
     }
     remove_temp_files();
-    eprintln!("error: interrupted; no output was written");
+    eprintln!("error: interrupted; outputs not yet complete were discarded");
     std::process::exit(i32::from(EXIT_INTERRUPTED));
 }
 

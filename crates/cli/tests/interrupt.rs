@@ -118,14 +118,24 @@ fn sigint_during_curvature_never_leaves_a_partial_output() {
         sigint(&child);
         let result = child.wait_with_output().unwrap();
         let written = std::fs::read(&output).unwrap();
+        let is_previous = written == previous.as_bytes();
+        let is_complete = written == complete;
+        assert!(
+            is_previous || is_complete,
+            "after {delay_ms} ms: a partial output of {} bytes",
+            written.len()
+        );
         match result.status.code() {
-            // 130: the handler ran; None: killed before the handler was installed.
+            // 130: the handler ran (possibly just after the output was renamed into place);
+            // None: killed before the handler was installed.
             Some(130) | None => {
-                assert_eq!(written, previous.as_bytes(), "after {delay_ms} ms");
-                outcomes[0] += 1;
+                outcomes[usize::from(is_complete)] += 1;
             }
             Some(0) => {
-                assert_eq!(written, complete, "after {delay_ms} ms");
+                assert!(
+                    is_complete,
+                    "after {delay_ms} ms: exit 0 without the new output"
+                );
                 outcomes[1] += 1;
             }
             other => panic!("exit {other:?} after {delay_ms} ms: {}", stderr(&result)),
