@@ -143,7 +143,7 @@ fn sigint_during_curvature_never_leaves_a_partial_output() {
         assert!(temporaries(d).is_empty(), "after {delay_ms} ms");
     }
     println!(
-        "interrupted {} times, completed {} times",
+        "previous output kept {} times, complete new output {} times",
         outcomes[0], outcomes[1]
     );
 }
