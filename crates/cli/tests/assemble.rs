@@ -9,14 +9,23 @@ use quadfit_mesh::shapes::{torus_grid, valence_irregular, IrregularOptions, Toru
 
 /// A valence-irregular torus written to `dir`.
 fn torus_file(dir: &std::path::Path) -> (std::path::PathBuf, quadfit_mesh::TriMesh) {
+    irregular_torus_file(dir, 32, 2)
+}
+
+/// A valence-irregular torus from a `2m × m` grid (seed `seed`) written to `dir`.
+fn irregular_torus_file(
+    dir: &std::path::Path,
+    m: usize,
+    seed: u64,
+) -> (std::path::PathBuf, quadfit_mesh::TriMesh) {
     let t = Torus {
         major: 1.0,
         minor: 0.4,
     };
     let mesh = valence_irregular(
-        &torus_grid(32, 16, 1.0, 0.4),
+        &torus_grid(m, m / 2, 1.0, 0.4),
         &t,
-        2,
+        seed,
         &IrregularOptions::default(),
     );
     let path = dir.join("torus.ply");
@@ -68,18 +77,7 @@ fn refuses_bad_input_and_writes_nothing() {
 fn outputs_do_not_depend_on_the_thread_count() {
     let dir = tempfile::tempdir().unwrap();
     // 8192 vertices: 16 work blocks of the mesh pass, so two threads really split the work.
-    let t = Torus {
-        major: 1.0,
-        minor: 0.4,
-    };
-    let mesh = valence_irregular(
-        &torus_grid(128, 64, 1.0, 0.4),
-        &t,
-        3,
-        &IrregularOptions::default(),
-    );
-    let input = dir.path().join("torus.ply");
-    write_path(&input, &mesh, &VertexAttributes::new()).unwrap();
+    let (input, _) = irregular_torus_file(dir.path(), 128, 3);
     let mut files = Vec::new();
     for threads in [1, 2] {
         let mut outputs = Vec::new();

@@ -3,24 +3,37 @@
 mod common;
 
 use common::*;
+use std::path::PathBuf;
+
+/// The models of `../shared/data/meshes` (see its SOURCES.md).
+const SHARED_MESHES: [&str; 8] = [
+    "beetle.obj",
+    "cow.obj",
+    "fandisk.obj",
+    "rocker-arm.obj",
+    "spot.obj",
+    "suzanne.obj",
+    "teapot.obj",
+    "woody.obj",
+];
+
+/// `<repo>/../shared/data/meshes`, or `None` (with a message) when it is absent.
+fn shared_meshes_dir() -> Option<PathBuf> {
+    let dir = repo_root().join("../shared/data/meshes");
+    if dir.is_dir() {
+        Some(dir)
+    } else {
+        println!("skipping: {} not found", dir.display());
+        None
+    }
+}
 
 #[test]
 fn shared_meshes_info_and_curvature() {
-    let dir = repo_root().join("../shared/data/meshes");
-    if !dir.is_dir() {
-        println!("skipping: {} not found", dir.display());
+    let Some(dir) = shared_meshes_dir() else {
         return;
-    }
-    let names = [
-        "beetle.obj",
-        "cow.obj",
-        "fandisk.obj",
-        "rocker-arm.obj",
-        "spot.obj",
-        "suzanne.obj",
-        "teapot.obj",
-        "woody.obj",
-    ];
+    };
+    let names = SHARED_MESHES;
     let out_dir = tempfile::tempdir().unwrap();
     for name in names {
         let path = dir.join(name);
@@ -74,22 +87,11 @@ fn shared_meshes_info_and_curvature() {
 /// tiny triangles), and in both cases the output holds a finite mesh (the last good state).
 #[test]
 fn shared_meshes_fair() {
-    let dir = repo_root().join("../shared/data/meshes");
-    if !dir.is_dir() {
-        println!("skipping: {} not found", dir.display());
+    let Some(dir) = shared_meshes_dir() else {
         return;
-    }
+    };
     let out_dir = tempfile::tempdir().unwrap();
-    for name in [
-        "beetle.obj",
-        "cow.obj",
-        "fandisk.obj",
-        "rocker-arm.obj",
-        "spot.obj",
-        "suzanne.obj",
-        "teapot.obj",
-        "woody.obj",
-    ] {
+    for name in SHARED_MESHES {
         let path = dir.join(name);
         let open = info_json(&path)["boundary_loops"].as_u64().unwrap() > 0;
         for flow in ["mcf", "willmore"] {
