@@ -201,17 +201,23 @@ pub fn run(args: &FairArgs) -> Result<(), CliError> {
         }
         mesh = r.mesh;
     }
-    let hint_mesh = (!args.repair).then(|| mesh.clone());
     let mut flow = Flow::new(mesh, args.options()).map_err(|e| {
-        let message = match (&e, &hint_mesh) {
-            (FlowError::Topology(_) | FlowError::DegenerateInput { .. }, Some(m)) => {
-                format!("{e}; {}", topology_hint(m, true))
+        // The hint needs the mesh as read, which `Flow::new` consumed: read it again, on this
+        // error path only.
+        let hint = match e {
+            FlowError::Topology(_) | FlowError::DegenerateInput { .. } if !args.repair => {
+                read_mesh(&args.mesh)
+                    .ok()
+                    .map(|read| topology_hint(&read.mesh, true))
             }
-            _ => e.to_string(),
+            _ => None,
         };
         CliError::Flow {
             path: args.mesh.clone(),
-            message,
+            message: match hint {
+                Some(h) => format!("{e}; {h}"),
+                None => e.to_string(),
+            },
         }
     })?;
     if let Some(dir) = &args.frames {

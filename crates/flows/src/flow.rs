@@ -142,19 +142,6 @@ impl Flow {
             Some(Preserve::Volume) => Some(mesh.signed_volume()),
             Some(Preserve::Area) => Some(mesh.area()),
         };
-        let fourth = |kind| {
-            let boundary = match options.fix_boundary {
-                FixBoundary::None => FourthOrderBoundary::Free,
-                FixBoundary::C0 => FourthOrderBoundary::FixedPositions,
-                FixBoundary::C1 => FourthOrderBoundary::FixedRing,
-            };
-            FourthOrderFlow::new(mesh.clone(), kind, options.tau, boundary, &options.fit).map(|f| {
-                match options.solver {
-                    Some(k) => f.with_solver(k),
-                    None => f,
-                }
-            })
-        };
         let stepper = match options.kind {
             FlowKind::MeanCurvature => {
                 let boundary = match options.fix_boundary {
@@ -166,16 +153,28 @@ impl Flow {
                         ))
                     }
                 };
-                let f = MeanCurvatureFlow::new(mesh.clone(), options.tau, boundary, &options.fit)?;
+                let f = MeanCurvatureFlow::new(mesh, options.tau, boundary, &options.fit)?;
                 Stepper::Mcf(match options.solver {
                     Some(k) => f.with_solver(k),
                     None => f,
                 })
             }
-            FlowKind::SurfaceDiffusion => {
-                Stepper::Fourth(fourth(FourthOrderKind::SurfaceDiffusion)?)
+            FlowKind::SurfaceDiffusion | FlowKind::Willmore => {
+                let kind = match options.kind {
+                    FlowKind::Willmore => FourthOrderKind::Willmore,
+                    _ => FourthOrderKind::SurfaceDiffusion,
+                };
+                let boundary = match options.fix_boundary {
+                    FixBoundary::None => FourthOrderBoundary::Free,
+                    FixBoundary::C0 => FourthOrderBoundary::FixedPositions,
+                    FixBoundary::C1 => FourthOrderBoundary::FixedRing,
+                };
+                let f = FourthOrderFlow::new(mesh, kind, options.tau, boundary, &options.fit)?;
+                Stepper::Fourth(match options.solver {
+                    Some(k) => f.with_solver(k),
+                    None => f,
+                })
             }
-            FlowKind::Willmore => Stepper::Fourth(fourth(FourthOrderKind::Willmore)?),
         };
         Ok(Self {
             stepper,
