@@ -51,8 +51,10 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+mod dual;
 mod fit;
 mod geometry;
+mod jacobian;
 mod mesh_pass;
 mod operators;
 mod options;
@@ -61,6 +63,7 @@ mod vertex;
 
 pub use fit::FitMethod;
 pub use geometry::{Derivatives, FundamentalForms};
+pub use jacobian::CurvatureJacobian;
 pub use mesh_pass::{
     compute_stencils, compute_stencils_with, MeshStencils, RefreshError, StencilLayout,
     StencilStorage, VertexCurvature, VertexStatus, VertexStencil,

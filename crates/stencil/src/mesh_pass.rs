@@ -302,7 +302,7 @@ impl PointScratch {
 }
 
 /// The 2-ring of `v` minus its closed one-ring, in traversal order, into `out`.
-fn two_ring(conn: &Connectivity, v: usize, seen: &mut Vec<u32>, out: &mut Vec<u32>) {
+pub(crate) fn two_ring(conn: &Connectivity, v: usize, seen: &mut Vec<u32>, out: &mut Vec<u32>) {
     let ring = conn.one_ring(v).neighbors();
     seen.clear();
     seen.push(v as u32);
@@ -398,6 +398,11 @@ impl MeshStencils {
     /// The options the stencils were computed with.
     pub fn options(&self) -> &FitOptions {
         &self.options
+    }
+
+    /// Vertex `v`'s neighbourhood plan (`None` for an isolated vertex).
+    pub(crate) fn plan(&self, v: usize) -> Option<FitPlan> {
+        self.plans[v]
     }
 }
 

@@ -1,0 +1,397 @@
+//! Exact derivatives of the fitted curvatures with respect to the stencil points.
+//!
+//! At vertex `i` the fit of Algorithm 3.1 is a smooth function of its stencil points as long as
+//! the neighbourhood plan (which points, which parametrization) stays fixed: the parameters
+//! `q_k(x)` (normalized angles (Algorithm 3.1 step 1) or tangent projection), the normal matrix
+//! `M(q) = Σ_k b_k b_kᵀ`, the derivatives `X = M⁻¹ Σ_k b_k (x_k − x_i)ᵀ` (3.2) and from them the
+//! fundamental forms,
+//!
+//! ```text
+//! H = (b11 g22 − 2 b12 g12 + b22 g11) / (2 det g),     K = (b11 b22 − b12²) / det g,
+//! ```
+//!
+//! which equal `½ nᵀ Σ_j w^Δ_j x_j` and `½ nᵀ Σ_j w^□_j x_j` (3.7): Δ and □ of the fitted surface
+//! applied to its own coordinates give `2Hn` and `2Kn`. [`MeshStencils::curvature_jacobian`]
+//! differentiates this function by forward-mode dual numbers ([`crate::dual`]): for each stencil
+//! point `j` of vertex `i`, one evaluation with `x_j + ε d_j` gives `∂H_i/∂s_j` and `∂K_i/∂s_j`
+//! for the displacement `x_j ← x_j + s_j d_j` (the flows use `d_j` = the normal of `j`).
+//! The scale `h` only scales the basis (Remark 3.1), which leaves a full-rank fit unchanged, so it
+//! is held constant.
+//!
+//! Rank-deficient fits (the minimum-norm solution of Remark 3.1, rank < 6) are not smooth in
+//! this sense; there the derivative is a central difference of the fit (step `1e-6 h`), and the
+//! count of such vertices is reported. Unfitted vertices have `H = K = 0` and zero derivatives.
+
+use crate::dual::{cross, dot, norm, scale, sub, Dual, Real};
+use crate::mesh_pass::{two_ring, MeshStencils};
+use crate::parametrization::COINCIDENT_RELATIVE;
+use crate::vertex::{fit_planned, FitPlan, FitScratch, Neighborhood, WeightSlices};
+use crate::StencilLayout;
+use quadfit_mesh::{Connectivity, TriMesh};
+use rayon::prelude::*;
+
+/// `∂H_i/∂s_j` and `∂K_i/∂s_j` for every stencil entry, aligned with
+/// [`MeshStencils::indices`] (the same pattern as Δ and □).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CurvatureJacobian {
+    /// `∂H_i/∂s_j`, one value per stencil entry.
+    pub mean: Vec<f64>,
+    /// `∂K_i/∂s_j`, one value per stencil entry.
+    pub gaussian: Vec<f64>,
+    /// Vertices whose derivative is a central difference (rank-deficient fits).
+    pub finite_difference_vertices: usize,
+}
+
+/// The stencil points of one vertex in fit order: centre, one-ring, used 2-ring.
+struct OrderedStencil {
+    ids: Vec<u32>,
+    points: Vec<[f64; 3]>,
+    ring_len: usize,
+    closed: bool,
+    extended: bool,
+}
+
+impl OrderedStencil {
+    fn gather(mesh: &TriMesh, conn: &Connectivity, v: usize, plan: FitPlan) -> Self {
+        let ring = conn.one_ring(v).neighbors();
+        let mut ids = Vec::with_capacity(plan.len);
+        ids.push(v as u32);
+        ids.extend_from_slice(ring);
+        if plan.extended {
+            let mut seen = Vec::new();
+            two_ring(conn, v, &mut seen, &mut ids);
+        }
+        let p = mesh.positions();
+        Self {
+            points: ids.iter().map(|&j| p[j as usize]).collect(),
+            ids,
+            ring_len: ring.len(),
+            closed: conn.one_ring(v).is_closed(),
+            extended: plan.extended,
+        }
+    }
+
+    fn radius(&self) -> f64 {
+        let c = self.points[0];
+        self.points
+            .iter()
+            .map(|&p| norm(sub(p, c)))
+            .fold(0.0, f64::max)
+    }
+}
+
+/// Parameters `q_k` of the stencil points (`q_0 = 0`), as in `fit_planned`.
+fn parameters<T: Real>(s: &OrderedStencil, x: &[[T; 3]], h: f64) -> Option<Vec<[T; 2]>> {
+    if s.extended {
+        tangent_parameters(s, x)
+    } else {
+        Some(angle_parameters(s, x, h))
+    }
+}
+
+/// Algorithm 3.1 step 1 (see `parametrization::normalized_angle_params`).
+fn angle_parameters<T: Real>(s: &OrderedStencil, x: &[[T; 3]], h: f64) -> Vec<[T; 2]> {
+    let zero = T::constant(0.0);
+    let c = x[0];
+    let d: Vec<[T; 3]> = x[1..=s.ring_len].iter().map(|&p| sub(p, c)).collect();
+    let usable: Vec<usize> = (0..d.len())
+        .filter(|&k| norm(d[k]).value() > COINCIDENT_RELATIVE * h)
+        .collect();
+    let angle = |a: [T; 3], b: [T; 3]| norm(cross(a, b)).atan2(dot(a, b));
+    let mut alpha = vec![None; d.len()];
+    let mut total = zero;
+    for w in usable.windows(2) {
+        let a = angle(d[w[0]], d[w[1]]);
+        alpha[w[0]] = Some(a);
+        total = total + a;
+    }
+    if let (true, Some(&first), Some(&last)) = (s.closed, usable.first(), usable.last()) {
+        let a = angle(d[last], d[first]);
+        alpha[last] = Some(a);
+        total = total + a;
+    }
+    let factor = if s.closed && total.value() > 0.0 {
+        T::constant(std::f64::consts::TAU) / total
+    } else {
+        T::constant(1.0)
+    };
+    let mut q = vec![[zero, zero]; x.len()];
+    let mut theta = zero;
+    for &k in &usable {
+        let r = norm(d[k]);
+        q[k + 1] = [r * theta.cos(), r * theta.sin()];
+        if let Some(a) = alpha[k] {
+            theta = theta + factor * a;
+        }
+    }
+    q
+}
+
+/// Tangent projection onto the plane of the area-weighted fan normal (the adaptive scheme's
+/// extended neighbourhoods; see `vertex::fan_normal` and `tangent_projection_params`).
+fn tangent_parameters<T: Real>(s: &OrderedStencil, x: &[[T; 3]]) -> Option<Vec<[T; 2]>> {
+    let zero = T::constant(0.0);
+    let c = x[0];
+    let ring = &x[1..=s.ring_len];
+    let pairs = if s.closed {
+        ring.len()
+    } else {
+        ring.len().saturating_sub(1)
+    };
+    let mut sum = [zero; 3];
+    for k in 0..pairs {
+        let f = cross(sub(ring[k], c), sub(ring[(k + 1) % ring.len()], c));
+        sum = [sum[0] + f[0], sum[1] + f[1], sum[2] + f[2]];
+    }
+    let n = normalized(sum)?;
+    let e = sub(ring[0], c);
+    let projected = sub(e, scale(n, dot(e, n)));
+    let t1 = normalized(projected).unwrap_or_else(|| {
+        let nv = n.map(T::value);
+        let axis = if nv[0].abs() < 0.9 {
+            [1.0, 0.0, 0.0]
+        } else {
+            [0.0, 1.0, 0.0]
+        };
+        let a = axis.map(T::constant);
+        normalized(sub(a, scale(n, dot(a, n)))).unwrap_or([zero, zero, T::constant(1.0)])
+    });
+    let t2 = cross(n, t1);
+    let mut q = vec![[zero, zero]];
+    q.extend(x[1..].iter().map(|&p| {
+        let d = sub(p, c);
+        [dot(d, t1), dot(d, t2)]
+    }));
+    Some(q)
+}
+
+fn normalized<T: Real>(a: [T; 3]) -> Option<[T; 3]> {
+    let l = norm(a);
+    (l.value() > 0.0 && l.value().is_finite()).then(|| scale(a, T::constant(1.0) / l))
+}
+
+/// Solves `M X = R` (6×6 SPD, three right-hand sides) by Cholesky; `None` when a pivot is not
+/// positive.
+fn cholesky_solve<T: Real>(m: &[[T; 6]; 6], r: &[[T; 3]; 6]) -> Option<[[T; 3]; 6]> {
+    let zero = T::constant(0.0);
+    let mut l = [[zero; 6]; 6];
+    for j in 0..6 {
+        let mut d = m[j][j];
+        for k in 0..j {
+            d = d - l[j][k] * l[j][k];
+        }
+        if !(d.value() > 0.0 && d.value().is_finite()) {
+            return None;
+        }
+        let ljj = d.sqrt();
+        l[j][j] = ljj;
+        for i in j + 1..6 {
+            let mut s = m[i][j];
+            for k in 0..j {
+                s = s - l[i][k] * l[j][k];
+            }
+            l[i][j] = s / ljj;
+        }
+    }
+    let mut y = [[zero; 3]; 6];
+    for i in 0..6 {
+        for c in 0..3 {
+            let mut s = r[i][c];
+            for k in 0..i {
+                s = s - l[i][k] * y[k][c];
+            }
+            y[i][c] = s / l[i][i];
+        }
+    }
+    let mut x = [[zero; 3]; 6];
+    for i in (0..6).rev() {
+        for c in 0..3 {
+            let mut s = y[i][c];
+            for k in i + 1..6 {
+                s = s - l[k][i] * x[k][c];
+            }
+            x[i][c] = s / l[i][i];
+        }
+    }
+    Some(x)
+}
+
+/// `H` and `K` of the fitted surface at the centre `x[0]` (module docs), or `None` when the
+/// normal matrix is not positive definite or the fit has no tangent plane.
+fn fitted_curvature<T: Real>(s: &OrderedStencil, x: &[[T; 3]], h: f64) -> Option<(T, T)> {
+    let q = parameters(s, x, h)?;
+    let inv_h = T::constant(1.0 / h);
+    let half = T::constant(0.5);
+    let zero = T::constant(0.0);
+    let mut m = [[zero; 6]; 6];
+    let mut r = [[zero; 3]; 6];
+    for (k, qk) in q.iter().enumerate() {
+        let (u, v) = (qk[0] * inv_h, qk[1] * inv_h);
+        let b = [T::constant(1.0), u, v, half * u * u, u * v, half * v * v];
+        for a in 0..6 {
+            for c in 0..6 {
+                m[a][c] = m[a][c] + b[a] * b[c];
+            }
+        }
+        if k > 0 {
+            let d = sub(x[k], x[0]);
+            for a in 0..6 {
+                for c in 0..3 {
+                    r[a][c] = r[a][c] + b[a] * d[c];
+                }
+            }
+        }
+    }
+    let coef = cholesky_solve(&m, &r)?;
+    let inv_h2 = inv_h * inv_h;
+    let row = |i: usize, f: T| [coef[i][0] * f, coef[i][1] * f, coef[i][2] * f];
+    let (xu, xv) = (row(1, inv_h), row(2, inv_h));
+    let (xuu, xuv, xvv) = (row(3, inv_h2), row(4, inv_h2), row(5, inv_h2));
+    let n = normalized(cross(xu, xv))?;
+    let (g11, g12, g22) = (dot(xu, xu), dot(xu, xv), dot(xv, xv));
+    let det = g11 * g22 - g12 * g12;
+    if !(det.value() > 0.0) {
+        return None;
+    }
+    let (b11, b12, b22) = (dot(n, xuu), dot(n, xuv), dot(n, xvv));
+    let mean = (b11 * g22 - T::constant(2.0) * b12 * g12 + b22 * g11) / (T::constant(2.0) * det);
+    let gauss = (b11 * b22 - b12 * b12) / det;
+    Some((mean, gauss))
+}
+
+/// `(∂H/∂s_k, ∂K/∂s_k)` for every stencil point `k` of one vertex (fit order), by dual numbers;
+/// `None` when the fit is not smooth there (module docs).
+fn dual_derivatives(s: &OrderedStencil, directions: &[[f64; 3]]) -> Option<Vec<(f64, f64)>> {
+    let h = s.radius();
+    let base: Vec<[Dual; 3]> = s.points.iter().map(|p| p.map(Dual::constant)).collect();
+    let mut x = base.clone();
+    let mut out = Vec::with_capacity(s.ids.len());
+    for (k, &j) in s.ids.iter().enumerate() {
+        let d = directions[j as usize];
+        x[k] = [0, 1, 2].map(|c| Dual::new(s.points[k][c], d[c]));
+        let (mean, gauss) = fitted_curvature(s, &x, h)?;
+        out.push((mean.d, gauss.d));
+        x[k] = base[k];
+    }
+    Some(out)
+}
+
+/// Central differences of the mesh pass's own fit (the fallback for rank-deficient fits).
+fn difference_derivatives(
+    s: &OrderedStencil,
+    plan: FitPlan,
+    directions: &[[f64; 3]],
+    opts: &crate::FitOptions,
+) -> Vec<(f64, f64)> {
+    let eps = 1e-6 * s.radius();
+    let mut scratch = FitScratch::default();
+    let n = s.points.len();
+    let mut buffers: [Vec<f64>; 2] = [vec![0.0; n], vec![0.0; n]];
+    let mut curvature = |points: &[[f64; 3]]| -> (f64, f64) {
+        let [laplace, gh] = &mut buffers;
+        let mut slices = WeightSlices {
+            laplace,
+            gh,
+            grad: [&mut [], &mut [], &mut []],
+            diamond: [&mut [], &mut [], &mut []],
+        };
+        let ring = &points[1..=s.ring_len];
+        let extra = if s.extended {
+            &points[1 + s.ring_len..]
+        } else {
+            &[]
+        };
+        let nb = Neighborhood::one_ring(points[0], ring, s.closed).with_extra(extra);
+        fit_planned(&nb, opts, &plan, &mut scratch, &mut slices)
+            .map_or((0.0, 0.0), |g| (g.mean_curvature, g.gaussian_curvature))
+    };
+    let mut x = s.points.clone();
+    let mut out = Vec::with_capacity(n);
+    for (k, &j) in s.ids.iter().enumerate() {
+        let d = directions[j as usize];
+        x[k] = [0, 1, 2].map(|c| s.points[k][c] + eps * d[c]);
+        let plus = curvature(&x);
+        x[k] = [0, 1, 2].map(|c| s.points[k][c] - eps * d[c]);
+        let minus = curvature(&x);
+        x[k] = s.points[k];
+        out.push((
+            (plus.0 - minus.0) / (2.0 * eps),
+            (plus.1 - minus.1) / (2.0 * eps),
+        ));
+    }
+    out
+}
+
+impl MeshStencils {
+    /// `∂H_i/∂s_j` and `∂K_i/∂s_j` for the displacements `x_j ← x_j + s_j d_j`, `d =
+    /// directions` (`N` 3-vectors), with every vertex's neighbourhood as planned (see the
+    /// module docs). `mesh` must be the mesh these stencils were last computed or refreshed on.
+    /// Parallel over vertices, each vertex sequential: bit-identical whatever the thread count.
+    ///
+    /// # Panics
+    /// If `directions` or `mesh` do not have this stencil set's vertex count.
+    pub fn curvature_jacobian(
+        &self,
+        mesh: &TriMesh,
+        conn: &Connectivity,
+        directions: &[[f64; 3]],
+    ) -> CurvatureJacobian {
+        let n = self.vertex_count();
+        assert_eq!(directions.len(), n, "one direction per vertex");
+        assert_eq!(mesh.vertex_count(), n, "the stencils' mesh");
+        let rows: Vec<(Vec<(f64, f64)>, bool)> = (0..n)
+            .into_par_iter()
+            .map(|v| self.vertex_jacobian(mesh, conn, v, directions))
+            .collect();
+        let total = self.indices().len();
+        let (mut mean, mut gaussian) = (Vec::with_capacity(total), Vec::with_capacity(total));
+        let mut finite_difference_vertices = 0;
+        for (row, fd) in rows {
+            finite_difference_vertices += usize::from(fd);
+            mean.extend(row.iter().map(|e| e.0));
+            gaussian.extend(row.iter().map(|e| e.1));
+        }
+        CurvatureJacobian {
+            mean,
+            gaussian,
+            finite_difference_vertices,
+        }
+    }
+
+    /// One row in the stored order, and whether it is a finite difference.
+    fn vertex_jacobian(
+        &self,
+        mesh: &TriMesh,
+        conn: &Connectivity,
+        v: usize,
+        directions: &[[f64; 3]],
+    ) -> (Vec<(f64, f64)>, bool) {
+        let stored = &self.indices()[self.offsets()[v]..self.offsets()[v + 1]];
+        let mut row = vec![(0.0, 0.0); stored.len()];
+        let Some(plan) = self.plan(v) else {
+            return (row, false);
+        };
+        if !self.vertices()[v].status.is_fitted() {
+            return (row, false);
+        }
+        let s = OrderedStencil::gather(mesh, conn, v, plan);
+        let rank_deficient = self.vertices()[v].status.is_rank_deficient();
+        let dual = if rank_deficient {
+            None
+        } else {
+            dual_derivatives(&s, directions)
+        };
+        let fd = dual.is_none();
+        let values = dual
+            .unwrap_or_else(|| difference_derivatives(&s, plan, directions, self.options()));
+        for (&j, value) in s.ids.iter().zip(values) {
+            let pos = match self.layout() {
+                StencilLayout::CenterFirst => stored.iter().position(|&x| x == j),
+                StencilLayout::SortedColumns => stored.binary_search(&j).ok(),
+            }
+            .expect("the ordered stencil holds the stored points");
+            row[pos] = value;
+        }
+        (row, fd)
+    }
+}

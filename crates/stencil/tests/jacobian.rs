@@ -1,0 +1,127 @@
+//! `MeshStencils::curvature_jacobian` against central differences of the mesh pass itself
+//! (stencils refreshed on moved positions, neighbourhoods frozen): the derivative of the H and K
+//! that the flows' energies are built from.
+
+use quadfit_mesh::shapes::{icosphere, valence_irregular, IrregularOptions, Sphere};
+use quadfit_mesh::{Connectivity, TriMesh};
+use quadfit_stencil::{compute_stencils_with, FitOptions, StencilLayout, StencilStorage};
+
+fn irregular_sphere(level: u32, seed: u64) -> TriMesh {
+    let sphere = Sphere {
+        center: [0.0; 3],
+        radius: 1.0,
+    };
+    valence_irregular(
+        &icosphere(level, 1.0),
+        &sphere,
+        seed,
+        &IrregularOptions::default(),
+    )
+}
+
+/// Pseudo-random unit directions (not the normals, so tangential parts are exercised too).
+fn directions(n: usize) -> Vec<[f64; 3]> {
+    (0..n)
+        .map(|i| {
+            let t = i as f64 * 0.7548776662;
+            let d = [(t * 3.1).sin(), (t * 1.7).cos(), (t * 2.3).sin() + 0.3];
+            let l = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            d.map(|c| c / l)
+        })
+        .collect()
+}
+
+/// Largest |dual − central difference| over the entries of the rows of some vertices, relative
+/// to the largest entry.
+fn check(mesh: &TriMesh, opts: FitOptions, layout: StencilLayout) -> (f64, usize) {
+    let conn = Connectivity::build(mesh).unwrap();
+    let storage = StencilStorage {
+        layout,
+        vector_operators: false,
+    };
+    let st = compute_stencils_with(mesh, &conn, &opts, storage);
+    let d = directions(mesh.vertex_count());
+    let jac = st.curvature_jacobian(mesh, &conn, &d);
+    assert_eq!(jac.mean.len(), st.indices().len());
+    let h = mesh.edge_lengths().iter().sum::<f64>() / mesh.edge_lengths().len() as f64;
+    let eps = 1e-6 * h;
+    let (mut worst, mut scale) = (0.0f64, 0.0f64);
+    let mut checked = 0;
+    for j in (0..mesh.vertex_count()).step_by(7) {
+        let moved = |s: f64| {
+            let mut p = mesh.positions().to_vec();
+            for c in 0..3 {
+                p[j][c] += s * d[j][c];
+            }
+            let mut m = mesh.clone();
+            m.set_positions(p).unwrap();
+            let mut s2 = st.clone();
+            s2.refresh(&m, &conn).unwrap();
+            (s2.mean_curvatures(), s2.gaussian_curvatures())
+        };
+        let (hp, kp) = moved(eps);
+        let (hm, km) = moved(-eps);
+        for i in 0..mesh.vertex_count() {
+            let r = st.offsets()[i]..st.offsets()[i + 1];
+            let Some(pos) = st.indices()[r.clone()].iter().position(|&x| x as usize == j) else {
+                continue;
+            };
+            let e = r.start + pos;
+            let fd_h = (hp[i] - hm[i]) / (2.0 * eps);
+            let fd_k = (kp[i] - km[i]) / (2.0 * eps);
+            worst = worst
+                .max((jac.mean[e] - fd_h).abs())
+                .max((jac.gaussian[e] - fd_k).abs());
+            scale = scale.max(fd_h.abs()).max(fd_k.abs());
+            checked += 1;
+        }
+    }
+    assert!(checked > 100, "{checked} entries checked");
+    (worst / scale, jac.finite_difference_vertices)
+}
+
+#[test]
+fn dual_jacobian_matches_central_differences_adaptive_irregular() {
+    let mesh = irregular_sphere(3, 5);
+    for layout in [StencilLayout::CenterFirst, StencilLayout::SortedColumns] {
+        let (rel, fd) = check(&mesh, FitOptions::default(), layout);
+        assert!(rel < 1e-6, "relative error {rel:e} ({layout:?})");
+        assert_eq!(fd, 0, "no rank-deficient fit on this mesh");
+    }
+}
+
+#[test]
+fn dual_jacobian_matches_central_differences_paper_scheme() {
+    // The paper scheme on an irregular mesh has valence-3/4 minimum-norm fits: those rows are
+    // central differences, the others dual numbers; both must match.
+    let mesh = irregular_sphere(3, 9);
+    let (rel, fd) = check(&mesh, FitOptions::paper(), StencilLayout::SortedColumns);
+    assert!(rel < 1e-6, "relative error {rel:e}");
+    assert!(fd > 0, "the paper scheme has rank-deficient fits here");
+}
+
+#[test]
+fn jacobian_of_an_open_patch_matches_central_differences() {
+    let full = icosphere(3, 1.0);
+    // Upper cap: faces with all vertices above z = -0.2 (an open mesh with a boundary).
+    let keep: Vec<[u32; 3]> = full
+        .faces()
+        .iter()
+        .copied()
+        .filter(|f| f.iter().all(|&v| full.positions()[v as usize][2] > -0.2))
+        .collect();
+    let mut used = vec![u32::MAX; full.vertex_count()];
+    let mut pos = Vec::new();
+    for f in &keep {
+        for &v in f {
+            if used[v as usize] == u32::MAX {
+                used[v as usize] = pos.len() as u32;
+                pos.push(full.positions()[v as usize]);
+            }
+        }
+    }
+    let faces = keep.iter().map(|f| f.map(|v| used[v as usize])).collect();
+    let mesh = TriMesh::new(pos, faces).unwrap();
+    let (rel, _) = check(&mesh, FitOptions::default(), StencilLayout::CenterFirst);
+    assert!(rel < 1e-6, "relative error {rel:e}");
+}
