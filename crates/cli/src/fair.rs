@@ -12,8 +12,10 @@ use std::path::{Path, PathBuf};
 
 use clap::ValueEnum;
 use indicatif::{ProgressBar, ProgressStyle};
+use quadfit_flows::tangential::Redistribution;
 use quadfit_flows::{
     FixBoundary, Flow, FlowError, FlowKind, FlowOptions, Observation, Preserve, SolverKind,
+    Stepping,
 };
 use quadfit_mesh::io::{write_obj, write_off, write_ply, Format, PlyEncoding, VertexAttributes};
 use quadfit_mesh::TriMesh;
@@ -26,12 +28,25 @@ use crate::output::{refuse_input_overwrite, write_atomically, SchemeArg};
 /// The flow to run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum FlowArg {
-    /// Mean curvature flow `x_t = Δx`.
+    /// Mean curvature flow `x_t = Δx` (decreases the area).
     Mcf,
-    /// Surface diffusion `x_t = −(ΔH) n`.
+    /// Surface diffusion `x_t = −(ΔH) n` (decreases the area, keeps the volume).
     SurfaceDiffusion,
-    /// Willmore flow `x_t = −[ΔH + 2H(H² − K)] n`.
+    /// Willmore flow `x_t = −[ΔH + 2H(H² − K)] n` (decreases ∫H² dA).
     Willmore,
+    /// Helfrich flow, decreasing ∫(H − C)² dA (C from --spontaneous-curvature).
+    Helfrich,
+    /// Total-curvature flow, decreasing ∫(k1² + k2²) dA.
+    TotalCurvature,
+}
+
+/// How a step is computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SteppingArg {
+    /// Energy-decreasing minimizing-movement steps (every accepted step lowers the energy).
+    Energy,
+    /// The semi-implicit linear schemes (mcf, surface-diffusion, willmore only).
+    SemiImplicit,
 }
 
 /// Fixed vertices.
@@ -79,9 +94,23 @@ pub struct FairArgs {
     /// Number of steps.
     #[arg(long, default_value_t = 10)]
     pub steps: usize,
-    /// Time step τ.
+    /// Time step τ (absolute; with --relative-dt the scale-free τ̂).
     #[arg(long)]
     pub dt: f64,
+    /// Read --dt as the scale-free τ̂: τ = τ̂·(A/4π) for mcf, τ = τ̂·(A/4π)² for the
+    /// fourth-order flows, A the input's area (the same relative step as on a mesh scaled to the
+    /// unit sphere's area). The log's `time` stays absolute.
+    #[arg(long)]
+    pub relative_dt: bool,
+    /// Spontaneous curvature C of --flow helfrich (−1/r₀ makes spheres of radius r₀ optimal).
+    #[arg(long, allow_hyphen_values = true)]
+    pub spontaneous_curvature: Option<f64>,
+    /// Energy steps (default) or the semi-implicit linear schemes.
+    #[arg(long, value_enum, default_value = "energy")]
+    pub stepping: SteppingArg,
+    /// Turn off the tangential redistribution after every energy step (on by default).
+    #[arg(long)]
+    pub no_redistribution: bool,
     /// Fixed vertices.
     #[arg(long, value_enum, default_value = "none")]
     pub fix_boundary: FixArg,
@@ -92,7 +121,8 @@ pub struct FairArgs {
     #[arg(long)]
     pub adaptive: bool,
     /// Largest relative increase of the flow's energy (area for mcf and surface diffusion,
-    /// ∫H² dA for willmore) a step may cause before it is rejected.
+    /// the curvature energy otherwise) a step may cause before it is rejected (the energy steps
+    /// never raise it; this guards the semi-implicit schemes and the rescaling).
     #[arg(long, default_value_t = 1e-6)]
     pub energy_tolerance: f64,
     /// Fitting scheme of the operators.
@@ -122,13 +152,48 @@ pub struct FairArgs {
 }
 
 impl FairArgs {
-    fn options(&self) -> FlowOptions {
-        let kind = match self.flow {
-            FlowArg::Mcf => FlowKind::MeanCurvature,
-            FlowArg::SurfaceDiffusion => FlowKind::SurfaceDiffusion,
-            FlowArg::Willmore => FlowKind::Willmore,
+    fn kind(&self) -> Result<FlowKind, CliError> {
+        Ok(match (self.flow, self.spontaneous_curvature) {
+            (FlowArg::Helfrich, Some(c)) if c.is_finite() => FlowKind::Helfrich {
+                spontaneous_curvature: c,
+            },
+            (FlowArg::Helfrich, _) => {
+                return Err(CliError::Usage(
+                    "--flow helfrich needs a finite --spontaneous-curvature".into(),
+                ))
+            }
+            (_, Some(_)) => {
+                return Err(CliError::Usage(
+                    "--spontaneous-curvature is for --flow helfrich".into(),
+                ))
+            }
+            (FlowArg::Mcf, None) => FlowKind::MeanCurvature,
+            (FlowArg::SurfaceDiffusion, None) => FlowKind::SurfaceDiffusion,
+            (FlowArg::Willmore, None) => FlowKind::Willmore,
+            (FlowArg::TotalCurvature, None) => FlowKind::TotalCurvature,
+        })
+    }
+
+    /// The absolute τ for a mesh of area `area` (see `--relative-dt`).
+    fn tau(&self, kind: FlowKind, area: f64) -> f64 {
+        if !self.relative_dt {
+            return self.dt;
+        }
+        let scale = area / (4.0 * std::f64::consts::PI);
+        if kind.is_fourth_order() {
+            self.dt * scale * scale
+        } else {
+            self.dt * scale
+        }
+    }
+
+    fn options(&self, kind: FlowKind, area: f64) -> FlowOptions {
+        let mut o = FlowOptions::new(kind, self.tau(kind, area));
+        o.stepping = match self.stepping {
+            SteppingArg::Energy => Stepping::Energy,
+            SteppingArg::SemiImplicit => Stepping::SemiImplicit,
         };
-        let mut o = FlowOptions::new(kind, self.dt);
+        o.redistribution = (!self.no_redistribution).then(Redistribution::default);
         o.fix_boundary = match self.fix_boundary {
             FixArg::None => FixBoundary::None,
             FixArg::C0 => FixBoundary::C0,
@@ -201,7 +266,9 @@ pub fn run(args: &FairArgs) -> Result<(), CliError> {
         }
         mesh = r.mesh;
     }
-    let mut flow = Flow::new(mesh, args.options()).map_err(|e| {
+    let kind = args.kind()?;
+    let options = args.options(kind, mesh.area());
+    let mut flow = Flow::new(mesh, options).map_err(|e| {
         // The hint needs the mesh as read, which `Flow::new` consumed: read it again, on this
         // error path only.
         let hint = match e {
@@ -244,8 +311,8 @@ pub fn run(args: &FairArgs) -> Result<(), CliError> {
             Ok(_) => {
                 let o = flow.observe();
                 bar.set_message(format!(
-                    "W = {:.6}, area = {:.6}",
-                    o.willmore_energy, o.area
+                    "E = {:.6}, W = {:.6}, area = {:.6}",
+                    o.energy, o.willmore_energy, o.area
                 ));
                 bar.inc(1);
                 log.push(o);
@@ -289,14 +356,19 @@ pub fn run(args: &FairArgs) -> Result<(), CliError> {
         });
     }
     println!(
-        "{} steps of {:?}: t = {}, area {} -> {}, W {} -> {}, τ halved {} times; wrote {}",
+        "{} steps of {:?} (τ = {:e}): t = {}, energy {} -> {}, area {} -> {}, W {} -> {}, min angle {:.2}° -> {:.2}°, τ halved {} times; wrote {}",
         last.step,
         args.flow,
+        options.tau,
         last.time,
+        log[0].energy,
+        last.energy,
         log[0].area,
         last.area,
         log[0].willmore_energy,
         last.willmore_energy,
+        log[0].min_angle,
+        last.min_angle,
         flow.halvings(),
         args.output.display()
     );
@@ -304,7 +376,7 @@ pub fn run(args: &FairArgs) -> Result<(), CliError> {
 }
 
 /// Writes the observers as CSV (header `step,time,area,volume,willmore_energy,max_abs_h,
-/// solver_iterations,residual`), atomically.
+/// solver_iterations,residual,energy,min_angle`), atomically.
 fn write_log(path: &Path, log: &[Observation]) -> Result<(), CliError> {
     let mut text = String::new();
     let _ = writeln!(text, "{}", quadfit_flows::observe::CSV_HEADER);

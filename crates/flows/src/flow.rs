@@ -1,5 +1,7 @@
 //! One front for all flows, with the run options of `quadfit fair`: boundary conditions, volume
-//! or area preservation, and adaptive time steps.
+//! or area preservation, adaptive time steps, and the choice between the energy steps of
+//! [`crate::minimizing`] (the default) and the semi-implicit linear schemes of
+//! [`crate::MeanCurvatureFlow`] and [`crate::FourthOrderFlow`].
 //!
 //! Adaptive stepping: a step that fails (solver error, non-finite positions) or that produces
 //! inverted or degenerate faces or raises the flow's energy (area for mean curvature flow and
@@ -7,23 +9,53 @@
 //! `τ` halved and the step retried, down to a minimum `τ`; without adaptivity such a step is an
 //! error and the state stays at the last good one.
 
-use crate::fourth_order::{FourthOrderBoundary, FourthOrderFlow, FourthOrderKind};
+use crate::energy::{Helfrich, TotalCurvature, Willmore};
+use crate::fourth_order::{fixed_vertices, FourthOrderBoundary, FourthOrderFlow, FourthOrderKind};
 use crate::mcf::{Boundary, FlowError, MeanCurvatureFlow, StepReport};
+use crate::minimizing::{EnergyFlow, LineSearch, Objective};
 use crate::observe::Observation;
 use crate::solver::SolverKind;
 use crate::state::FlowState;
-use quadfit_mesh::{TriMesh, Vec3};
+use crate::tangential::Redistribution;
+use quadfit_mesh::{Connectivity, TriMesh, Vec3};
 use quadfit_stencil::FitOptions;
+use std::sync::Arc;
 
 /// Which flow.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum FlowKind {
-    /// `x_t = Δx = 2Hn`.
+    /// `x_t = Δx = 2Hn`: the area's L² gradient flow.
     MeanCurvature,
-    /// `x_t = −(ΔH) n`.
+    /// `x_t = −(ΔH) n`: the area's H⁻¹ gradient flow (volume kept).
     SurfaceDiffusion,
-    /// `x_t = −[ΔH + 2H(H² − K)] n`.
+    /// `x_t = −[ΔH + 2H(H² − K)] n`: the gradient flow of `∫H² dA`.
     Willmore,
+    /// The gradient flow of `∫(H − C)² dA` ([`crate::energy::Helfrich`]).
+    Helfrich {
+        /// Spontaneous curvature `C` (`−1/r₀` for spheres of radius `r₀`, outward normals).
+        spontaneous_curvature: f64,
+    },
+    /// The gradient flow of `∫(k1² + k2²) dA` ([`crate::energy::TotalCurvature`]).
+    TotalCurvature,
+}
+
+impl FlowKind {
+    /// Whether the flow is of fourth order.
+    pub fn is_fourth_order(&self) -> bool {
+        !matches!(self, FlowKind::MeanCurvature)
+    }
+}
+
+/// How a step is computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Stepping {
+    /// Energy-decreasing minimizing-movement steps ([`crate::minimizing`]).
+    #[default]
+    Energy,
+    /// The semi-implicit linear schemes with the fitted operators ([`crate::MeanCurvatureFlow`],
+    /// [`crate::FourthOrderFlow`]; mean curvature, surface diffusion and Willmore only). Their
+    /// steps amplify the modes on which the fitted Δ is not dissipative.
+    SemiImplicit,
 }
 
 /// Which vertices are held fixed.
@@ -66,12 +98,18 @@ pub struct FlowOptions {
     pub energy_tolerance: f64,
     /// Options of the quadratic fit.
     pub fit: FitOptions,
-    /// Linear solver; `None` chooses by size ([`crate::solver::Solver::auto`]).
+    /// Linear solver of the semi-implicit schemes; `None` chooses by size
+    /// ([`crate::solver::Solver::auto`]). The energy steps always use sparse Cholesky.
     pub solver: Option<SolverKind>,
+    /// Energy steps or the semi-implicit schemes.
+    pub stepping: Stepping,
+    /// Tangential redistribution after every energy step (`None`: off).
+    pub redistribution: Option<Redistribution>,
 }
 
 impl FlowOptions {
-    /// Fixed `τ`, no fixed vertices, no rescaling, energy tolerance `1e-6`, default fit.
+    /// Fixed `τ`, no fixed vertices, no rescaling, energy tolerance `1e-6`, default fit, energy
+    /// steps with the default tangential redistribution.
     pub fn new(kind: FlowKind, tau: f64) -> Self {
         Self {
             kind,
@@ -83,6 +121,8 @@ impl FlowOptions {
             energy_tolerance: 1e-6,
             fit: FitOptions::default(),
             solver: None,
+            stepping: Stepping::Energy,
+            redistribution: Some(Redistribution::default()),
         }
     }
 }
@@ -91,6 +131,7 @@ impl FlowOptions {
 enum Stepper {
     Mcf(MeanCurvatureFlow),
     Fourth(FourthOrderFlow),
+    Energy(Box<EnergyFlow>),
 }
 
 /// A flow with its run options (see the module docs).
@@ -131,7 +172,8 @@ impl Flow {
             None => None,
             Some(_) if options.fix_boundary != FixBoundary::None => {
                 return Err(FlowError::Options(
-                    "--preserve cannot be combined with fixed boundary vertices".into(),
+                    "preserving volume or area cannot be combined with fixed boundary vertices"
+                        .into(),
                 ))
             }
             Some(Preserve::Volume) if !closed => {
@@ -142,39 +184,9 @@ impl Flow {
             Some(Preserve::Volume) => Some(mesh.signed_volume()),
             Some(Preserve::Area) => Some(mesh.area()),
         };
-        let stepper = match options.kind {
-            FlowKind::MeanCurvature => {
-                let boundary = match options.fix_boundary {
-                    FixBoundary::None => Boundary::Free,
-                    FixBoundary::C0 => Boundary::FixedPositions,
-                    FixBoundary::C1 => {
-                        return Err(FlowError::Options(
-                            "C1 boundaries are for the fourth-order flows; use C0 with mcf".into(),
-                        ))
-                    }
-                };
-                let f = MeanCurvatureFlow::new(mesh, options.tau, boundary, &options.fit)?;
-                Stepper::Mcf(match options.solver {
-                    Some(k) => f.with_solver(k),
-                    None => f,
-                })
-            }
-            FlowKind::SurfaceDiffusion | FlowKind::Willmore => {
-                let kind = match options.kind {
-                    FlowKind::Willmore => FourthOrderKind::Willmore,
-                    _ => FourthOrderKind::SurfaceDiffusion,
-                };
-                let boundary = match options.fix_boundary {
-                    FixBoundary::None => FourthOrderBoundary::Free,
-                    FixBoundary::C0 => FourthOrderBoundary::FixedPositions,
-                    FixBoundary::C1 => FourthOrderBoundary::FixedRing,
-                };
-                let f = FourthOrderFlow::new(mesh, kind, options.tau, boundary, &options.fit)?;
-                Stepper::Fourth(match options.solver {
-                    Some(k) => f.with_solver(k),
-                    None => f,
-                })
-            }
+        let stepper = match options.stepping {
+            Stepping::Energy => Stepper::Energy(Box::new(energy_stepper(mesh, &options)?)),
+            Stepping::SemiImplicit => semi_implicit_stepper(mesh, &options)?,
         };
         Ok(Self {
             stepper,
@@ -188,6 +200,7 @@ impl Flow {
         match &self.stepper {
             Stepper::Mcf(f) => f.state(),
             Stepper::Fourth(f) => f.state(),
+            Stepper::Energy(f) => f.state(),
         }
     }
 
@@ -195,6 +208,7 @@ impl Flow {
         match &mut self.stepper {
             Stepper::Mcf(f) => f.state_mut(),
             Stepper::Fourth(f) => f.state_mut(),
+            Stepper::Energy(f) => f.state_mut(),
         }
     }
 
@@ -218,16 +232,39 @@ impl Flow {
     pub fn fixed_vertices(&self) -> &[bool] {
         &self.state().fixed
     }
-    /// Observers of the current state.
+    /// Observers of the current state, with the flow's energy.
     pub fn observe(&self) -> Observation {
-        self.state().observe()
+        let mut o = self.state().observe();
+        o.energy = self.energy();
+        if let Some(l) = self.last_line_search().filter(|_| o.step > 0) {
+            o.step_length = l.alpha;
+            o.redistributed = l.redistributed;
+        }
+        o
     }
 
-    /// The energy the flow decreases: `∫H² dA` for Willmore flow, the area otherwise.
-    fn energy(&self) -> f64 {
-        match self.options.kind {
-            FlowKind::Willmore => self.observe().willmore_energy,
+    /// The last energy step's line search (`None` for the semi-implicit schemes).
+    pub fn last_line_search(&self) -> Option<LineSearch> {
+        match &self.stepper {
+            Stepper::Energy(f) => Some(f.last_line_search()),
+            _ => None,
+        }
+    }
+
+    /// The energy the flow decreases: the energy step's `E_h`; for the semi-implicit schemes
+    /// `∫H² dA` for Willmore flow and the area otherwise.
+    pub fn energy(&self) -> f64 {
+        match &self.stepper {
+            Stepper::Energy(f) => f.energy(),
+            _ if self.options.kind == FlowKind::Willmore => self.state().observe().willmore_energy,
             _ => self.mesh().area(),
+        }
+    }
+
+    /// Recomputes the energy step's cached energy after the state changed from outside.
+    fn sync_energy(&mut self) {
+        if let Stepper::Energy(f) = &mut self.stepper {
+            f.sync_energy();
         }
     }
 
@@ -240,6 +277,7 @@ impl Flow {
             let attempt = match &mut self.stepper {
                 Stepper::Mcf(f) => f.step(),
                 Stepper::Fourth(f) => f.step(),
+                Stepper::Energy(f) => f.step(),
             };
             let problem = match attempt {
                 Err(e) => Some(e),
@@ -247,6 +285,7 @@ impl Flow {
                     Ok(()) => return Ok(report),
                     Err(e) => {
                         self.state_mut().restore(&snapshot)?;
+                        self.sync_energy();
                         Some(e)
                     }
                 },
@@ -299,7 +338,82 @@ impl Flow {
                 .map(|p| [0, 1, 2].map(|k| c[k] + s * (p[k] - c[k])))
                 .collect();
             self.state_mut().set_positions(scaled, step)?;
+            self.sync_energy();
         }
         Ok(())
     }
+}
+
+/// The fixed vertices of a boundary option.
+fn fixed_mask(mesh: &TriMesh, fix: FixBoundary) -> Result<Vec<bool>, FlowError> {
+    let conn = Connectivity::build(mesh)?;
+    let boundary = match fix {
+        FixBoundary::None => FourthOrderBoundary::Free,
+        FixBoundary::C0 => FourthOrderBoundary::FixedPositions,
+        FixBoundary::C1 => FourthOrderBoundary::FixedRing,
+    };
+    Ok(fixed_vertices(mesh, &conn, boundary))
+}
+
+/// The energy step of `options.kind` ([`crate::minimizing`]).
+fn energy_stepper(mesh: TriMesh, options: &FlowOptions) -> Result<EnergyFlow, FlowError> {
+    let objective = match options.kind {
+        FlowKind::MeanCurvature => Objective::Area,
+        FlowKind::SurfaceDiffusion => Objective::AreaAtFixedVolume,
+        FlowKind::Willmore => Objective::Curvature(Arc::new(Willmore)),
+        FlowKind::Helfrich {
+            spontaneous_curvature,
+        } => Objective::Curvature(Arc::new(Helfrich {
+            spontaneous_curvature,
+        })),
+        FlowKind::TotalCurvature => Objective::Curvature(Arc::new(TotalCurvature)),
+    };
+    let fixed = fixed_mask(&mesh, options.fix_boundary)?;
+    Ok(
+        EnergyFlow::new(mesh, objective, options.tau, fixed, &options.fit)?
+            .with_redistribution(options.redistribution),
+    )
+}
+
+/// The semi-implicit scheme of `options.kind`.
+fn semi_implicit_stepper(mesh: TriMesh, options: &FlowOptions) -> Result<Stepper, FlowError> {
+    Ok(match options.kind {
+        FlowKind::MeanCurvature => {
+            let boundary = match options.fix_boundary {
+                FixBoundary::None => Boundary::Free,
+                FixBoundary::C0 => Boundary::FixedPositions,
+                FixBoundary::C1 => {
+                    return Err(FlowError::Options(
+                        "the semi-implicit mean curvature flow has no C1 boundary".into(),
+                    ))
+                }
+            };
+            let f = MeanCurvatureFlow::new(mesh, options.tau, boundary, &options.fit)?;
+            Stepper::Mcf(match options.solver {
+                Some(k) => f.with_solver(k),
+                None => f,
+            })
+        }
+        FlowKind::SurfaceDiffusion | FlowKind::Willmore => {
+            let kind = match options.kind {
+                FlowKind::Willmore => FourthOrderKind::Willmore,
+                _ => FourthOrderKind::SurfaceDiffusion,
+            };
+            let boundary = match options.fix_boundary {
+                FixBoundary::None => FourthOrderBoundary::Free,
+                FixBoundary::C0 => FourthOrderBoundary::FixedPositions,
+                FixBoundary::C1 => FourthOrderBoundary::FixedRing,
+            };
+            let f = FourthOrderFlow::new(mesh, kind, options.tau, boundary, &options.fit)?;
+            Stepper::Fourth(match options.solver {
+                Some(k) => f.with_solver(k),
+                None => f,
+            })
+        }
+        FlowKind::Helfrich { .. } | FlowKind::TotalCurvature => {
+            return Err(FlowError::Options(
+                "the Helfrich and total-curvature flows exist only as energy steps".into(),
+            ))
+        }
+    })
 }

@@ -67,7 +67,11 @@ pub struct FourthOrderFlow {
 }
 
 /// Boundary vertices, plus their neighbours for C1.
-fn fixed_vertices(mesh: &TriMesh, conn: &Connectivity, boundary: FourthOrderBoundary) -> Vec<bool> {
+pub(crate) fn fixed_vertices(
+    mesh: &TriMesh,
+    conn: &Connectivity,
+    boundary: FourthOrderBoundary,
+) -> Vec<bool> {
     let on_boundary = mesh.boundary_vertex_mask();
     match boundary {
         FourthOrderBoundary::Free => vec![false; mesh.vertex_count()],

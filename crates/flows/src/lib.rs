@@ -12,15 +12,21 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod cholesky;
+pub mod energy;
 mod flow;
 mod fourth_order;
+pub mod gram;
 mod mcf;
+pub mod minimizing;
 pub mod observe;
 pub mod product;
 pub mod solver;
 mod state;
+pub mod surface;
+pub mod tangential;
 
-pub use flow::{FixBoundary, Flow, FlowKind, FlowOptions, Preserve};
+pub use flow::{FixBoundary, Flow, FlowKind, FlowOptions, Preserve, Stepping};
 pub use fourth_order::{FourthOrderBoundary, FourthOrderFlow, FourthOrderKind};
 pub use mcf::{Boundary, FlowError, MeanCurvatureFlow, StepReport};
 pub use observe::Observation;

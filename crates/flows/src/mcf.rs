@@ -71,6 +71,15 @@ pub enum FlowError {
         /// Why.
         reason: String,
     },
+    /// An energy step found no step length that lowers the energy without inverting a face
+    /// (`crate::minimizing`); the state is the last good one.
+    #[error("step {step} cannot make progress: {reason}")]
+    Stalled {
+        /// The step.
+        step: usize,
+        /// Why.
+        reason: String,
+    },
     /// Internal: positions were rejected by the mesh.
     #[error("step {step}: {source}")]
     Mesh {

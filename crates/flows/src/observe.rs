@@ -1,5 +1,5 @@
-//! What is watched at every step: time, area, enclosed volume, Willmore energy, max |H|, and the
-//! solver's iterations and residual.
+//! What is watched at every step: time, area, enclosed volume, Willmore energy, max |H|, the
+//! solver's iterations and residual, the flow's own energy and the minimum face angle.
 
 use quadfit_assembly::Operators;
 use quadfit_mesh::{Connectivity, TriMesh, Vec3};
@@ -24,17 +24,26 @@ pub struct Observation {
     pub solver_iterations: usize,
     /// Relative residual `‖A x − b‖/‖b‖` of the step's solve (0 at step 0).
     pub residual: f64,
+    /// The energy the flow decreases (`Σ_i A_i f(H_i, K_i)` for the curvature energies, the
+    /// area for mean curvature flow and surface diffusion).
+    pub energy: f64,
+    /// The smallest interior angle of any face, in degrees.
+    pub min_angle: f64,
+    /// The energy step's accepted step length `α` (1 for the semi-implicit schemes and step 0).
+    pub step_length: f64,
+    /// Whether the energy step kept its tangential redistribution.
+    pub redistributed: bool,
 }
 
 /// The CSV header of [`Observation::csv_row`].
 pub const CSV_HEADER: &str =
-    "step,time,area,volume,willmore_energy,max_abs_h,solver_iterations,residual";
+    "step,time,area,volume,willmore_energy,max_abs_h,solver_iterations,residual,energy,min_angle,step_length,redistributed";
 
 impl Observation {
     /// The observation as a CSV row matching [`CSV_HEADER`] (volume empty for open meshes).
     pub fn csv_row(&self) -> String {
         format!(
-            "{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{}",
             self.step,
             self.time,
             self.area,
@@ -42,7 +51,11 @@ impl Observation {
             self.willmore_energy,
             self.max_abs_h,
             self.solver_iterations,
-            self.residual
+            self.residual,
+            self.energy,
+            self.min_angle,
+            self.step_length,
+            u8::from(self.redistributed)
         )
     }
 }
@@ -67,6 +80,10 @@ pub(crate) fn observation(
         max_abs_h: h.iter().fold(0.0, |m, x| m.max(x.abs())),
         solver_iterations: usize::from(step > 0),
         residual,
+        energy: mesh.area(),
+        min_angle: crate::surface::min_angle_degrees(mesh),
+        step_length: 1.0,
+        redistributed: false,
     }
 }
 
@@ -113,6 +130,10 @@ mod tests {
             max_abs_h: 0.5,
             solver_iterations: 1,
             residual: 1e-15,
+            energy: 2.0,
+            min_angle: 30.0,
+            step_length: 1.0,
+            redistributed: false,
         };
         assert_eq!(
             o.csv_row().split(',').count(),

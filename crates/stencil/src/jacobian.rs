@@ -176,20 +176,14 @@ fn cholesky_solve<T: Real>(m: &[[T; 6]; 6], r: &[[T; 3]; 6]) -> Option<[[T; 3]; 
     let zero = T::constant(0.0);
     let mut l = [[zero; 6]; 6];
     for j in 0..6 {
-        let mut d = m[j][j];
-        for k in 0..j {
-            d = d - l[j][k] * l[j][k];
-        }
+        let d = l[j][..j].iter().fold(m[j][j], |d, &x| d - x * x);
         if !(d.value() > 0.0 && d.value().is_finite()) {
             return None;
         }
         let ljj = d.sqrt();
         l[j][j] = ljj;
         for i in j + 1..6 {
-            let mut s = m[i][j];
-            for k in 0..j {
-                s = s - l[i][k] * l[j][k];
-            }
+            let s = (0..j).fold(m[i][j], |s, k| s - l[i][k] * l[j][k]);
             l[i][j] = s / ljj;
         }
     }
@@ -250,7 +244,7 @@ fn fitted_curvature<T: Real>(s: &OrderedStencil, x: &[[T; 3]], h: f64) -> Option
     let n = normalized(cross(xu, xv))?;
     let (g11, g12, g22) = (dot(xu, xu), dot(xu, xv), dot(xv, xv));
     let det = g11 * g22 - g12 * g12;
-    if !(det.value() > 0.0) {
+    if det.value().partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
         return None;
     }
     let (b11, b12, b22) = (dot(n, xuu), dot(n, xuv), dot(n, xvv));
@@ -382,8 +376,8 @@ impl MeshStencils {
             dual_derivatives(&s, directions)
         };
         let fd = dual.is_none();
-        let values = dual
-            .unwrap_or_else(|| difference_derivatives(&s, plan, directions, self.options()));
+        let values =
+            dual.unwrap_or_else(|| difference_derivatives(&s, plan, directions, self.options()));
         for (&j, value) in s.ids.iter().zip(values) {
             let pos = match self.layout() {
                 StencilLayout::CenterFirst => stored.iter().position(|&x| x == j),

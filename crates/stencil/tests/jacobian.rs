@@ -63,7 +63,10 @@ fn check(mesh: &TriMesh, opts: FitOptions, layout: StencilLayout) -> (f64, usize
         let (hm, km) = moved(-eps);
         for i in 0..mesh.vertex_count() {
             let r = st.offsets()[i]..st.offsets()[i + 1];
-            let Some(pos) = st.indices()[r.clone()].iter().position(|&x| x as usize == j) else {
+            let Some(pos) = st.indices()[r.clone()]
+                .iter()
+                .position(|&x| x as usize == j)
+            else {
                 continue;
             };
             let e = r.start + pos;

@@ -1,0 +1,154 @@
+//! The Gauss–Newton matrix `B = Σ_i J_iᵀ W_i J_i` of a curvature energy, with a fixed pattern.
+//!
+//! `J_i = [∂H_i/∂s; ∂K_i/∂s]` (2×N) is nonzero on vertex `i`'s stencil only (the row pattern of
+//! Δ), and `W_i = A_i [[f_HH, f_HK], [f_HK, f_KK]]₊` (the positive semi-definite part, see
+//! [`crate::energy`]), so `B` is symmetric positive semi-definite with `B_jl ≠ 0` only where `j`
+//! and `l` share a stencil. The pattern (row `j`: the union of the stencils that contain `j`) and
+//! the transposed stencil lists are computed once; each step recomputes the values, rows in
+//! parallel, each row summed over the stencils in increasing vertex order, so the result does not
+//! depend on the thread count.
+
+use quadfit_assembly::CsrView;
+use rayon::prelude::*;
+
+/// The pattern of `B` and the transpose of the stencil pattern.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GramPattern {
+    /// Row pointers of `B`.
+    pub row_ptr: Vec<usize>,
+    /// Sorted column indices of `B`.
+    pub col_idx: Vec<usize>,
+    /// Values of the last [`GramPattern::assemble`].
+    pub values: Vec<f64>,
+    /// For column `j` of the stencil matrix: `(i, e)` with `e` the entry of `j` in row `i`.
+    transpose_ptr: Vec<usize>,
+    transpose: Vec<(usize, usize)>,
+}
+
+impl GramPattern {
+    /// The pattern of `JᵀJ` for a square `J` with the pattern of `stencils` (values ignored).
+    pub fn new(stencils: CsrView) -> Self {
+        let n = stencils.nrows();
+        let mut counts = vec![0usize; n + 1];
+        for &j in stencils.col_idx() {
+            counts[j + 1] += 1;
+        }
+        for j in 0..n {
+            counts[j + 1] += counts[j];
+        }
+        let transpose_ptr = counts.clone();
+        let mut next = counts;
+        let mut transpose = vec![(0, 0); stencils.nnz()];
+        for i in 0..n {
+            for e in stencils.row_ptr()[i]..stencils.row_ptr()[i + 1] {
+                let j = stencils.col_idx()[e];
+                transpose[next[j]] = (i, e);
+                next[j] += 1;
+            }
+        }
+        let rows: Vec<Vec<usize>> = (0..n)
+            .into_par_iter()
+            .map(|j| {
+                let mut cols: Vec<usize> = transpose[transpose_ptr[j]..transpose_ptr[j + 1]]
+                    .iter()
+                    .flat_map(|&(i, _)| stencils.row(i).0.iter().copied())
+                    .collect();
+                cols.push(j);
+                cols.sort_unstable();
+                cols.dedup();
+                cols
+            })
+            .collect();
+        let mut row_ptr = Vec::with_capacity(n + 1);
+        row_ptr.push(0);
+        for r in &rows {
+            row_ptr.push(row_ptr[row_ptr.len() - 1] + r.len());
+        }
+        let col_idx: Vec<usize> = rows.into_iter().flatten().collect();
+        let values = vec![0.0; col_idx.len()];
+        Self {
+            row_ptr,
+            col_idx,
+            values,
+            transpose_ptr,
+            transpose,
+        }
+    }
+
+    /// `B_jl = Σ_i [jh_ij, jk_ij] W_i [jh_il, jk_il]ᵀ` into [`GramPattern::values`], with `jh`,
+    /// `jk` the values of `J_H`, `J_K` on the stencil pattern and `weights[i] = [w_HH, w_HK,
+    /// w_KK]` (PSD).
+    pub fn assemble(&mut self, stencils: CsrView, jh: &[f64], jk: &[f64], weights: &[[f64; 3]]) {
+        let (row_ptr, col_idx) = (&self.row_ptr, &self.col_idx);
+        let (tp, t) = (&self.transpose_ptr, &self.transpose);
+        let mut rows: Vec<&mut [f64]> = Vec::with_capacity(stencils.nrows());
+        let mut rest = &mut self.values[..];
+        for j in 0..stencils.nrows() {
+            let (head, tail) = std::mem::take(&mut rest).split_at_mut(row_ptr[j + 1] - row_ptr[j]);
+            rows.push(head);
+            rest = tail;
+        }
+        rows.into_par_iter().enumerate().for_each(|(j, out)| {
+            out.fill(0.0);
+            let cols = &col_idx[row_ptr[j]..row_ptr[j + 1]];
+            for &(i, e) in &t[tp[j]..tp[j + 1]] {
+                let [whh, whk, wkk] = weights[i];
+                if whh == 0.0 && whk == 0.0 && wkk == 0.0 {
+                    continue;
+                }
+                let (a_h, a_k) = (jh[e], jk[e]);
+                let left = [a_h * whh + a_k * whk, a_h * whk + a_k * wkk];
+                for f in stencils.row_ptr()[i]..stencils.row_ptr()[i + 1] {
+                    let l = stencils.col_idx()[f];
+                    let pos = cols.binary_search(&l).expect("l shares a stencil with j");
+                    out[pos] += left[0] * jh[f] + left[1] * jk[f];
+                }
+            }
+        });
+    }
+
+    /// A view of `B` with the last values.
+    pub fn view(&self) -> CsrView<'_> {
+        let n = self.row_ptr.len() - 1;
+        CsrView::try_new(n, n, &self.row_ptr, &self.col_idx, &self.values)
+            .expect("the Gram pattern is a valid CSR pattern")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use quadfit_assembly::CsrMatrix;
+
+    #[test]
+    fn gram_matrix_matches_dense_products() {
+        // A 3×3 stencil pattern with a gap; J_H and J_K on it.
+        let p = CsrMatrix::try_new(3, 3, vec![0, 2, 4, 6], vec![0, 1, 1, 2, 0, 2], vec![0.0; 6])
+            .unwrap();
+        let jh = [2.0, -1.0, 3.0, 0.5, -2.0, 1.0];
+        let jk = [0.1, 0.2, -0.3, 0.4, 0.5, -0.6];
+        let w = [[1.0, 0.2, 0.5], [2.0, 0.0, 0.0], [0.5, -0.1, 0.3]];
+        let mut g = GramPattern::new(p.view());
+        g.assemble(p.view(), &jh, &jk, &w);
+        let dense = |m: &[f64], i: usize, j: usize| {
+            let v = p.view();
+            let (cols, _) = v.row(i);
+            cols.iter()
+                .position(|&c| c == j)
+                .map_or(0.0, |k| m[v.row_ptr()[i] + k])
+        };
+        for j in 0..3 {
+            for l in 0..3 {
+                let expected: f64 = (0..3)
+                    .map(|i| {
+                        let a = [dense(&jh, i, j), dense(&jk, i, j)];
+                        let b = [dense(&jh, i, l), dense(&jk, i, l)];
+                        let [whh, whk, wkk] = w[i];
+                        a[0] * (whh * b[0] + whk * b[1]) + a[1] * (whk * b[0] + wkk * b[1])
+                    })
+                    .sum();
+                assert!((g.view().get(j, l) - expected).abs() < 1e-14, "({j},{l})");
+            }
+        }
+    }
+}

@@ -1,0 +1,668 @@
+//! Energy-decreasing flows: one linearised minimizing-movement step per time step
+//! (`docs/design.md`, "Energy steps").
+//!
+//! The unknowns are normal displacements `s` (`N`), `x_j ← x_j + s_j n_j` with `n_j` the fitted
+//! normal at `x^k` (zero for fixed vertices). One step minimises a quadratic model of
+//!
+//! ```text
+//! E_h(x^k + s n) + ½ |s|²_G / τ
+//! ```
+//!
+//! and then searches along the minimiser on the true `E_h`:
+//!
+//! 1. the exact gradient `g = ∂E_h/∂s` at `s = 0`;
+//! 2. the step `s*` from the SPD system `(G/τ + B) s* = −g` (sparse Cholesky), with `B` a
+//!    positive semi-definite model of the Hessian of `E_h`;
+//! 3. backtracking `α = 1, ½, ¼, …` until the Armijo condition
+//!    `E_h(x^k + α s* n) ≤ E_h(x^k) + 10⁻⁴ α gᵀs*` holds and no face inverts (an inverted face
+//!    counts as an infinite energy);
+//! 4. optional tangential redistribution ([`crate::tangential`]), kept only if the energy stays
+//!    at most halfway between `E_h(x^k)` and the value after step 3.
+//!
+//! Since `G/τ + B` is positive definite, `gᵀs* < 0` whenever `g ≠ 0`, so step 3 terminates and
+//! **an accepted step never raises `E_h`**; there is no explicit stiff term. When no step length
+//! down to `2⁻⁴⁰` passes, the step fails with [`FlowError::Stalled`] and the state is unchanged.
+//!
+//! The three objectives:
+//!
+//! | objective | `E_h` | metric `G` | model `B` | PDE (`x_t = V n`) |
+//! |---|---|---|---|---|
+//! | [`Objective::Curvature`] | `Σ_i A_i f(H_i, K_i)` | `diag(A)` | `Σ_i J_iᵀ W_i J_i` ([`crate::gram`]) | `V = −δE/δV` ([`crate::energy`]) |
+//! | [`Objective::Area`] | `Σ_f |f|` | `diag(A)` | `−L` (cotangent) | `V = 2H` (mean curvature flow) |
+//! | [`Objective::AreaAtFixedVolume`] | `Σ_f |f|` | `H⁻¹`: `(½ A⁻¹(−L)A⁻¹)⁺` | `−L` | `V = −ΔH` (surface diffusion) |
+//!
+//! `A` are the barycentric vertex areas, `J_i = [∂H_i/∂s; ∂K_i/∂s]` the exact derivatives of the
+//! fitted curvatures (`quadfit_stencil::MeshStencils::curvature_jacobian`), `L` the cotangent
+//! Laplacian (only as a positive semi-definite model and metric: the energy and its gradient are
+//! exact). For surface diffusion the step solves `(A/τ + ½ L A⁻¹ L) s* = ½ L A⁻¹ g`, which keeps
+//! `Σ_j A_j s*_j = 0` (volume to first order); on closed meshes without fixed vertices every
+//! candidate is then moved by a uniform normal offset that restores the initial volume exactly
+//! (two Newton steps), before its area is compared.
+
+use crate::cholesky::CholeskySolver;
+use crate::energy::{psd_part, Energy};
+use crate::gram::GramPattern;
+use crate::mcf::{diagonal_positions, FlowError, StepReport};
+use crate::observe::barycentric_areas;
+use crate::product::SquarePattern;
+use crate::state::FlowState;
+use crate::surface::{area_gradient, face_normals, min_angle_degrees, volume_gradient};
+use crate::tangential::{smooth_tangentially, Redistribution, SmoothingFrame, VertexFaces};
+use quadfit_assembly::cotan::cotangent_laplacian;
+use quadfit_assembly::{CsrMatrix, CsrView, Operators};
+use quadfit_mesh::{TriMesh, Vec3};
+use quadfit_stencil::FitOptions;
+use std::sync::Arc;
+
+/// What an energy flow decreases, and in which metric (module docs).
+#[derive(Debug, Clone)]
+pub enum Objective {
+    /// `E = Σ_i A_i f(H_i, K_i)` in the L² metric: Willmore, Helfrich, total curvature.
+    Curvature(Arc<dyn Energy>),
+    /// The area in the L² metric: mean curvature flow.
+    Area,
+    /// The area in the H⁻¹ metric, volume kept: surface diffusion.
+    AreaAtFixedVolume,
+}
+
+/// The quadratic model of one step (module docs).
+struct Model {
+    /// `g = ∂E_h/∂s` at `s = 0`.
+    gradient: Vec<f64>,
+    /// The positive semi-definite Hessian model `B` (`½ L A⁻¹ L` for surface diffusion, whose
+    /// metric is folded in; see the module docs).
+    hessian: CsrMatrix,
+    /// The cotangent `L` of surface diffusion's right-hand side `½ L A⁻¹ g`.
+    laplacian: Option<CsrMatrix>,
+}
+
+/// What a line search found: the candidate, or the faces that blocked the smallest step.
+struct Search {
+    outcome: Result<(TriMesh, f64, f64), Vec<usize>>,
+    evaluations: usize,
+}
+
+/// Rounds of the active set: vertices of blocking faces are held and the model re-solved.
+const ACTIVE_SET_ROUNDS: usize = 6;
+/// Halvings per line search before a round gives up (the last round uses `MAX_HALVINGS`).
+const ROUND_HALVINGS: usize = 12;
+
+/// Faces of `mesh` inverted with respect to `reference` or with an angle below `floor` degrees.
+fn violating_faces(mesh: &TriMesh, reference: &[Vec3], floor: f64) -> Vec<usize> {
+    (0..mesh.face_count())
+        .filter(|&f| {
+            Vec3::from(mesh.face_area_vector(f)).dot(reference[f]) <= 0.0
+                || crate::surface::face_min_angle_degrees(mesh, f) < floor
+        })
+        .collect()
+}
+
+/// Armijo constant of the line search.
+const ARMIJO: f64 = 1e-4;
+/// A candidate whose smallest face angle is below this fraction of the input's smallest angle
+/// (and below the current one) counts as an infinite energy, like an inverted face.
+const ANGLE_GUARD: f64 = 0.9;
+/// Fraction of the normal step's energy decrease the tangential redistribution must keep.
+const KEPT_DECREASE: f64 = 0.1;
+/// Relaxation halvings tried for the tangential redistribution before it is skipped.
+const REDISTRIBUTION_TRIES: usize = 4;
+/// Step-length halvings before a step is declared stalled.
+const MAX_HALVINGS: usize = 40;
+
+/// What the last accepted step did.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LineSearch {
+    /// The accepted step length `α`.
+    pub alpha: f64,
+    /// Energy before the step.
+    pub energy_before: f64,
+    /// Energy after it.
+    pub energy_after: f64,
+    /// Whether the tangential redistribution was kept.
+    pub redistributed: bool,
+    /// Energy evaluations of the step.
+    pub evaluations: usize,
+}
+
+/// An energy-decreasing flow over a mesh with fixed connectivity (module docs).
+#[derive(Debug)]
+pub struct EnergyFlow {
+    objective: Objective,
+    state: FlowState,
+    spare: Operators,
+    gram: Option<GramPattern>,
+    square: Option<SquarePattern>,
+    solver: CholeskySolver,
+    redistribution: Option<Redistribution>,
+    volume: Option<f64>,
+    energy: f64,
+    last: LineSearch,
+    vertex_faces: VertexFaces,
+    angle_floor: f64,
+    min_angle: f64,
+}
+
+impl EnergyFlow {
+    /// Prepares the flow; `fixed[i]` marks vertices that keep their positions.
+    pub fn new(
+        mesh: TriMesh,
+        objective: Objective,
+        tau: f64,
+        fixed: Vec<bool>,
+        fit: &FitOptions,
+    ) -> Result<Self, FlowError> {
+        let mut state = FlowState::new(mesh, tau, fit)?;
+        state.fixed = fixed;
+        let closed = state.conn.boundary_loops().is_empty();
+        let volume = (matches!(objective, Objective::AreaAtFixedVolume)
+            && closed
+            && !state.fixed.iter().any(|&f| f))
+        .then(|| state.mesh.signed_volume());
+        let gram = matches!(objective, Objective::Curvature(_))
+            .then(|| GramPattern::new(state.ops.laplace()));
+        let square = matches!(objective, Objective::AreaAtFixedVolume)
+            .then(|| SquarePattern::new(cotangent_laplacian(&state.mesh).view()));
+        let energy = energy_of(&objective, &state.mesh, &state.ops);
+        let vertex_faces = VertexFaces::new(state.mesh.vertex_count(), state.mesh.faces());
+        let min_angle = min_angle_degrees(&state.mesh);
+        Ok(Self {
+            angle_floor: ANGLE_GUARD * min_angle,
+            min_angle,
+            vertex_faces,
+            spare: state.ops.clone(),
+            objective,
+            state,
+            gram,
+            square,
+            solver: CholeskySolver::new(),
+            redistribution: Some(Redistribution::default()),
+            volume,
+            energy,
+            last: LineSearch::default(),
+        })
+    }
+
+    /// Turns the tangential redistribution off (`None`) or sets its options.
+    pub fn with_redistribution(mut self, r: Option<Redistribution>) -> Self {
+        self.redistribution = r;
+        self
+    }
+    /// The current mesh.
+    pub fn mesh(&self) -> &TriMesh {
+        &self.state.mesh
+    }
+    /// The energy `E_h` of the current state.
+    pub fn energy(&self) -> f64 {
+        self.energy
+    }
+    /// The last accepted step's line search.
+    pub fn last_line_search(&self) -> LineSearch {
+        self.last
+    }
+    pub(crate) fn state(&self) -> &FlowState {
+        &self.state
+    }
+    pub(crate) fn state_mut(&mut self) -> &mut FlowState {
+        &mut self.state
+    }
+    /// Recomputes the energy after the state was changed from outside (restore, rescaling).
+    pub(crate) fn sync_energy(&mut self) {
+        self.energy = energy_of(&self.objective, &self.state.mesh, &self.state.ops);
+        self.min_angle = min_angle_degrees(&self.state.mesh);
+    }
+
+    /// The fitted normals of moving vertices, zero for fixed ones: the displacement directions.
+    fn directions(&self) -> Vec<[f64; 3]> {
+        self.state
+            .ops
+            .stencils()
+            .vertices()
+            .iter()
+            .zip(&self.state.fixed)
+            .map(|(v, &f)| if f { [0.0; 3] } else { v.normal })
+            .collect()
+    }
+
+    /// One step (module docs); on error the state is unchanged.
+    pub fn step(&mut self) -> Result<StepReport, FlowError> {
+        let step = self.state.step + 1;
+        let d = self.directions();
+        let areas = barycentric_areas(&self.state.mesh);
+        let model = self.model(&d, &areas);
+        let before = self.energy;
+        let reference = face_normals(&self.state.mesh);
+        let mut evaluations = 0;
+        let mut blocked = self.state.fixed.clone();
+        let mut residual = 0.0;
+        let mut accepted = None;
+        for round in 0..ACTIVE_SET_ROUNDS {
+            let (s, slope, r) = self.descent(&model, &areas, &blocked, step)?;
+            residual = r;
+            if slope.is_nan() || slope.abs() <= 1e-15 * before.abs().max(f64::MIN_POSITIVE) {
+                // Stationary; after holding vertices that only means no admissible descent.
+                if round == 0 {
+                    accepted = Some((self.state.mesh.clone(), before, 0.0));
+                }
+                break;
+            }
+            let last_round = round + 1 == ACTIVE_SET_ROUNDS;
+            let halvings = if last_round {
+                MAX_HALVINGS
+            } else {
+                ROUND_HALVINGS
+            };
+            let search = self.line_search(&d, &s, slope, &reference, halvings);
+            evaluations += search.evaluations;
+            match search.outcome {
+                Ok(found) => {
+                    accepted = Some(found);
+                    break;
+                }
+                // A constraint (orientation, angle floor) blocks these vertices: hold them for
+                // this step and minimise the model over the others.
+                Err(violating) if !violating.is_empty() && !last_round => {
+                    for f in violating {
+                        for &v in &self.state.mesh.faces()[f] {
+                            blocked[v as usize] = true;
+                        }
+                    }
+                }
+                Err(_) => break,
+            }
+        }
+        let (mut mesh, mut energy, alpha) = accepted.ok_or_else(|| FlowError::Stalled {
+            step,
+            reason: format!(
+                "no step length down to 2^-{MAX_HALVINGS} lowers the energy ({before:e}) without \
+                 inverting a face or closing an angle below {:.3}°",
+                self.angle_floor.min(self.min_angle)
+            ),
+        })?;
+        let mut redistributed = false;
+        if let Some(r) = self.redistribution {
+            let limit = before - KEPT_DECREASE * (before - energy);
+            let mut relaxation = r.relaxation;
+            for _ in 0..REDISTRIBUTION_TRIES {
+                let moved = self.redistributed(&mesh, &d, r, relaxation, &reference);
+                evaluations += 1;
+                let result = self.evaluate(moved, &reference);
+                if let Some((m, e)) = result.ok().filter(|(_, e)| *e <= limit) {
+                    mesh = m;
+                    energy = e;
+                    redistributed = true;
+                    break;
+                }
+                relaxation *= 0.5;
+            }
+            if !redistributed && matches!(self.objective, Objective::Curvature(_)) {
+                // The spare operators hold a rejected candidate: evaluate the kept one again.
+                let (m, e) = self
+                    .evaluate(mesh.positions().to_vec(), &reference)
+                    .expect("an accepted candidate stays valid");
+                mesh = m;
+                energy = e;
+            }
+        }
+        self.accept(mesh, energy, step);
+        self.last = LineSearch {
+            alpha,
+            energy_before: before,
+            energy_after: energy,
+            redistributed,
+            evaluations,
+        };
+        Ok(StepReport {
+            step,
+            time: self.state.time,
+            residual,
+        })
+    }
+
+    /// The model's minimiser `s*` with the vertices in `held` fixed, `gᵀs*`, and the solve's
+    /// residual; steepest descent in `diag(A)` where `s*` is not a descent direction.
+    fn descent(
+        &mut self,
+        model: &Model,
+        areas: &[f64],
+        held: &[bool],
+        step: usize,
+    ) -> Result<(Vec<f64>, f64, f64), FlowError> {
+        let g: Vec<f64> = model
+            .gradient
+            .iter()
+            .zip(held)
+            .map(|(&x, &h)| if h { 0.0 } else { x })
+            .collect();
+        let system = with_metric(model.hessian.view(), areas, self.state.tau, held);
+        let rhs = match &model.laplacian {
+            None => g.iter().map(|x| -x).collect(),
+            Some(l) => {
+                let scaled: Vec<f64> = g
+                    .iter()
+                    .zip(areas)
+                    .map(|(x, a)| 0.5 * x / a.max(f64::MIN_POSITIVE))
+                    .collect();
+                let mut rhs = l.view().mul_vec(&scaled);
+                for (r, &h) in rhs.iter_mut().zip(held) {
+                    if h {
+                        *r = 0.0;
+                    }
+                }
+                rhs
+            }
+        };
+        let mut s = vec![rhs];
+        let residual = self
+            .solver
+            .solve(system.view(), &mut s)
+            .map_err(|source| FlowError::Solve { step, source })?;
+        let mut s = s.pop().expect("one right-hand side");
+        let mut slope: f64 = g.iter().zip(&s).map(|(a, b)| a * b).sum();
+        if slope.is_nan() || slope >= 0.0 {
+            // Not a descent direction (rounding, or held rows of the H⁻¹ system).
+            s = g
+                .iter()
+                .zip(areas)
+                .map(|(gj, a)| {
+                    if *a > 0.0 {
+                        -self.state.tau * gj / a
+                    } else {
+                        0.0
+                    }
+                })
+                .collect();
+            slope = g.iter().zip(&s).map(|(a, b)| a * b).sum();
+        }
+        Ok((s, slope, residual))
+    }
+
+    /// Backtracking from `α = 1` on the true energy (module docs, item 3).
+    fn line_search(
+        &mut self,
+        d: &[[f64; 3]],
+        s: &[f64],
+        slope: f64,
+        reference: &[Vec3],
+        halvings: usize,
+    ) -> Search {
+        let before = self.energy;
+        let base = self.state.mesh.positions().to_vec();
+        let mut alpha = 1.0;
+        let mut violating = Vec::new();
+        for k in 0..=halvings {
+            let y = displaced(&base, s, d, alpha);
+            match self.evaluate(y, reference) {
+                Ok((m, e)) if e <= before + ARMIJO * alpha * slope => {
+                    return Search {
+                        outcome: Ok((m, e, alpha)),
+                        evaluations: k + 1,
+                    }
+                }
+                Ok(_) => {}
+                Err(faces) => violating = faces,
+            }
+            alpha *= 0.5;
+        }
+        Search {
+            outcome: Err(violating),
+            evaluations: halvings + 1,
+        }
+    }
+
+    /// `mesh` after `sweeps` sweeps of tangential redistribution with factor `relaxation`
+    /// ([`crate::tangential`]), normals `d` normalized, orientations kept w.r.t. `reference`.
+    fn redistributed(
+        &self,
+        mesh: &TriMesh,
+        d: &[[f64; 3]],
+        r: Redistribution,
+        relaxation: f64,
+        reference: &[Vec3],
+    ) -> Vec<[f64; 3]> {
+        let normals: Vec<[f64; 3]> = d
+            .iter()
+            .map(|n| Vec3::from(*n).normalized().map_or([0.0; 3], Into::into))
+            .collect();
+        let moving: Vec<bool> = self.state.fixed.iter().map(|f| !f).collect();
+        let mut y = mesh.positions().to_vec();
+        for _ in 0..r.sweeps {
+            let frame = SmoothingFrame {
+                faces: mesh.faces(),
+                conn: &self.state.conn,
+                vertex_faces: &self.vertex_faces,
+                normals: &normals,
+                moving: &moving,
+                reference,
+            };
+            smooth_tangentially(&mut y, &frame, relaxation);
+        }
+        y
+    }
+
+    /// The step's quadratic model at `x^k` (module docs): exact gradient, Hessian model, and for
+    /// surface diffusion the cotangent Laplacian of the H⁻¹ metric.
+    fn model(&mut self, d: &[[f64; 3]], areas: &[f64]) -> Model {
+        let mesh = &self.state.mesh;
+        let none = vec![false; mesh.vertex_count()];
+        match &self.objective {
+            Objective::Curvature(f) => {
+                let st = self.state.ops.stencils();
+                let jac = st.curvature_jacobian(mesh, &self.state.conn, d);
+                let hk: Vec<(f64, f64)> = st
+                    .vertices()
+                    .iter()
+                    .map(|v| (v.mean_curvature, v.gaussian_curvature))
+                    .collect();
+                let pattern = self.state.ops.laplace();
+                let gradient =
+                    curvature_gradient(f.as_ref(), mesh, &hk, areas, pattern, &jac, d, &none);
+                let weights: Vec<[f64; 3]> = hk
+                    .iter()
+                    .zip(areas)
+                    .map(|(&(h, k), &a)| psd_part(f.hessian(h, k)).map(|w| a * w))
+                    .collect();
+                let gram = self.gram.as_mut().expect("curvature objective");
+                gram.assemble(pattern, &jac.mean, &jac.gaussian, &weights);
+                Model {
+                    gradient,
+                    hessian: gram.view().to_owned(),
+                    laplacian: None,
+                }
+            }
+            Objective::Area => {
+                let l = cotangent_laplacian(mesh);
+                let v = l.view();
+                let neg: Vec<f64> = v.values().iter().map(|x| -x).collect();
+                Model {
+                    gradient: project(&area_gradient(mesh), d, &none),
+                    hessian: CsrMatrix::try_new(
+                        v.nrows(),
+                        v.ncols(),
+                        v.row_ptr().to_vec(),
+                        v.col_idx().to_vec(),
+                        neg,
+                    )
+                    .expect("same pattern"),
+                    laplacian: None,
+                }
+            }
+            Objective::AreaAtFixedVolume => {
+                let l = cotangent_laplacian(mesh);
+                let square = self.square.as_mut().expect("surface diffusion");
+                square.multiply(l.view(), |_, k| 0.5 / areas[k].max(f64::MIN_POSITIVE));
+                Model {
+                    gradient: project(&area_gradient(mesh), d, &none),
+                    hessian: square.view().to_owned(),
+                    laplacian: Some(l),
+                }
+            }
+        }
+    }
+
+    /// The mesh at `positions` and its energy, or the faces that violate a constraint: inverted
+    /// (or collapsed) with respect to `reference`, or with an angle below the floor (empty when
+    /// the positions are not finite). For surface diffusion the volume is restored first. For
+    /// curvature energies the spare operators are left refreshed on it.
+    fn evaluate(
+        &mut self,
+        mut positions: Vec<[f64; 3]>,
+        reference: &[Vec3],
+    ) -> Result<(TriMesh, f64), Vec<usize>> {
+        if let Some(v0) = self.volume {
+            restore_volume(&mut positions, self.state.mesh.faces(), v0).ok_or_else(Vec::new)?;
+        }
+        let mut mesh = self.state.mesh.clone();
+        mesh.set_positions(positions).map_err(|_| Vec::new())?;
+        let floor = self.angle_floor.min(self.min_angle);
+        let violating = violating_faces(&mesh, reference, floor);
+        if !violating.is_empty() {
+            return Err(violating);
+        }
+        let energy = match &self.objective {
+            Objective::Curvature(_) => {
+                self.spare
+                    .refresh(&mesh, &self.state.conn)
+                    .expect("same vertex count");
+                energy_of(&self.objective, &mesh, &self.spare)
+            }
+            _ => mesh.area(),
+        };
+        if energy.is_finite() {
+            Ok((mesh, energy))
+        } else {
+            Err(Vec::new())
+        }
+    }
+
+    /// Makes `mesh` (the last candidate evaluated) the current state.
+    fn accept(&mut self, mesh: TriMesh, energy: f64, step: usize) {
+        match self.objective {
+            Objective::Curvature(_) => std::mem::swap(&mut self.state.ops, &mut self.spare),
+            _ => self
+                .state
+                .ops
+                .refresh(&mesh, &self.state.conn)
+                .expect("same vertex count"),
+        }
+        self.min_angle = min_angle_degrees(&mesh);
+        self.state.mesh = mesh;
+        self.energy = energy;
+        self.state.time += self.state.tau;
+        self.state.step = step;
+        self.state.last_residual = 0.0;
+        self.state.last_iterations = 1;
+    }
+}
+
+/// `E_h` of `mesh` with curvatures from `ops` (module docs).
+pub(crate) fn energy_of(objective: &Objective, mesh: &TriMesh, ops: &Operators) -> f64 {
+    match objective {
+        Objective::Curvature(f) => barycentric_areas(mesh)
+            .iter()
+            .zip(ops.stencils().vertices())
+            .map(|(a, v)| a * f.density(v.mean_curvature, v.gaussian_curvature))
+            .sum(),
+        _ => mesh.area(),
+    }
+}
+
+/// `x_j + α s_j d_j`.
+fn displaced(base: &[[f64; 3]], s: &[f64], d: &[[f64; 3]], alpha: f64) -> Vec<[f64; 3]> {
+    base.iter()
+        .zip(s.iter().zip(d))
+        .map(|(p, (sj, dj))| std::array::from_fn(|k| p[k] + alpha * sj * dj[k]))
+        .collect()
+}
+
+/// `g_j = d_j · ∂E/∂x_j`, zero for fixed vertices.
+fn project(gradient: &[Vec3], d: &[[f64; 3]], fixed: &[bool]) -> Vec<f64> {
+    gradient
+        .iter()
+        .zip(d)
+        .zip(fixed)
+        .map(|((g, dj), &f)| if f { 0.0 } else { g.dot(Vec3::from(*dj)) })
+        .collect()
+}
+
+/// The exact `∂E/∂s_j` of `E = Σ_i A_i f(H_i, K_i)`: the fit part through the Jacobian, the area
+/// part through `E = Σ_f |f| (f_a + f_b + f_c)/3`.
+#[allow(clippy::too_many_arguments)]
+fn curvature_gradient(
+    f: &dyn Energy,
+    mesh: &TriMesh,
+    hk: &[(f64, f64)],
+    areas: &[f64],
+    pattern: CsrView,
+    jac: &quadfit_stencil::CurvatureJacobian,
+    d: &[[f64; 3]],
+    fixed: &[bool],
+) -> Vec<f64> {
+    let n = mesh.vertex_count();
+    let density: Vec<f64> = hk.iter().map(|&(h, k)| f.density(h, k)).collect();
+    let mut g = vec![0.0; n];
+    for i in 0..n {
+        let [fh, fk] = f.gradient(hk[i].0, hk[i].1);
+        let (cols, _) = pattern.row(i);
+        let r = pattern.row_ptr()[i];
+        for (e, &j) in cols.iter().enumerate() {
+            g[j] += areas[i] * (fh * jac.mean[r + e] + fk * jac.gaussian[r + e]);
+        }
+    }
+    for (fi, face) in mesh.faces().iter().enumerate() {
+        let mean = face.iter().map(|&v| density[v as usize]).sum::<f64>() / 3.0;
+        let grad = crate::surface::face_area_gradient(mesh.face_positions(fi));
+        for (k, &v) in face.iter().enumerate() {
+            g[v as usize] += mean * grad[k].dot(Vec3::from(d[v as usize]));
+        }
+    }
+    for (gj, &fx) in g.iter_mut().zip(fixed) {
+        if fx {
+            *gj = 0.0;
+        }
+    }
+    g
+}
+
+/// `M + diag(A)/τ` with fixed vertices' rows and columns replaced by the identity.
+fn with_metric(m: CsrView, areas: &[f64], tau: f64, fixed: &[bool]) -> CsrMatrix {
+    let mut values = m.values().to_vec();
+    let n = m.nrows();
+    for i in 0..n {
+        let r = m.row_ptr()[i]..m.row_ptr()[i + 1];
+        for (v, &j) in values[r.clone()].iter_mut().zip(&m.col_idx()[r]) {
+            if fixed[i] || fixed[j] {
+                *v = 0.0;
+            }
+        }
+    }
+    for (i, p) in diagonal_positions(m).into_iter().enumerate() {
+        values[p] += if fixed[i] {
+            1.0
+        } else {
+            areas[i].max(f64::MIN_POSITIVE) / tau
+        };
+    }
+    CsrMatrix::try_new(n, n, m.row_ptr().to_vec(), m.col_idx().to_vec(), values)
+        .expect("same pattern")
+}
+
+/// Moves every vertex by a uniform offset `c` along the volume gradient direction so that the
+/// signed volume is `v0` again (two Newton steps); `None` if that is impossible.
+fn restore_volume(positions: &mut [[f64; 3]], faces: &[[u32; 3]], v0: f64) -> Option<()> {
+    for _ in 0..2 {
+        let mesh = TriMesh::new(positions.to_vec(), faces.to_vec()).ok()?;
+        let gv = volume_gradient(&mesh);
+        let norm2: f64 = gv.iter().map(|g| g.dot(*g)).sum();
+        if norm2.is_nan() || norm2 <= 0.0 {
+            return None;
+        }
+        // V(x + c ∇V) ≈ V + c |∇V|².
+        let c = (v0 - mesh.signed_volume()) / norm2;
+        for (p, g) in positions.iter_mut().zip(&gv) {
+            for (x, gk) in p.iter_mut().zip(g.0) {
+                *x += c * gk;
+            }
+        }
+    }
+    Some(())
+}

@@ -1,0 +1,160 @@
+//! Tangential redistribution (`docs/design.md`, "Tangential redistribution").
+//!
+//! After the normal step, every moving interior vertex is moved towards the centroid of its
+//! one-ring, projected onto its tangent plane:
+//!
+//! ```text
+//! x_i ← x_i + λ (I − n_i n_iᵀ) (x̄_i − x_i),      x̄_i = (1/|N(i)|) Σ_{j ∈ N(i)} x_j,
+//! ```
+//!
+//! (tangential umbrella smoothing, in the spirit of Zhang–Bajaj–Xu 2009's separate tangential
+//! step), one Gauss–Seidel sweep in vertex order, each vertex's move kept only where it inverts
+//! no face and does not lower the smallest angle around the vertex. To first order it moves
+//! points within the surface, so the shape does not change; it pulls a vertex away from the
+//! short edges of its slivers, so thin triangles recover instead of flipping. Boundary vertices
+//! and fixed vertices do not move; vertices without a normal neither.
+//! The energy step accepts it only when it keeps most of the step's energy decrease
+//! ([`crate::minimizing`]), so the energy guarantee holds with it.
+
+use quadfit_mesh::{Connectivity, Vec3};
+
+/// Options of the tangential redistribution.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Redistribution {
+    /// Relaxation factor `λ ∈ (0, 1]` of one sweep.
+    pub relaxation: f64,
+    /// Sweeps per time step.
+    pub sweeps: usize,
+}
+
+impl Default for Redistribution {
+    /// `λ = 0.5`, one sweep per step.
+    fn default() -> Self {
+        Self {
+            relaxation: 0.5,
+            sweeps: 1,
+        }
+    }
+}
+
+/// What a smoothing sweep works on: connectivity, directions and the orientation reference.
+#[derive(Clone, Copy)]
+pub(crate) struct SmoothingFrame<'a> {
+    /// The faces.
+    pub faces: &'a [[u32; 3]],
+    /// One-rings.
+    pub conn: &'a Connectivity,
+    /// Faces around each vertex.
+    pub vertex_faces: &'a VertexFaces,
+    /// Unit normals (zero: the vertex does not move).
+    pub normals: &'a [[f64; 3]],
+    /// Which vertices may move.
+    pub moving: &'a [bool],
+    /// Area vectors the faces must keep pointing along.
+    pub reference: &'a [Vec3],
+}
+
+/// One Gauss–Seidel sweep of tangential umbrella smoothing, in vertex order (module docs).
+/// A vertex's move is kept only if every incident face keeps the orientation of `reference`
+/// (area vectors, one per face) and the smallest angle of its incident faces does not decrease
+/// (Freitag's "smart" smoothing), so the sweep never makes the worst local angle worse.
+/// Returns the number of vertices moved.
+pub(crate) fn smooth_tangentially(
+    positions: &mut [[f64; 3]],
+    frame: &SmoothingFrame,
+    relaxation: f64,
+) -> usize {
+    let SmoothingFrame {
+        faces,
+        conn,
+        vertex_faces,
+        normals,
+        moving,
+        reference,
+    } = *frame;
+    let mut moved = 0;
+    for i in 0..positions.len() {
+        let ring = conn.one_ring(i);
+        let n = normals[i];
+        if !moving[i] || !ring.is_closed() || ring.valence() == 0 || n == [0.0; 3] {
+            continue;
+        }
+        let inv = 1.0 / ring.valence() as f64;
+        let mut c = [0.0; 3];
+        for &j in ring.neighbors() {
+            for k in 0..3 {
+                c[k] += positions[j as usize][k] * inv;
+            }
+        }
+        let d: [f64; 3] = std::array::from_fn(|k| c[k] - positions[i][k]);
+        let dn = d[0] * n[0] + d[1] * n[1] + d[2] * n[2];
+        let old = positions[i];
+        let before = vertex_faces.min_angle(positions, faces, i);
+        positions[i] = std::array::from_fn(|k| old[k] + relaxation * (d[k] - dn * n[k]));
+        let keeps_orientation = vertex_faces.faces(i).iter().all(|&f| {
+            let p = faces[f].map(|v| Vec3::from(positions[v as usize]));
+            (p[1] - p[0]).cross(p[2] - p[0]).dot(reference[f]) > 0.0
+        });
+        if keeps_orientation && vertex_faces.min_angle(positions, faces, i) >= before {
+            moved += 1;
+        } else {
+            positions[i] = old;
+        }
+    }
+    moved
+}
+
+/// The faces around every vertex (CSR).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct VertexFaces {
+    offsets: Vec<usize>,
+    faces: Vec<usize>,
+}
+
+impl VertexFaces {
+    /// The incidence lists of `faces` over `n` vertices.
+    pub(crate) fn new(n: usize, faces: &[[u32; 3]]) -> Self {
+        let mut offsets = vec![0usize; n + 1];
+        for f in faces {
+            for &v in f {
+                offsets[v as usize + 1] += 1;
+            }
+        }
+        for v in 0..n {
+            offsets[v + 1] += offsets[v];
+        }
+        let mut next = offsets.clone();
+        let mut list = vec![0; offsets[n]];
+        for (fi, f) in faces.iter().enumerate() {
+            for &v in f {
+                list[next[v as usize]] = fi;
+                next[v as usize] += 1;
+            }
+        }
+        Self {
+            offsets,
+            faces: list,
+        }
+    }
+
+    /// The faces around `v`.
+    pub(crate) fn faces(&self, v: usize) -> &[usize] {
+        &self.faces[self.offsets[v]..self.offsets[v + 1]]
+    }
+
+    /// The smallest angle (radians) of the faces around `v`.
+    fn min_angle(&self, positions: &[[f64; 3]], faces: &[[u32; 3]], v: usize) -> f64 {
+        self.faces(v)
+            .iter()
+            .map(|&f| {
+                let p = faces[f].map(|u| Vec3::from(positions[u as usize]));
+                (0..3)
+                    .map(|k| {
+                        let (a, b) = (p[(k + 1) % 3] - p[k], p[(k + 2) % 3] - p[k]);
+                        a.cross(b).norm().atan2(a.dot(b))
+                    })
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+}
