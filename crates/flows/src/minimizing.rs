@@ -76,14 +76,14 @@ struct Model {
     laplacian: Option<CsrMatrix>,
 }
 
-/// What a line search found: the candidate, or the faces that blocked the smallest step.
+/// What a line search found: the candidate, or the faces that blocked any of its trials.
 struct Search {
     outcome: Result<(TriMesh, f64, f64), Vec<usize>>,
     evaluations: usize,
 }
 
 /// Rounds of the active set: vertices of blocking faces are held and the model re-solved.
-const ACTIVE_SET_ROUNDS: usize = 6;
+const ACTIVE_SET_ROUNDS: usize = 8;
 /// Halvings per line search before a round gives up (the last round uses `MAX_HALVINGS`).
 const ROUND_HALVINGS: usize = 12;
 
@@ -399,10 +399,12 @@ impl EnergyFlow {
                     }
                 }
                 Ok(_) => {}
-                Err(faces) => violating = faces,
+                Err(faces) => violating.extend(faces),
             }
             alpha *= 0.5;
         }
+        violating.sort_unstable();
+        violating.dedup();
         Search {
             outcome: Err(violating),
             evaluations: halvings + 1,

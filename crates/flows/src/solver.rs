@@ -26,6 +26,11 @@ pub enum SolveError {
     /// The numeric factorization failed (a zero pivot: the matrix is singular).
     #[error("LU factorization failed: {0}")]
     Numeric(String),
+    /// A Cholesky factorization met a pivot that is not positive (zero, negative or NaN): the
+    /// matrix is not symmetric positive definite (indefinite, singular, or its diagonal is
+    /// missing an entry).
+    #[error("Cholesky factorization failed: the matrix is not positive definite")]
+    NotPositiveDefinite,
     /// The solution is not finite, or its residual `‖A x − b‖ / ‖b‖` is above the tolerance.
     #[error(
         "the solve did not converge: relative residual {residual:e} (tolerance {tolerance:e})"
