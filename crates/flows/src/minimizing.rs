@@ -74,6 +74,8 @@ struct Model {
     hessian: CsrMatrix,
     /// The cotangent `L` of surface diffusion's right-hand side `½ L A⁻¹ g`.
     laplacian: Option<CsrMatrix>,
+    /// `a_j = ∂V/∂s_j` where the volume is kept: steps are projected onto `aᵀs = 0`.
+    volume_gradient: Option<Vec<f64>>,
 }
 
 /// What a line search found: the candidate, or the faces that blocked any of its trials.
@@ -97,11 +99,17 @@ fn violating_faces(mesh: &TriMesh, reference: &[Vec3], floor: f64) -> Vec<usize>
         .collect()
 }
 
+/// A failed line search whose predicted decrease `|gᵀs*|` is below this fraction of `E_h`
+/// means a stationary state (the decrease is lost in the rounding of `E_h`).
+const STATIONARY: f64 = 1e-10;
 /// Armijo constant of the line search.
 const ARMIJO: f64 = 1e-4;
-/// A candidate whose smallest face angle is below this fraction of the input's smallest angle
-/// (and below the current one) counts as an infinite energy, like an inverted face.
+/// A candidate whose smallest face angle is below `ANGLE_GUARD · min(θ₀, GUARDED_ANGLE)` (θ₀ the
+/// input's smallest angle, degrees) and below the current one counts as an infinite energy, like
+/// an inverted face: the guard keeps slivers from closing, not good angles from changing.
 const ANGLE_GUARD: f64 = 0.9;
+/// See [`ANGLE_GUARD`] (degrees).
+const GUARDED_ANGLE: f64 = 15.0;
 /// Fraction of the normal step's energy decrease the tangential redistribution must keep.
 const KEPT_DECREASE: f64 = 0.1;
 /// Relaxation halvings tried for the tangential redistribution before it is skipped.
@@ -166,7 +174,7 @@ impl EnergyFlow {
         let vertex_faces = VertexFaces::new(state.mesh.vertex_count(), state.mesh.faces());
         let min_angle = min_angle_degrees(&state.mesh);
         Ok(Self {
-            angle_floor: ANGLE_GUARD * min_angle,
+            angle_floor: ANGLE_GUARD * min_angle.min(GUARDED_ANGLE),
             min_angle,
             vertex_faces,
             spare: state.ops.clone(),
@@ -267,7 +275,14 @@ impl EnergyFlow {
                         }
                     }
                 }
-                Err(_) => break,
+                // Armijo fails at every length although nothing blocks: if the predicted decrease
+                // is at the rounding level of E_h the state is stationary.
+                Err(violating) => {
+                    if violating.is_empty() && slope.abs() <= STATIONARY * before.abs() {
+                        accepted = Some((self.state.mesh.clone(), before, 0.0));
+                    }
+                    break;
+                }
             }
         }
         let (mut mesh, mut energy, alpha) = accepted.ok_or_else(|| FlowError::Stalled {
@@ -327,12 +342,18 @@ impl EnergyFlow {
         held: &[bool],
         step: usize,
     ) -> Result<(Vec<f64>, f64, f64), FlowError> {
-        let g: Vec<f64> = model
-            .gradient
-            .iter()
-            .zip(held)
-            .map(|(&x, &h)| if h { 0.0 } else { x })
-            .collect();
+        let held_zero = |v: &[f64]| -> Vec<f64> {
+            v.iter()
+                .zip(held)
+                .map(|(&x, &h)| if h { 0.0 } else { x })
+                .collect()
+        };
+        let a = model.volume_gradient.as_deref().map(held_zero);
+        // The gradient along the constraint aᵀs = 0 (all of g without one).
+        let g = match &a {
+            Some(a) => project_out(&held_zero(&model.gradient), a, areas),
+            None => held_zero(&model.gradient),
+        };
         let system = with_metric(model.hessian.view(), areas, self.state.tau, held);
         let rhs = match &model.laplacian {
             None => g.iter().map(|x| -x).collect(),
@@ -469,6 +490,7 @@ impl EnergyFlow {
                     gradient,
                     hessian: gram.view().to_owned(),
                     laplacian: None,
+                    volume_gradient: None,
                 }
             }
             Objective::Area => {
@@ -486,6 +508,7 @@ impl EnergyFlow {
                     )
                     .expect("same pattern"),
                     laplacian: None,
+                    volume_gradient: None,
                 }
             }
             Objective::AreaAtFixedVolume => {
@@ -496,6 +519,9 @@ impl EnergyFlow {
                     gradient: project(&area_gradient(mesh), d, &none),
                     hessian: square.view().to_owned(),
                     laplacian: Some(l),
+                    volume_gradient: self
+                        .volume
+                        .map(|_| project(&volume_gradient(mesh), d, &none)),
                 }
             }
         }
@@ -565,6 +591,33 @@ pub(crate) fn energy_of(objective: &Objective, mesh: &TriMesh, ops: &Operators) 
             .map(|(a, v)| a * f.density(v.mean_curvature, v.gaussian_curvature))
             .sum(),
         _ => mesh.area(),
+    }
+}
+
+/// `g − (gᵀA⁻¹a / aᵀA⁻¹a) a`: the part of a gradient along the constraint `aᵀs = 0` (its
+/// steepest descent `−A⁻¹(·)` then satisfies the constraint).
+fn project_out(g: &[f64], a: &[f64], areas: &[f64]) -> Vec<f64> {
+    let inv = |k: usize| 1.0 / areas[k].max(f64::MIN_POSITIVE);
+    let ga: f64 = (0..g.len()).map(|k| g[k] * a[k] * inv(k)).sum();
+    let aa: f64 = (0..g.len()).map(|k| a[k] * a[k] * inv(k)).sum();
+    if aa > 0.0 {
+        g.iter().zip(a).map(|(x, y)| x - ga / aa * y).collect()
+    } else {
+        g.to_vec()
+    }
+}
+
+/// `s − (aᵀs / aᵀA⁻¹a) A⁻¹a`: the diag(A)-orthogonal projection of a step onto `aᵀs = 0`.
+fn project_out_scaled(s: &[f64], a: &[f64], areas: &[f64]) -> Vec<f64> {
+    let inv = |k: usize| 1.0 / areas[k].max(f64::MIN_POSITIVE);
+    let sa: f64 = s.iter().zip(a).map(|(x, y)| x * y).sum();
+    let aa: f64 = (0..s.len()).map(|k| a[k] * a[k] * inv(k)).sum();
+    if aa > 0.0 {
+        (0..s.len())
+            .map(|k| s[k] - sa / aa * a[k] * inv(k))
+            .collect()
+    } else {
+        s.to_vec()
     }
 }
 
@@ -667,4 +720,71 @@ fn restore_volume(positions: &mut [[f64; 3]], faces: &[[u32; 3]], v0: f64) -> Op
         }
     }
     Some(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::energy::{Helfrich, TotalCurvature, Willmore};
+    use quadfit_mesh::shapes::{icosphere, valence_irregular, IrregularOptions, Sphere};
+
+    /// A valence-irregular sphere with a bump, so H and K vary.
+    fn bumpy() -> TriMesh {
+        let sphere = Sphere {
+            center: [0.0; 3],
+            radius: 1.0,
+        };
+        let m = valence_irregular(&icosphere(3, 1.0), &sphere, 3, &IrregularOptions::default());
+        let p = m
+            .positions()
+            .iter()
+            .map(|p| p.map(|c| c * (1.0 + 0.1 * (3.0 * p[0]).sin() * p[1])))
+            .collect();
+        TriMesh::new(p, m.faces().to_vec()).unwrap()
+    }
+
+    /// `g · s` against the central difference of `E_h(x + ε s n)` (the same frozen plans).
+    fn check_gradient(objective: Objective) {
+        let mesh = bumpy();
+        let n = mesh.vertex_count();
+        let mut flow = EnergyFlow::new(
+            mesh,
+            objective,
+            1e-3,
+            vec![false; n],
+            &FitOptions::default(),
+        )
+        .unwrap();
+        let d = flow.directions();
+        let areas = barycentric_areas(&flow.state.mesh);
+        let model = flow.model(&d, &areas);
+        let s: Vec<f64> = (0..n)
+            .map(|i| ((i * 7919) % 13) as f64 / 13.0 - 0.4)
+            .collect();
+        let slope: f64 = model.gradient.iter().zip(&s).map(|(a, b)| a * b).sum();
+        let base = flow.state.mesh.positions().to_vec();
+        let eps = 1e-6;
+        let reference = face_normals(&flow.state.mesh);
+        let mut at = |t: f64| {
+            flow.volume = None;
+            flow.evaluate(displaced(&base, &s, &d, t), &reference)
+                .map(|r| r.1)
+                .unwrap()
+        };
+        let fd = (at(eps) - at(-eps)) / (2.0 * eps);
+        assert!(
+            (fd - slope).abs() <= 1e-6 * slope.abs(),
+            "directional derivative {fd} vs g·s {slope}"
+        );
+    }
+
+    #[test]
+    fn gradients_are_exact_derivatives_of_the_discrete_energies() {
+        check_gradient(Objective::Curvature(Arc::new(Willmore)));
+        check_gradient(Objective::Curvature(Arc::new(TotalCurvature)));
+        check_gradient(Objective::Curvature(Arc::new(Helfrich {
+            spontaneous_curvature: -0.8,
+        })));
+        check_gradient(Objective::Area);
+    }
 }

@@ -1,6 +1,6 @@
 //! The `Flow` front: rescaling, option errors, rejected steps and adaptive halving.
 
-use quadfit_flows::{FixBoundary, Flow, FlowError, FlowKind, FlowOptions, Preserve};
+use quadfit_flows::{FixBoundary, Flow, FlowError, FlowKind, FlowOptions, Preserve, Stepping};
 use quadfit_mesh::shapes::{graph_grid, icosphere, GraphSurface};
 
 #[test]
@@ -39,8 +39,18 @@ fn inconsistent_options_are_refused() {
         Flow::new(open.clone(), o),
         Err(FlowError::Options(_))
     ));
+    // The semi-implicit mean curvature flow has no C1 boundary; the energy step has.
     let mut o = FlowOptions::new(FlowKind::MeanCurvature, 1e-3);
     o.fix_boundary = FixBoundary::C1;
+    assert!(Flow::new(open.clone(), o).is_ok());
+    o.stepping = Stepping::SemiImplicit;
+    assert!(matches!(
+        Flow::new(open.clone(), o),
+        Err(FlowError::Options(_))
+    ));
+    // Helfrich and total curvature exist only as energy steps.
+    let mut o = FlowOptions::new(FlowKind::TotalCurvature, 1e-3);
+    o.stepping = Stepping::SemiImplicit;
     assert!(matches!(
         Flow::new(open.clone(), o),
         Err(FlowError::Options(_))
@@ -85,8 +95,8 @@ fn rejected_steps_keep_the_last_good_state_and_adaptive_halves_tau() {
     assert!(ok.observe().area < 4.0 * std::f64::consts::PI);
 }
 
-/// LU and BiCGStab give the same step to 1e-8 relative, for mean curvature flow (three
-/// right-hand sides) and Willmore flow (the fourth-order system), on a regular icosphere.
+/// LU and BiCGStab give the same semi-implicit step to 1e-8 relative, for mean curvature flow
+/// (three right-hand sides) and Willmore flow (the fourth-order system), on a regular icosphere.
 #[test]
 fn lu_and_bicgstab_steps_agree() {
     use quadfit_flows::SolverKind;
@@ -109,6 +119,7 @@ fn lu_and_bicgstab_steps_agree() {
                 .unwrap();
             let mut o = FlowOptions::new(kind, tau);
             o.solver = Some(solver);
+            o.stepping = Stepping::SemiImplicit;
             let mut flow = Flow::new(bumpy, o).unwrap();
             for step in 0..3 {
                 flow.step().unwrap();

@@ -1,0 +1,228 @@
+//! The energy steps (`quadfit_flows::minimizing`): every accepted step lowers its energy, and
+//! the flows reach what their energies predict — Willmore → round sphere with `W → 4π`,
+//! Helfrich with `C = −1/r₀` → the sphere of radius `r₀`, total curvature = Willmore at `4τ`,
+//! surface diffusion keeps the volume, mean curvature flow follows `r² = r₀² − 4t`.
+
+use quadfit_flows::{Flow, FlowKind, FlowOptions};
+use quadfit_mesh::shapes::{
+    ellipsoid_mesh, icosphere, valence_irregular, IrregularOptions, Sphere,
+};
+use quadfit_mesh::TriMesh;
+
+fn irregular_sphere(level: u32, seed: u64) -> TriMesh {
+    let sphere = Sphere {
+        center: [0.0; 3],
+        radius: 1.0,
+    };
+    valence_irregular(
+        &icosphere(level, 1.0),
+        &sphere,
+        seed,
+        &IrregularOptions::default(),
+    )
+}
+
+/// `mesh` with a smooth radial bump of relative size `amplitude`.
+fn bumpy(mesh: &TriMesh, amplitude: f64) -> TriMesh {
+    let p = mesh
+        .positions()
+        .iter()
+        .map(|p| p.map(|c| c * (1.0 + amplitude * (2.0 * p[0]).sin() * p[1])))
+        .collect();
+    TriMesh::new(p, mesh.faces().to_vec()).unwrap()
+}
+
+/// Mean and relative spread `(max − min)/mean` of the distances from the centroid.
+fn radius_stats(mesh: &TriMesh) -> (f64, f64) {
+    let n = mesh.vertex_count() as f64;
+    let c: [f64; 3] =
+        std::array::from_fn(|k| mesh.positions().iter().map(|p| p[k]).sum::<f64>() / n);
+    let r: Vec<f64> = mesh
+        .positions()
+        .iter()
+        .map(|p| ((p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2)).sqrt())
+        .collect();
+    let mean = r.iter().sum::<f64>() / n;
+    let (lo, hi) = r
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
+    (mean, (hi - lo) / mean)
+}
+
+/// Runs `steps` steps, asserting that the flow's energy never rises; returns the energies.
+fn run(flow: &mut Flow, steps: usize) -> Vec<f64> {
+    let mut e = vec![flow.energy()];
+    for _ in 0..steps {
+        flow.step().unwrap();
+        let now = flow.energy();
+        assert!(
+            now <= *e.last().unwrap(),
+            "energy rose from {} to {now} at step {}",
+            e.last().unwrap(),
+            e.len()
+        );
+        assert!(flow
+            .mesh()
+            .positions()
+            .iter()
+            .flatten()
+            .all(|c| c.is_finite()));
+        e.push(now);
+    }
+    e
+}
+
+#[test]
+fn willmore_energy_steps_round_an_ellipsoid_to_four_pi() {
+    let mesh = ellipsoid_mesh(3, 1.0, 0.8, 0.6);
+    let mut flow = Flow::new(mesh, FlowOptions::new(FlowKind::Willmore, 5e-3)).unwrap();
+    let e = run(&mut flow, 40);
+    let four_pi = 4.0 * std::f64::consts::PI;
+    assert!(
+        e[0] > 1.1 * four_pi,
+        "starts away from the sphere: {}",
+        e[0]
+    );
+    assert!(
+        (e[40] - four_pi).abs() < 0.02 * four_pi,
+        "W = {} after 40 steps",
+        e[40]
+    );
+    let (_, spread) = radius_stats(flow.mesh());
+    assert!(spread < 0.05, "radius spread {spread}");
+}
+
+#[test]
+fn willmore_energy_steps_run_on_a_valence_irregular_bumpy_sphere() {
+    // The semi-implicit scheme's operators are not dissipative here; the energy step only needs
+    // the exact gradient.
+    let mesh = bumpy(&irregular_sphere(3, 11), 0.15);
+    let mut flow = Flow::new(mesh, FlowOptions::new(FlowKind::Willmore, 1e-3)).unwrap();
+    let e = run(&mut flow, 30);
+    assert!(e[30] < 0.8 * e[0], "W {} -> {}", e[0], e[30]);
+}
+
+#[test]
+fn helfrich_takes_a_bumpy_sphere_to_the_preferred_radius() {
+    let r0 = 1.5;
+    let mesh = bumpy(&icosphere(3, 1.0), 0.1);
+    let kind = FlowKind::Helfrich {
+        spontaneous_curvature: -1.0 / r0,
+    };
+    let mut flow = Flow::new(mesh, FlowOptions::new(kind, 0.05)).unwrap();
+    run(&mut flow, 150);
+    let (mean, spread) = radius_stats(flow.mesh());
+    assert!(
+        (mean - r0).abs() < 0.01 * r0,
+        "mean radius {mean}, wanted {r0}"
+    );
+    assert!(spread < 0.02, "radius spread {spread}");
+}
+
+#[test]
+fn total_curvature_follows_willmore_at_four_times_the_step() {
+    // ∫K dA is topological on a closed surface, so ∫(4H² − 2K) has Willmore's gradient times 4;
+    // the discrete Σ A_i K_i is not exactly topological, which is the measured difference.
+    let mesh = ellipsoid_mesh(3, 1.0, 0.8, 0.6);
+    let tau = 1e-3;
+    let mut total = Flow::new(
+        mesh.clone(),
+        FlowOptions::new(FlowKind::TotalCurvature, tau),
+    )
+    .unwrap();
+    let mut willmore = Flow::new(mesh, FlowOptions::new(FlowKind::Willmore, 4.0 * tau)).unwrap();
+    run(&mut total, 10);
+    run(&mut willmore, 10);
+    let h = 0.1; // about the edge length of level 3
+    let worst = total
+        .mesh()
+        .positions()
+        .iter()
+        .zip(willmore.mesh().positions())
+        .map(|(p, q)| {
+            ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
+        })
+        .fold(0.0f64, f64::max);
+    let moved = willmore
+        .mesh()
+        .positions()
+        .iter()
+        .zip(ellipsoid_mesh(3, 1.0, 0.8, 0.6).positions())
+        .map(|(p, q)| {
+            ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
+        })
+        .fold(0.0f64, f64::max);
+    eprintln!("total curvature vs Willmore at 4τ: max distance {worst:e} (h ≈ {h}), largest motion {moved:e}");
+    assert!(moved > 0.05, "the flows moved: {moved}");
+    assert!(
+        worst < 0.05 * moved,
+        "max distance {worst} vs motion {moved}"
+    );
+}
+
+#[test]
+fn surface_diffusion_keeps_the_volume_and_lowers_the_area() {
+    let mesh = ellipsoid_mesh(3, 1.0, 0.8, 0.6);
+    let v0 = mesh.signed_volume();
+    let (_, spread0) = radius_stats(&mesh);
+    let mut flow = Flow::new(mesh, FlowOptions::new(FlowKind::SurfaceDiffusion, 1e-2)).unwrap();
+    let areas = run(&mut flow, 30);
+    let v = flow.mesh().signed_volume();
+    assert!((v - v0).abs() < 1e-9 * v0, "volume {v0} -> {v}");
+    assert!(areas[30] < areas[0]);
+    let (_, spread) = radius_stats(flow.mesh());
+    assert!(
+        spread < 0.2 * spread0,
+        "rounder: radius spread {spread0} -> {spread}"
+    );
+}
+
+#[test]
+fn mean_curvature_energy_steps_follow_the_sphere_radius_law() {
+    let r0: f64 = 1.0;
+    let tau = 2e-3;
+    let mut flow = Flow::new(
+        icosphere(4, r0),
+        FlowOptions::new(FlowKind::MeanCurvature, tau),
+    )
+    .unwrap();
+    run(&mut flow, 25);
+    let t = flow.time();
+    let (mean, _) = radius_stats(flow.mesh());
+    let exact = (r0 * r0 - 4.0 * t).sqrt();
+    assert!(
+        (mean - exact).abs() < 0.01 * exact,
+        "r({t}) = {mean}, law gives {exact}"
+    );
+}
+
+/// Every number of the step is computed in a fixed order: the same run in pools of one and two
+/// threads gives the same bits.
+#[test]
+fn energy_steps_are_bit_identical_for_one_and_two_threads() {
+    let mesh = bumpy(&irregular_sphere(4, 2), 0.1);
+    let mut results = Vec::new();
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let m = mesh.clone();
+        results.push(pool.install(|| {
+            let mut out = Vec::new();
+            for kind in [
+                FlowKind::Willmore,
+                FlowKind::SurfaceDiffusion,
+                FlowKind::MeanCurvature,
+            ] {
+                let mut flow = Flow::new(m.clone(), FlowOptions::new(kind, 1e-3)).unwrap();
+                for _ in 0..3 {
+                    flow.step().unwrap();
+                }
+                out.push(flow.mesh().positions().to_vec());
+            }
+            out
+        }));
+    }
+    assert_eq!(results[0], results[1]);
+}
