@@ -50,7 +50,7 @@ fn mcf_on_a_sphere_writes_mesh_log_and_frames() {
     let mut lines = text.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "step,time,area,volume,willmore_energy,max_abs_h,solver_iterations,residual"
+        "step,time,area,volume,willmore_energy,max_abs_h,solver_iterations,residual,energy,min_angle,step_length,redistributed"
     );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     assert_eq!(rows.len(), 7);
@@ -59,6 +59,11 @@ fn mcf_on_a_sphere_writes_mesh_log_and_frames() {
         area.windows(2).all(|w| w[1] < w[0]),
         "area decreases: {area:?}"
     );
+    // mcf's energy is the area; the smallest angle is logged.
+    let energy: Vec<f64> = rows.iter().map(|r| r[8].parse().unwrap()).collect();
+    assert_eq!(energy, area);
+    let min_angle: f64 = rows[6][9].parse().unwrap();
+    assert!(min_angle > 30.0 && min_angle < 60.0, "{min_angle}");
     let mut names: Vec<String> = std::fs::read_dir(&frames)
         .unwrap()
         .map(|e| e.unwrap().file_name().into_string().unwrap())
@@ -217,4 +222,93 @@ fn repair_makes_non_manifold_input_fairable() {
         "{}",
         stderr(&out)
     );
+}
+
+/// `--relative-dt` reads `--dt` as τ̂: τ = τ̂ (A/4π)² for the fourth-order flows, so a sphere of
+/// radius 2 (A/4π = 4) runs with τ = 16 τ̂; the log's time is absolute.
+#[test]
+fn relative_dt_scales_the_step_with_the_area() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "sphere.ply", &icosphere(3, 2.0));
+    let out = dir.path().join("out.ply");
+    let log = dir.path().join("log.csv");
+    for (flow, factor) in [("willmore", 16.0), ("mcf", 4.0)] {
+        let o = quadfit(&[
+            "fair",
+            s(&input),
+            "-o",
+            s(&out),
+            "--flow",
+            flow,
+            "--steps",
+            "2",
+            "--dt",
+            "1e-4",
+            "--relative-dt",
+            "--log",
+            s(&log),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let text = std::fs::read_to_string(&log).unwrap();
+        let last: Vec<&str> = text.lines().last().unwrap().split(',').collect();
+        let time: f64 = last[1].parse().unwrap();
+        // The icosphere's area is slightly below 16π, so the factor is slightly below.
+        assert!(
+            (time / (2.0 * 1e-4 * factor) - 1.0).abs() < 0.02,
+            "{flow}: t = {time}"
+        );
+    }
+}
+
+/// Helfrich needs its spontaneous curvature, and only Helfrich takes one; the energy column
+/// never rises for the curvature energies.
+#[test]
+fn helfrich_and_total_curvature_flows() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "sphere.ply", &icosphere(3, 1.0));
+    let out = dir.path().join("out.ply");
+    let log = dir.path().join("log.csv");
+    let base = [
+        "fair",
+        s(&input),
+        "-o",
+        s(&out),
+        "--steps",
+        "3",
+        "--dt",
+        "1e-3",
+    ];
+    let o = quadfit(&[&base[..], &["--flow", "helfrich"]].concat());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("--spontaneous-curvature"),
+        "{}",
+        stderr(&o)
+    );
+    let o = quadfit(
+        &[
+            &base[..],
+            &["--flow", "willmore", "--spontaneous-curvature", "-1"],
+        ]
+        .concat(),
+    );
+    assert_eq!(o.status.code(), Some(2));
+    for extra in [
+        &["--flow", "helfrich", "--spontaneous-curvature", "-0.5"][..],
+        &["--flow", "total-curvature"][..],
+    ] {
+        let o = quadfit(&[&base[..], extra, &["--log", s(&log)]].concat());
+        assert!(o.status.success(), "{extra:?}: {}", stderr(&o));
+        let text = std::fs::read_to_string(&log).unwrap();
+        let energy: Vec<f64> = text
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').nth(8).unwrap().parse().unwrap())
+            .collect();
+        assert_eq!(energy.len(), 4);
+        assert!(
+            energy.windows(2).all(|w| w[1] <= w[0]),
+            "{extra:?}: {energy:?}"
+        );
+    }
 }

@@ -80,11 +80,23 @@ fn shared_meshes_info_and_curvature() {
     }
 }
 
-/// Every model through 20 steps of `fair --repair --adaptive` (C0 where it has boundary),
-/// `dt = 1e-5`: mean curvature flow completes on all of them; Willmore flow either completes
-/// or stops with a "step N rejected" error (inverted faces or an energy increase that halving τ
-/// down to τ/1024 does not cure — on the models with creases, split non-manifold vertices and
-/// tiny triangles), and in both cases the output holds a finite mesh (the last good state).
+/// One column of a `fair --log` CSV.
+fn log_column(path: &std::path::Path, column: &str) -> Vec<f64> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let k = header.iter().position(|h| *h == column).unwrap();
+    lines
+        .map(|l| l.split(',').nth(k).unwrap().parse().unwrap())
+        .collect()
+}
+
+/// Every model through 20 energy steps of `fair --repair --relative-dt` (no `--adaptive`; C0 on
+/// the open ones): mean curvature flow at τ̂ = 1e-5, surface diffusion and Willmore flow at
+/// τ̂ = 1e-6. Each run exits 0; its energy column never rises; no face inverts in any step
+/// (consecutive frames keep every face's orientation); the smallest angle stays at or above
+/// 0.8 of the input's; surface diffusion keeps the volume of the closed ones within 0.5%. The
+/// 100-step runs at τ̂ ∈ {1e-7, 1e-6, 1e-4} are `bench/flows/shared_meshes.sh`.
 #[test]
 fn shared_meshes_fair() {
     let Some(dir) = shared_meshes_dir() else {
@@ -94,8 +106,14 @@ fn shared_meshes_fair() {
     for name in SHARED_MESHES {
         let path = dir.join(name);
         let open = info_json(&path)["boundary_loops"].as_u64().unwrap() > 0;
-        for flow in ["mcf", "willmore"] {
+        for (flow, dt) in [
+            ("mcf", "1e-5"),
+            ("surface-diffusion", "1e-6"),
+            ("willmore", "1e-6"),
+        ] {
             let out_path = out_dir.path().join(format!("{flow}-{name}.ply"));
+            let log = out_dir.path().join(format!("{flow}-{name}.csv"));
+            let frames = out_dir.path().join(format!("{flow}-{name}-frames"));
             let mut args = vec![
                 "fair",
                 s(&path),
@@ -106,26 +124,64 @@ fn shared_meshes_fair() {
                 "--steps",
                 "20",
                 "--dt",
-                "1e-5",
+                dt,
+                "--relative-dt",
                 "--repair",
-                "--adaptive",
+                "--log",
+                s(&log),
             ];
+            args.extend(["--every", "1", "--frames", s(&frames)]);
             if open {
                 args.extend(["--fix-boundary", "c0"]);
             }
             let out = quadfit(&args);
-            let err = stderr(&out);
-            match (flow, out.status.code()) {
-                (_, Some(0)) => {}
-                ("willmore", Some(2)) => assert!(err.contains("rejected"), "{name}: {err}"),
-                _ => panic!("{name} {flow}: {err}"),
-            }
+            assert_eq!(
+                out.status.code(),
+                Some(0),
+                "{name} {flow}: {}",
+                stderr(&out)
+            );
             let mesh = quadfit_mesh::io::read_path(&out_path).unwrap().mesh;
             assert!(
                 mesh.positions().iter().flatten().all(|x| x.is_finite()),
                 "{name} {flow}"
             );
-            println!("{name} {flow}: exit {:?} {}", out.status.code(), err.trim());
+            // No face inverts in any step: consecutive frames keep every face's orientation.
+            let mut previous: Option<quadfit_mesh::TriMesh> = None;
+            for k in 1..=20 {
+                let frame = frames.join(format!("frame_{k:05}.ply"));
+                let now = quadfit_mesh::io::read_path(&frame).unwrap().mesh;
+                if let Some(before) = &previous {
+                    for f in 0..now.face_count() {
+                        let (a, b) = (now.face_area_vector(f), before.face_area_vector(f));
+                        let dot = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+                        assert!(dot > 0.0, "{name} {flow}: face {f} inverted in step {k}");
+                    }
+                }
+                previous = Some(now);
+            }
+            let energy = log_column(&log, "energy");
+            assert_eq!(energy.len(), 21, "{name} {flow}");
+            assert!(
+                energy.windows(2).all(|w| w[1] <= w[0]),
+                "{name} {flow}: energy rose: {energy:?}"
+            );
+            let angle = log_column(&log, "min_angle");
+            assert!(
+                angle.iter().all(|&a| a >= 0.8 * angle[0]),
+                "{name} {flow}: min angle {angle:?}"
+            );
+            if flow == "surface-diffusion" && !open {
+                let v = log_column(&log, "volume");
+                assert!(
+                    (v[20] - v[0]).abs() < 5e-3 * v[0].abs(),
+                    "{name}: volume {v:?}"
+                );
+            }
+            println!(
+                "{name} {flow}: energy {:.6} -> {:.6}, min angle {:.2} -> {:.2}",
+                energy[0], energy[20], angle[0], angle[20]
+            );
         }
     }
 }

@@ -378,9 +378,13 @@ impl EnergyFlow {
             .solve(system.view(), &mut s)
             .map_err(|source| FlowError::Solve { step, source })?;
         let mut s = s.pop().expect("one right-hand side");
+        if let Some(a) = &a {
+            s = project_out_scaled(&s, a, areas);
+        }
         let mut slope: f64 = g.iter().zip(&s).map(|(a, b)| a * b).sum();
         if slope.is_nan() || slope >= 0.0 {
-            // Not a descent direction (rounding, or held rows of the H⁻¹ system).
+            // Not a descent direction (rounding, held rows of the H⁻¹ system, or the volume
+            // projection): steepest descent along the constraint in the metric diag(A).
             s = g
                 .iter()
                 .zip(areas)
