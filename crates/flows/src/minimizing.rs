@@ -782,6 +782,80 @@ mod tests {
         );
     }
 
+    /// The exact discrete gradient against DESIGN.md's first variation
+    /// `δE/δV = ½ Δf_H + □f_K + f_H (2H² − K) + 2HK f_K − 2H f` (fitted Δ and □) on a fine
+    /// ellipsoid, in the weak form: `Σ_j φ_j g_j` against `Σ_i A_i φ_i δE/δV_i` for smooth `φ`;
+    /// the largest difference relative to `Σ_i A_i |φ_i δE/δV_i|`. (Pointwise, `g_j / A_j` is
+    /// not a consistent approximation: its leading part is `Δᵀ(A f_H)/2A`, and the fitted Δ is
+    /// not symmetric; `docs/design.md`, "What the energy step's velocity converges to".)
+    fn weak_gradient_vs_first_variation(f: Arc<dyn Energy>) -> f64 {
+        let mesh = quadfit_mesh::shapes::ellipsoid_mesh(5, 1.0, 0.8, 0.6);
+        let n = mesh.vertex_count();
+        let mut flow = EnergyFlow::new(
+            mesh,
+            Objective::Curvature(f.clone()),
+            1e-3,
+            vec![false; n],
+            &FitOptions::default(),
+        )
+        .unwrap();
+        let d = flow.directions();
+        let areas = barycentric_areas(&flow.state.mesh);
+        let g = flow.model(&d, &areas).gradient;
+        let ops = &flow.state.ops;
+        let v = ops.stencils().vertices();
+        let fh: Vec<f64> = v
+            .iter()
+            .map(|v| f.gradient(v.mean_curvature, v.gaussian_curvature)[0])
+            .collect();
+        let fk: Vec<f64> = v
+            .iter()
+            .map(|v| f.gradient(v.mean_curvature, v.gaussian_curvature)[1])
+            .collect();
+        let (lap, gh) = (ops.laplace().mul_vec(&fh), ops.gh().mul_vec(&fk));
+        let pde: Vec<f64> = (0..n)
+            .map(|i| {
+                let (h, k) = (v[i].mean_curvature, v[i].gaussian_curvature);
+                0.5 * lap[i] + gh[i] + fh[i] * (2.0 * h * h - k) + 2.0 * h * k * fk[i]
+                    - 2.0 * h * f.density(h, k)
+            })
+            .collect();
+        let p = flow.state.mesh.positions();
+        let tests: [&dyn Fn([f64; 3]) -> f64; 5] = [
+            &|x| x[0] * x[0],
+            &|x| x[2] * x[2],
+            &|x| x[0] * x[1] + 0.3,
+            &|x| (2.0 * x[0]).sin() * x[2],
+            &|x| 1.0 + x[1] * x[1] * x[0],
+        ];
+        let mut worst = 0.0f64;
+        for phi in tests {
+            let discrete: f64 = (0..n).map(|j| phi(p[j]) * g[j]).sum();
+            let smooth: f64 = (0..n).map(|i| phi(p[i]) * pde[i] * areas[i]).sum();
+            let scale: f64 = (0..n).map(|i| (phi(p[i]) * pde[i]).abs() * areas[i]).sum();
+            worst = worst.max((discrete - smooth).abs() / scale);
+        }
+        worst
+    }
+
+    #[test]
+    fn discrete_gradients_match_the_first_variation_of_design_md_weakly() {
+        for (f, tolerance) in [
+            (Arc::new(Willmore) as Arc<dyn Energy>, 0.01),
+            (
+                Arc::new(Helfrich {
+                    spontaneous_curvature: -0.5,
+                }),
+                0.01,
+            ),
+            (Arc::new(TotalCurvature), 0.01),
+        ] {
+            let rel = weak_gradient_vs_first_variation(f.clone());
+            eprintln!("{}: weak-form relative difference {rel:.4}", f.name());
+            assert!(rel < tolerance, "{}: {rel}", f.name());
+        }
+    }
+
     #[test]
     fn gradients_are_exact_derivatives_of_the_discrete_energies() {
         check_gradient(Objective::Curvature(Arc::new(Willmore)));

@@ -23,7 +23,7 @@ pub(crate) fn face_area_gradient(p: [[f64; 3]; 3]) -> [Vec3; 3] {
 }
 
 /// `∂Area/∂x_j` for every vertex (`N` vectors).
-pub(crate) fn area_gradient(mesh: &TriMesh) -> Vec<Vec3> {
+pub fn area_gradient(mesh: &TriMesh) -> Vec<Vec3> {
     let mut g = vec![Vec3::default(); mesh.vertex_count()];
     for (f, face) in mesh.faces().iter().enumerate() {
         let d = face_area_gradient(mesh.face_positions(f));
