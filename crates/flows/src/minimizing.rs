@@ -110,10 +110,6 @@ const ARMIJO: f64 = 1e-4;
 const ANGLE_GUARD: f64 = 0.9;
 /// See [`ANGLE_GUARD`] (degrees).
 const GUARDED_ANGLE: f64 = 15.0;
-/// Fraction of the normal step's energy decrease the tangential redistribution must keep.
-const KEPT_DECREASE: f64 = 0.1;
-/// Relaxation halvings tried for the tangential redistribution before it is skipped.
-const REDISTRIBUTION_TRIES: usize = 4;
 /// Step-length halvings before a step is declared stalled.
 const MAX_HALVINGS: usize = 40;
 
@@ -219,15 +215,21 @@ impl EnergyFlow {
         self.min_angle = min_angle_degrees(&self.state.mesh);
     }
 
-    /// The fitted normals of moving vertices, zero for fixed ones: the displacement directions.
+    /// The displacement directions, zero for fixed vertices: the fitted normals for the
+    /// curvature energies, the area-weighted vertex normals `∇_j V/|∇_j V|` for the area
+    /// objectives (module docs).
     fn directions(&self) -> Vec<[f64; 3]> {
-        self.state
-            .ops
-            .stencils()
-            .vertices()
-            .iter()
+        let normals: Vec<[f64; 3]> = match self.objective {
+            Objective::Curvature(_) => self.state.ops.stencils().normals(),
+            _ => volume_gradient(&self.state.mesh)
+                .into_iter()
+                .map(|g| g.normalized().map_or([0.0; 3], Into::into))
+                .collect(),
+        };
+        normals
+            .into_iter()
             .zip(&self.state.fixed)
-            .map(|(v, &f)| if f { [0.0; 3] } else { v.normal })
+            .map(|(n, &f)| if f { [0.0; 3] } else { n })
             .collect()
     }
 
@@ -243,6 +245,7 @@ impl EnergyFlow {
         let mut blocked = self.state.fixed.clone();
         let mut residual = 0.0;
         let mut accepted = None;
+        let mut redistributed = false;
         for round in 0..ACTIVE_SET_ROUNDS {
             let (s, slope, r) = self.descent(&model, &areas, &blocked, step)?;
             residual = r;
@@ -259,8 +262,29 @@ impl EnergyFlow {
             } else {
                 ROUND_HALVINGS
             };
-            let search = self.line_search(&d, &s, slope, &reference, halvings);
-            evaluations += search.evaluations;
+            // With redistribution, the candidates are redistributed too, so that the tangential
+            // motion can open the angles the normal motion closes; without it as the fallback.
+            let mut search = Search {
+                outcome: Err(Vec::new()),
+                evaluations: 0,
+            };
+            for smoothing in [self.redistribution, None] {
+                if smoothing.is_none() && self.redistribution.is_none() && search.evaluations > 0 {
+                    break;
+                }
+                let halvings = if smoothing.is_some() {
+                    ROUND_HALVINGS
+                } else {
+                    halvings
+                };
+                let attempt = self.line_search(&d, &s, slope, &reference, halvings, smoothing);
+                evaluations += attempt.evaluations;
+                redistributed = smoothing.is_some();
+                search = attempt;
+                if search.outcome.is_ok() {
+                    break;
+                }
+            }
             match search.outcome {
                 Ok(found) => {
                     accepted = Some(found);
@@ -285,7 +309,7 @@ impl EnergyFlow {
                 }
             }
         }
-        let (mut mesh, mut energy, alpha) = accepted.ok_or_else(|| FlowError::Stalled {
+        let (mesh, energy, alpha) = accepted.ok_or_else(|| FlowError::Stalled {
             step,
             reason: format!(
                 "no step length down to 2^-{MAX_HALVINGS} lowers the energy ({before:e}) without \
@@ -293,31 +317,6 @@ impl EnergyFlow {
                 self.angle_floor.min(self.min_angle)
             ),
         })?;
-        let mut redistributed = false;
-        if let Some(r) = self.redistribution {
-            let limit = before - KEPT_DECREASE * (before - energy);
-            let mut relaxation = r.relaxation;
-            for _ in 0..REDISTRIBUTION_TRIES {
-                let moved = self.redistributed(&mesh, &d, r, relaxation, &reference);
-                evaluations += 1;
-                let result = self.evaluate(moved, &reference);
-                if let Some((m, e)) = result.ok().filter(|(_, e)| *e <= limit) {
-                    mesh = m;
-                    energy = e;
-                    redistributed = true;
-                    break;
-                }
-                relaxation *= 0.5;
-            }
-            if !redistributed && matches!(self.objective, Objective::Curvature(_)) {
-                // The spare operators hold a rejected candidate: evaluate the kept one again.
-                let (m, e) = self
-                    .evaluate(mesh.positions().to_vec(), &reference)
-                    .expect("an accepted candidate stays valid");
-                mesh = m;
-                energy = e;
-            }
-        }
         self.accept(mesh, energy, step);
         self.last = LineSearch {
             alpha,
@@ -409,13 +408,17 @@ impl EnergyFlow {
         slope: f64,
         reference: &[Vec3],
         halvings: usize,
+        smoothing: Option<Redistribution>,
     ) -> Search {
         let before = self.energy;
         let base = self.state.mesh.positions().to_vec();
         let mut alpha = 1.0;
         let mut violating = Vec::new();
         for k in 0..=halvings {
-            let y = displaced(&base, s, d, alpha);
+            let mut y = displaced(&base, s, d, alpha);
+            if let Some(r) = smoothing {
+                y = self.redistributed(y, d, r, reference);
+            }
             match self.evaluate(y, reference) {
                 Ok((m, e)) if e <= before + ARMIJO * alpha * slope => {
                     return Search {
@@ -436,14 +439,13 @@ impl EnergyFlow {
         }
     }
 
-    /// `mesh` after `sweeps` sweeps of tangential redistribution with factor `relaxation`
-    /// ([`crate::tangential`]), normals `d` normalized, orientations kept w.r.t. `reference`.
+    /// `y` after `r.sweeps` sweeps of tangential redistribution ([`crate::tangential`]),
+    /// normals `d` normalized, orientations kept w.r.t. `reference`.
     fn redistributed(
         &self,
-        mesh: &TriMesh,
+        mut y: Vec<[f64; 3]>,
         d: &[[f64; 3]],
         r: Redistribution,
-        relaxation: f64,
         reference: &[Vec3],
     ) -> Vec<[f64; 3]> {
         let normals: Vec<[f64; 3]> = d
@@ -451,17 +453,16 @@ impl EnergyFlow {
             .map(|n| Vec3::from(*n).normalized().map_or([0.0; 3], Into::into))
             .collect();
         let moving: Vec<bool> = self.state.fixed.iter().map(|f| !f).collect();
-        let mut y = mesh.positions().to_vec();
         for _ in 0..r.sweeps {
             let frame = SmoothingFrame {
-                faces: mesh.faces(),
+                faces: self.state.mesh.faces(),
                 conn: &self.state.conn,
                 vertex_faces: &self.vertex_faces,
                 normals: &normals,
                 moving: &moving,
                 reference,
             };
-            smooth_tangentially(&mut y, &frame, relaxation);
+            smooth_tangentially(&mut y, &frame, r.relaxation);
         }
         y
     }
