@@ -1,41 +1,59 @@
-//! Time of one flow step (operator refresh + sparse solve) at τ = 1e-3 on unit icospheres
-//! (`cargo bench --bench flow_step`).
+//! Time of one flow step at τ = 1e-3 on unit icospheres (`cargo bench --bench flow_step`).
 //!
-//! - mean curvature flow, 164k vertices (level 7): sparse LU and BiCGStab-ILU(1);
-//! - mean curvature flow, 655k vertices (level 8): BiCGStab-ILU(1) (LU, 13 s and 4.2 GB a step,
-//!   is measured once by `examples/flow_step_timing.rs` rather than sampled here);
-//! - Willmore flow, 41k vertices (level 6): sparse LU (BiCGStab does not converge on the
-//!   fourth-order system at this τ; the 164k LU step, 7 s and 2.4 GB, is in
-//!   `examples/flow_step_timing.rs`).
+//! `Energy` is the default energy step (`docs/design.md` 4.1: exact gradient, SPD Cholesky
+//! solve, line search with redistribution); `Lu` and `BiCgStab` are the semi-implicit schemes with
+//! that solver.
 //!
-//! With `QUADFIT_BENCH_LARGE=1` it also samples the large direct solves: Willmore LU at 164k
-//! and 655k vertices (≈ 74 s a step at 655k: about 15 minutes) and MCF LU at 655k.
+//! - mean curvature flow, 164k vertices (level 7): energy step, semi-implicit LU and BiCGStab;
+//! - mean curvature flow, 655k vertices (level 8): energy step, semi-implicit BiCGStab;
+//! - Willmore flow, 41k vertices (level 6): energy step, semi-implicit LU.
+//!
+//! With `QUADFIT_BENCH_LARGE=1` it also samples Willmore at 164k (energy, LU) and 655k (energy)
+//! and semi-implicit MCF LU at 655k. One-off timings with peak memory:
+//! `examples/flow_step_timing.rs`.
 //!
 //! Each sample runs one step of a flow that keeps going, so later samples see a slightly
 //! smaller sphere; the per-step work is the same.
 
 use criterion::{criterion_group, criterion_main, Criterion, SamplingMode, Throughput};
-use quadfit::flows::{Flow, FlowKind, FlowOptions, SolverKind};
+use quadfit::flows::{Flow, FlowKind, FlowOptions, SolverKind, Stepping};
 use quadfit::mesh::shapes::icosphere;
 use std::time::Duration;
 
-fn flow(level: u32, kind: FlowKind, solver: SolverKind) -> Flow {
+/// How a step is computed: the energy step, or a semi-implicit scheme with a solver.
+#[derive(Debug, Clone, Copy)]
+enum Method {
+    Energy,
+    Lu,
+    BiCgStab,
+}
+
+fn flow(level: u32, kind: FlowKind, method: Method) -> Flow {
     let mut options = FlowOptions::new(kind, 1e-3);
-    options.solver = Some(solver);
+    match method {
+        Method::Energy => {}
+        Method::Lu | Method::BiCgStab => {
+            options.stepping = Stepping::SemiImplicit;
+            options.solver = Some(match method {
+                Method::Lu => SolverKind::Lu,
+                _ => SolverKind::BiCgStab,
+            });
+        }
+    }
     Flow::new(icosphere(level, 1.0), options).expect("icospheres are valid flow inputs")
 }
 
-fn bench(c: &mut Criterion, name: &str, level: u32, kind: FlowKind, solvers: &[SolverKind]) {
+fn bench(c: &mut Criterion, name: &str, level: u32, kind: FlowKind, methods: &[Method]) {
     let mut group = c.benchmark_group(name);
     group
         .sample_size(10)
         .sampling_mode(SamplingMode::Flat)
         .warm_up_time(Duration::from_millis(500))
         .measurement_time(Duration::from_secs(20));
-    for &solver in solvers {
-        let mut f = flow(level, kind, solver);
+    for &method in methods {
+        let mut f = flow(level, kind, method);
         group.throughput(Throughput::Elements(f.mesh().vertex_count() as u64));
-        group.bench_function(format!("{solver:?}"), |b| {
+        group.bench_function(format!("{method:?}"), |b| {
             b.iter(|| f.step().expect("the flow step succeeds"))
         });
     }
@@ -43,31 +61,26 @@ fn bench(c: &mut Criterion, name: &str, level: u32, kind: FlowKind, solvers: &[S
 }
 
 fn flow_step(c: &mut Criterion) {
+    use Method::*;
     bench(
         c,
         "mcf_164k",
         7,
         FlowKind::MeanCurvature,
-        &[SolverKind::Lu, SolverKind::BiCgStab],
+        &[Energy, Lu, BiCgStab],
     );
     bench(
         c,
         "mcf_655k",
         8,
         FlowKind::MeanCurvature,
-        &[SolverKind::BiCgStab],
+        &[Energy, BiCgStab],
     );
-    bench(c, "willmore_41k", 6, FlowKind::Willmore, &[SolverKind::Lu]);
+    bench(c, "willmore_41k", 6, FlowKind::Willmore, &[Energy, Lu]);
     if std::env::var_os("QUADFIT_BENCH_LARGE").is_some_and(|v| v == "1") {
-        bench(c, "willmore_164k", 7, FlowKind::Willmore, &[SolverKind::Lu]);
-        bench(
-            c,
-            "mcf_655k_lu",
-            8,
-            FlowKind::MeanCurvature,
-            &[SolverKind::Lu],
-        );
-        bench(c, "willmore_655k", 8, FlowKind::Willmore, &[SolverKind::Lu]);
+        bench(c, "willmore_164k", 7, FlowKind::Willmore, &[Energy, Lu]);
+        bench(c, "mcf_655k_lu", 8, FlowKind::MeanCurvature, &[Lu]);
+        bench(c, "willmore_655k", 8, FlowKind::Willmore, &[Energy]);
     }
 }
 

@@ -39,7 +39,10 @@
 //!   step is step 1 and the timed runs are steps 2, 3, … (LU reuses its symbolic factorization,
 //!   BiCGStab starts from the extrapolated positions, as in a real run);
 //! - `willmore_lu`: one Willmore step (`FourthOrderFlow`, mixed form, LU), set up and sequenced
-//!   like the MCF steps.
+//!   like the MCF steps;
+//! - `mcf_energy`, `willmore_energy`: one energy step (`quadfit_flows::minimizing`, the default of
+//!   `quadfit fair`: exact gradient, SPD Cholesky solve, line search with redistribution) through
+//!   `Flow`, sequenced likewise.
 //!
 //! The flow steps use the raw steppers, not `quadfit_flows::Flow`, whose per-step acceptance
 //! checks (energy increase, inverted faces) reject τ = 1e-3 Willmore steps on the jittered and
@@ -49,8 +52,8 @@
 //! for the assembly and curvature methods; it is timed on its own as `connectivity`.
 
 use quadfit::flows::{
-    Boundary, FlowError, FourthOrderBoundary, FourthOrderFlow, FourthOrderKind, MeanCurvatureFlow,
-    Observation, SolverKind,
+    FixBoundary, Flow, FlowError, FlowKind, FlowOptions, FourthOrderFlow, FourthOrderKind,
+    MeanCurvatureFlow, Observation, SolverKind,
 };
 use quadfit::mesh::shapes::{
     icosphere, jitter, torus_grid, valence_irregular, IrregularOptions, Sphere, Surface, Torus,
@@ -451,6 +454,7 @@ fn timed<T>(f: impl FnOnce() -> T) -> Result<f64> {
 enum Stepper {
     Mcf(MeanCurvatureFlow),
     Willmore(FourthOrderFlow),
+    Energy(Box<Flow>),
 }
 
 impl Stepper {
@@ -458,6 +462,7 @@ impl Stepper {
         match self {
             Stepper::Mcf(f) => f.step().map(drop),
             Stepper::Willmore(f) => f.step().map(drop),
+            Stepper::Energy(f) => f.step().map(drop),
         }
     }
 
@@ -465,6 +470,7 @@ impl Stepper {
         match self {
             Stepper::Mcf(f) => f.observe(),
             Stepper::Willmore(f) => f.observe(),
+            Stepper::Energy(f) => f.observe(),
         }
     }
 }
@@ -527,9 +533,20 @@ fn measure(stem: &Path, method: &str, reps: usize) -> Result<()> {
             }
             r
         }
-        "mcf_lu" | "mcf_bicgstab" | "willmore_lu" => {
+        "mcf_lu" | "mcf_bicgstab" | "willmore_lu" | "mcf_energy" | "willmore_energy" => {
             let setup = Instant::now();
             let mut stepper = match method {
+                "mcf_energy" | "willmore_energy" => {
+                    let kind = if method == "mcf_energy" {
+                        FlowKind::MeanCurvature
+                    } else {
+                        FlowKind::Willmore
+                    };
+                    let mut options = FlowOptions::new(kind, TAU);
+                    options.fit = opts;
+                    options.energy_tolerance = f64::INFINITY;
+                    Stepper::Energy(Box::new(Flow::new(mesh, options)?))
+                }
                 "mcf_lu" | "mcf_bicgstab" => {
                     let solver = if method == "mcf_lu" {
                         SolverKind::Lu
@@ -537,7 +554,7 @@ fn measure(stem: &Path, method: &str, reps: usize) -> Result<()> {
                         SolverKind::BiCgStab
                     };
                     Stepper::Mcf(
-                        MeanCurvatureFlow::new(mesh, TAU, Boundary::Free, &opts)?
+                        MeanCurvatureFlow::new(mesh, TAU, FixBoundary::None, &opts)?
                             .with_solver(solver),
                     )
                 }
@@ -546,7 +563,7 @@ fn measure(stem: &Path, method: &str, reps: usize) -> Result<()> {
                         mesh,
                         FourthOrderKind::Willmore,
                         TAU,
-                        FourthOrderBoundary::Free,
+                        FixBoundary::None,
                         &opts,
                     )?
                     .with_solver(SolverKind::Lu),

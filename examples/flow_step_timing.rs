@@ -2,12 +2,13 @@
 //! `cargo bench --bench flow_step`, which covers the sizes criterion can sample in minutes).
 //!
 //! ```text
-//! /usr/bin/time -v cargo run --release --example flow_step_timing -- LEVEL mcf|willmore lu|bicgstab [STEPS]
+//! /usr/bin/time -v cargo run --release --example flow_step_timing -- LEVEL mcf|willmore|sd energy|lu|bicgstab [STEPS]
 //! ```
-//! prints the set-up time and the time of each step (operator refresh plus solve) at τ = 1e-3
-//! on the unit icosphere of the given level, with the solver's iterations and residual.
+//! prints the set-up time and the time of each step at τ = 1e-3 on the unit icosphere of the
+//! given level: `energy` is the default energy step (`docs/design.md` 4.1), `lu` and `bicgstab`
+//! the semi-implicit schemes with that solver (with its iterations and residual).
 
-use quadfit::flows::{Flow, FlowKind, FlowOptions, SolverKind};
+use quadfit::flows::{Flow, FlowKind, FlowOptions, SolverKind, Stepping};
 use quadfit::mesh::shapes::icosphere;
 use std::time::Instant;
 
@@ -16,21 +17,27 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let level: u32 = args.first().map_or(Ok(7), |a| a.parse())?;
     let kind = match args.get(1).map(String::as_str) {
         Some("willmore") => FlowKind::Willmore,
+        Some("sd") => FlowKind::SurfaceDiffusion,
         _ => FlowKind::MeanCurvature,
     };
-    let solver = match args.get(2).map(String::as_str) {
-        Some("lu") => SolverKind::Lu,
-        _ => SolverKind::BiCgStab,
+    let method = args.get(2).map_or("energy", String::as_str);
+    let solver = match method {
+        "lu" => Some(SolverKind::Lu),
+        "bicgstab" => Some(SolverKind::BiCgStab),
+        _ => None,
     };
     let steps: usize = args.get(3).map_or(Ok(3), |a| a.parse())?;
     let mesh = icosphere(level, 1.0);
     let n = mesh.vertex_count();
     let start = Instant::now();
     let mut options = FlowOptions::new(kind, 1e-3);
-    options.solver = Some(solver);
+    if solver.is_some() {
+        options.stepping = Stepping::SemiImplicit;
+        options.solver = solver;
+    }
     let mut flow = Flow::new(mesh, options)?;
     println!(
-        "{kind:?}, {solver:?}, {n} vertices: set-up {:.3} s",
+        "{kind:?}, {method}, {n} vertices: set-up {:.3} s",
         start.elapsed().as_secs_f64()
     );
     for _ in 0..steps {
@@ -38,11 +45,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         flow.step()?;
         let o = flow.observe();
         println!(
-            "step {}: {:.3} s, {} iterations, residual {:.1e}",
+            "step {}: {:.3} s, {} iterations, residual {:.1e}, energy {:.6e}, α {}",
             o.step,
             t.elapsed().as_secs_f64(),
             o.solver_iterations,
-            o.residual
+            o.residual,
+            o.energy,
+            o.step_length
         );
     }
     Ok(())

@@ -9,9 +9,12 @@
 //! `τ` halved and the step retried, down to a minimum `τ`; without adaptivity such a step is an
 //! error and the state stays at the last good one.
 
+use crate::boundary::fixed_vertices;
+pub use crate::boundary::FixBoundary;
 use crate::energy::{Helfrich, TotalCurvature, Willmore};
-use crate::fourth_order::{fixed_vertices, FourthOrderBoundary, FourthOrderFlow, FourthOrderKind};
-use crate::mcf::{Boundary, FlowError, MeanCurvatureFlow, StepReport};
+use crate::error::{FlowError, StepReport};
+use crate::fourth_order::{FourthOrderFlow, FourthOrderKind};
+use crate::mcf::MeanCurvatureFlow;
 use crate::minimizing::{EnergyFlow, LineSearch, Objective};
 use crate::observe::Observation;
 use crate::solver::SolverKind;
@@ -56,18 +59,6 @@ pub enum Stepping {
     /// [`crate::FourthOrderFlow`]; mean curvature, surface diffusion and Willmore only). Their
     /// steps amplify the modes on which the fitted Δ is not dissipative.
     SemiImplicit,
-}
-
-/// Which vertices are held fixed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum FixBoundary {
-    /// None.
-    #[default]
-    None,
-    /// Boundary vertices (C0).
-    C0,
-    /// Boundary vertices and their neighbours (C1).
-    C1,
 }
 
 /// What to restore after every step by a uniform scaling about the centroid.
@@ -347,12 +338,7 @@ impl Flow {
 /// The fixed vertices of a boundary option.
 fn fixed_mask(mesh: &TriMesh, fix: FixBoundary) -> Result<Vec<bool>, FlowError> {
     let conn = Connectivity::build(mesh)?;
-    let boundary = match fix {
-        FixBoundary::None => FourthOrderBoundary::Free,
-        FixBoundary::C0 => FourthOrderBoundary::FixedPositions,
-        FixBoundary::C1 => FourthOrderBoundary::FixedRing,
-    };
-    Ok(fixed_vertices(mesh, &conn, boundary))
+    Ok(fixed_vertices(mesh, &conn, fix))
 }
 
 /// The energy step of `options.kind` ([`crate::minimizing`]).
@@ -379,16 +365,7 @@ fn energy_stepper(mesh: TriMesh, options: &FlowOptions) -> Result<EnergyFlow, Fl
 fn semi_implicit_stepper(mesh: TriMesh, options: &FlowOptions) -> Result<Stepper, FlowError> {
     Ok(match options.kind {
         FlowKind::MeanCurvature => {
-            let boundary = match options.fix_boundary {
-                FixBoundary::None => Boundary::Free,
-                FixBoundary::C0 => Boundary::FixedPositions,
-                FixBoundary::C1 => {
-                    return Err(FlowError::Options(
-                        "the semi-implicit mean curvature flow has no C1 boundary".into(),
-                    ))
-                }
-            };
-            let f = MeanCurvatureFlow::new(mesh, options.tau, boundary, &options.fit)?;
+            let f = MeanCurvatureFlow::new(mesh, options.tau, options.fix_boundary, &options.fit)?;
             Stepper::Mcf(match options.solver {
                 Some(k) => f.with_solver(k),
                 None => f,
@@ -399,12 +376,8 @@ fn semi_implicit_stepper(mesh: TriMesh, options: &FlowOptions) -> Result<Stepper
                 FlowKind::Willmore => FourthOrderKind::Willmore,
                 _ => FourthOrderKind::SurfaceDiffusion,
             };
-            let boundary = match options.fix_boundary {
-                FixBoundary::None => FourthOrderBoundary::Free,
-                FixBoundary::C0 => FourthOrderBoundary::FixedPositions,
-                FixBoundary::C1 => FourthOrderBoundary::FixedRing,
-            };
-            let f = FourthOrderFlow::new(mesh, kind, options.tau, boundary, &options.fit)?;
+            let f =
+                FourthOrderFlow::new(mesh, kind, options.tau, options.fix_boundary, &options.fit)?;
             Stepper::Fourth(match options.solver {
                 Some(k) => f.with_solver(k),
                 None => f,

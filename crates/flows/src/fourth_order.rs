@@ -24,13 +24,15 @@
 //! 655 362 vertices, 87 s for the first step (with the symbolic analysis), 74 s per step after,
 //! peak RSS 12.3 GB — it fits this 24 GiB machine; 164k: 7.0 s and 2.4 GB.
 
-use crate::mcf::{diagonal_positions, FlowError, StepReport};
+use crate::boundary::{fixed_vertices, FixBoundary};
+use crate::error::{FlowError, StepReport};
+use crate::mcf::diagonal_positions;
 use crate::observe::Observation;
 use crate::product::SquarePattern;
 use crate::solver::{Solver, SolverKind};
 use crate::state::FlowState;
 use quadfit_assembly::CsrView;
-use quadfit_mesh::{Connectivity, TriMesh};
+use quadfit_mesh::TriMesh;
 use quadfit_stencil::FitOptions;
 use rayon::prelude::*;
 
@@ -41,18 +43,6 @@ pub enum FourthOrderKind {
     SurfaceDiffusion,
     /// `x_t = −[ΔH + 2H(H² − K)] n`: decreases `W = ∫ H² dA`.
     Willmore,
-}
-
-/// Fixed vertices of a fourth-order flow.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum FourthOrderBoundary {
-    /// Every vertex moves.
-    #[default]
-    Free,
-    /// Boundary vertices fixed (C0).
-    FixedPositions,
-    /// Boundary vertices and their neighbours fixed (C1: blending, hole filling).
-    FixedRing,
 }
 
 /// A fourth-order flow time stepper over a mesh with fixed connectivity.
@@ -66,36 +56,13 @@ pub struct FourthOrderFlow {
     solver: Solver,
 }
 
-/// Boundary vertices, plus their neighbours for C1.
-pub(crate) fn fixed_vertices(
-    mesh: &TriMesh,
-    conn: &Connectivity,
-    boundary: FourthOrderBoundary,
-) -> Vec<bool> {
-    let on_boundary = mesh.boundary_vertex_mask();
-    match boundary {
-        FourthOrderBoundary::Free => vec![false; mesh.vertex_count()],
-        FourthOrderBoundary::FixedPositions => on_boundary,
-        FourthOrderBoundary::FixedRing => (0..mesh.vertex_count())
-            .map(|v| {
-                on_boundary[v]
-                    || conn
-                        .one_ring(v)
-                        .neighbors()
-                        .iter()
-                        .any(|&j| on_boundary[j as usize])
-            })
-            .collect(),
-    }
-}
-
 impl FourthOrderFlow {
     /// Prepares the flow on `mesh` with time step `tau`.
     pub fn new(
         mesh: TriMesh,
         kind: FourthOrderKind,
         tau: f64,
-        boundary: FourthOrderBoundary,
+        boundary: FixBoundary,
         fit: &FitOptions,
     ) -> Result<Self, FlowError> {
         let mut state = FlowState::new(mesh, tau, fit)?;

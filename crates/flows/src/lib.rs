@@ -1,19 +1,30 @@
 //! # quadfit-flows
 //!
-//! Semi-implicit geometric flows on meshes with fixed connectivity, driven by the
-//! quadratic-fitting operators of `quadfit-assembly`: each step refreshes the operators on the
-//! current positions (values only, same pattern) and solves one sparse linear system, the
-//! symbolic factorization reused across steps ([`solver`]).
+//! Geometric flows on meshes with fixed connectivity, driven by the quadratic-fitting operators
+//! of `quadfit-assembly` (`docs/design.md`, section 4).
 //!
-//! Implemented: mean curvature flow `x_t = Δx = 2Hn` ([`MeanCurvatureFlow`]; closed meshes or
-//! fixed boundary positions, C0), surface diffusion `x_t = −(ΔH) n` and Willmore flow
-//! `x_t = −[ΔH + 2H(H² − K)] n` ([`FourthOrderFlow`], mixed form with `H` as unknown; free, C0
-//! or C1 boundaries), and the observers of every step ([`observe`]).
+//! The default is the **energy step** ([`minimizing`]): each time step minimises a quadratic
+//! model of `E_h(x^k + s n) + ½|s|²_G/τ` by one SPD sparse solve (Cholesky, [`cholesky`]) and
+//! backtracks on the true discrete energy `E_h`, with inverted faces and closing angles counting
+//! as infinite energy; an accepted step never raises `E_h`. Energies ([`energy`]):
+//! Willmore `∫H²`, Helfrich `∫(H − C)²`, total curvature `∫(k1² + k2²)` — their gradients are
+//! exact derivatives of the fitted `H` and `K` (`quadfit_stencil::MeshStencils::curvature_jacobian`)
+//! — and the area, stepped in the L² metric (mean curvature flow) or the H⁻¹ metric with the
+//! volume kept (surface diffusion). Each step is followed, inside the line search, by a tangential
+//! redistribution ([`tangential`]) that keeps the triangles from degenerating.
+//!
+//! The semi-implicit linear schemes of the first design — mean curvature flow
+//! `(I − τΔ)x' = x` ([`MeanCurvatureFlow`]) and the mixed fourth-order form ([`FourthOrderFlow`])
+//! — remain available ([`Stepping::SemiImplicit`]); their steps amplify the modes on which the
+//! fitted Δ is not dissipative (`tests/stability.rs`). [`Flow`] is the one front with the run
+//! options of `quadfit fair`; [`observe`] gives the per-step log.
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+mod boundary;
 pub mod cholesky;
 pub mod energy;
+mod error;
 mod flow;
 mod fourth_order;
 pub mod gram;
@@ -26,8 +37,9 @@ mod state;
 pub mod surface;
 pub mod tangential;
 
+pub use error::{FlowError, StepReport};
 pub use flow::{FixBoundary, Flow, FlowKind, FlowOptions, Preserve, Stepping};
-pub use fourth_order::{FourthOrderBoundary, FourthOrderFlow, FourthOrderKind};
-pub use mcf::{Boundary, FlowError, MeanCurvatureFlow, StepReport};
+pub use fourth_order::{FourthOrderFlow, FourthOrderKind};
+pub use mcf::MeanCurvatureFlow;
 pub use observe::Observation;
 pub use solver::{Solver, SolverKind};

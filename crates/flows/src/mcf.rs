@@ -7,99 +7,14 @@
 //! boundary moves with its fitted curvature) or fixed (C0: their rows become identity rows, so
 //! they stay bit-identical).
 
+use crate::boundary::FixBoundary;
+use crate::error::{FlowError, StepReport};
 use crate::observe::Observation;
-use crate::solver::{SolveError, Solver, SolverKind};
+use crate::solver::{Solver, SolverKind};
 use crate::state::FlowState;
 use quadfit_assembly::{CsrView, Operators};
-use quadfit_mesh::{MeshError, TopologyError, TriMesh};
+use quadfit_mesh::TriMesh;
 use quadfit_stencil::FitOptions;
-use thiserror::Error;
-
-/// How boundary vertices are treated.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Boundary {
-    /// Every vertex moves (closed meshes; on open meshes the boundary moves too).
-    #[default]
-    Free,
-    /// Boundary vertices keep their positions (C0).
-    FixedPositions,
-}
-
-/// Why a flow could not start or a step failed. After a failed step the flow keeps the last
-/// good state.
-#[derive(Debug, Clone, PartialEq, Error)]
-pub enum FlowError {
-    /// The time step is not a positive finite number.
-    #[error("the time step must be positive and finite, got {0}")]
-    TimeStep(f64),
-    /// The mesh's one-rings cannot be ordered.
-    #[error("cannot build connectivity: {0}")]
-    Topology(#[from] TopologyError),
-    /// The linear solve of a step failed.
-    #[error("step {step}: {source}")]
-    Solve {
-        /// The step that failed.
-        step: usize,
-        /// What failed.
-        source: SolveError,
-    },
-    /// A step produced non-finite positions.
-    #[error("step {step}: the new positions are not finite (the flow diverged)")]
-    NonFinite {
-        /// The step that failed.
-        step: usize,
-    },
-    /// The input mesh has faces of zero area: every step would be rejected as degenerate.
-    #[error(
-        "the input has {count} zero-area faces (first: face {first}); no step could pass the check for degenerate faces"
-    )]
-    DegenerateInput {
-        /// Number of zero-area faces.
-        count: usize,
-        /// The first one.
-        first: usize,
-    },
-    /// The flow options do not fit the mesh (e.g. preserving volume of an open mesh).
-    #[error("{0}")]
-    Options(String),
-    /// A step was rejected (inverted faces, energy increase) and adaptive stepping could not
-    /// rescue it.
-    #[error("step {step} rejected: {reason}")]
-    Rejected {
-        /// The step.
-        step: usize,
-        /// Why.
-        reason: String,
-    },
-    /// An energy step found no step length that lowers the energy without inverting a face
-    /// (`crate::minimizing`); the state is the last good one.
-    #[error("step {step} cannot make progress: {reason}")]
-    Stalled {
-        /// The step.
-        step: usize,
-        /// Why.
-        reason: String,
-    },
-    /// Internal: positions were rejected by the mesh.
-    #[error("step {step}: {source}")]
-    Mesh {
-        /// The step that failed.
-        step: usize,
-        /// The mesh error.
-        source: MeshError,
-    },
-}
-
-/// What one step did.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct StepReport {
-    /// The step just completed (1-based).
-    pub step: usize,
-    /// Flow time after the step.
-    pub time: f64,
-    /// Relative residual of the solve.
-    pub residual: f64,
-}
 
 /// A mean-curvature-flow time stepper over a mesh with fixed connectivity.
 #[derive(Debug)]
@@ -117,12 +32,18 @@ impl MeanCurvatureFlow {
     pub fn new(
         mesh: TriMesh,
         tau: f64,
-        boundary: Boundary,
+        boundary: FixBoundary,
         fit: &FitOptions,
     ) -> Result<Self, FlowError> {
         let mut state = FlowState::new(mesh, tau, fit)?;
-        if boundary == Boundary::FixedPositions {
-            state.fixed = state.mesh.boundary_vertex_mask();
+        match boundary {
+            FixBoundary::None => {}
+            FixBoundary::C0 => state.fixed = state.mesh.boundary_vertex_mask(),
+            FixBoundary::C1 => {
+                return Err(FlowError::Options(
+                    "the semi-implicit mean curvature flow has no C1 boundary".into(),
+                ))
+            }
         }
         let diagonal = diagonal_positions(state.ops.laplace());
         let nnz = state.ops.laplace().nnz();

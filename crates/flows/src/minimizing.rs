@@ -41,8 +41,9 @@
 
 use crate::cholesky::CholeskySolver;
 use crate::energy::{psd_part, Energy};
+use crate::error::{FlowError, StepReport};
 use crate::gram::GramPattern;
-use crate::mcf::{diagonal_positions, FlowError, StepReport};
+use crate::mcf::diagonal_positions;
 use crate::observe::barycentric_areas;
 use crate::product::SquarePattern;
 use crate::state::FlowState;
@@ -109,7 +110,7 @@ const ARMIJO: f64 = 1e-4;
 /// an inverted face: the guard keeps slivers from closing, not good angles from changing.
 const ANGLE_GUARD: f64 = 0.9;
 /// See [`ANGLE_GUARD`] (degrees).
-const GUARDED_ANGLE: f64 = 15.0;
+const GUARDED_ANGLE: f64 = 20.0;
 /// Step-length halvings before a step is declared stalled.
 const MAX_HALVINGS: usize = 40;
 
@@ -417,7 +418,7 @@ impl EnergyFlow {
         for k in 0..=halvings {
             let mut y = displaced(&base, s, d, alpha);
             if let Some(r) = smoothing {
-                y = self.redistributed(y, d, r, reference);
+                y = self.redistributed(y, r, reference);
             }
             match self.evaluate(y, reference) {
                 Ok((m, e)) if e <= before + ARMIJO * alpha * slope => {
@@ -439,21 +440,25 @@ impl EnergyFlow {
         }
     }
 
-    /// `y` after `r.sweeps` sweeps of tangential redistribution ([`crate::tangential`]),
-    /// normals `d` normalized, orientations kept w.r.t. `reference`.
+    /// `y` after `r.sweeps` sweeps of tangential redistribution ([`crate::tangential`]) in the
+    /// tangent planes of `y` itself (area-weighted vertex normals of the displaced mesh; those of
+    /// `x^k` would move vertices off the surface where the normal step turned it), orientations
+    /// kept w.r.t. `reference`.
     fn redistributed(
         &self,
         mut y: Vec<[f64; 3]>,
-        d: &[[f64; 3]],
         r: Redistribution,
         reference: &[Vec3],
     ) -> Vec<[f64; 3]> {
-        let normals: Vec<[f64; 3]> = d
-            .iter()
-            .map(|n| Vec3::from(*n).normalized().map_or([0.0; 3], Into::into))
-            .collect();
         let moving: Vec<bool> = self.state.fixed.iter().map(|f| !f).collect();
         for _ in 0..r.sweeps {
+            let Ok(displaced) = TriMesh::new(y.clone(), self.state.mesh.faces().to_vec()) else {
+                return y;
+            };
+            let normals: Vec<[f64; 3]> = volume_gradient(&displaced)
+                .into_iter()
+                .map(|g| g.normalized().map_or([0.0; 3], Into::into))
+                .collect();
             let frame = SmoothingFrame {
                 faces: self.state.mesh.faces(),
                 conn: &self.state.conn,

@@ -1,7 +1,7 @@
 //! The state every flow stepper shares: mesh, connectivity, operators on the current positions,
 //! fixed vertices, time step and clock.
 
-use crate::mcf::{FlowError, StepReport};
+use crate::error::{FlowError, StepReport};
 use crate::observe::{observation, Observation};
 use quadfit_assembly::Operators;
 use quadfit_mesh::{Connectivity, TriMesh};

@@ -9,7 +9,8 @@
 //!
 //! (tangential umbrella smoothing, in the spirit of Zhang–Bajaj–Xu 2009's separate tangential
 //! step), one Gauss–Seidel sweep in vertex order, each vertex's move kept only where it inverts
-//! no face and does not lower the smallest angle around the vertex. To first order it moves
+//! no face, turns no incident face's normal by more than 30°, and does not lower the smallest
+//! angle around the vertex. To first order it moves
 //! points within the surface, so the shape does not change; it pulls a vertex away from the
 //! short edges of its slivers, so thin triangles recover instead of flipping. Boundary vertices
 //! and fixed vertices do not move; vertices without a normal neither.
@@ -36,6 +37,9 @@ impl Default for Redistribution {
         }
     }
 }
+
+/// Cosine of the largest turn of a face's normal one vertex move may cause (30°).
+const MAX_TURN_COSINE: f64 = 0.866_025_403_784_438_6;
 
 /// What a smoothing sweep works on: connectivity, directions and the orientation reference.
 #[derive(Clone, Copy)]
@@ -90,10 +94,26 @@ pub(crate) fn smooth_tangentially(
         let dn = d[0] * n[0] + d[1] * n[1] + d[2] * n[2];
         let old = positions[i];
         let before = vertex_faces.min_angle(positions, faces, i);
-        positions[i] = std::array::from_fn(|k| old[k] + relaxation * (d[k] - dn * n[k]));
-        let keeps_orientation = vertex_faces.faces(i).iter().all(|&f| {
+        let unit_normal = |positions: &[[f64; 3]], f: usize| {
             let p = faces[f].map(|v| Vec3::from(positions[v as usize]));
-            (p[1] - p[0]).cross(p[2] - p[0]).dot(reference[f]) > 0.0
+            (p[1] - p[0]).cross(p[2] - p[0]).normalized()
+        };
+        let turned: Vec<Option<Vec3>> = vertex_faces
+            .faces(i)
+            .iter()
+            .map(|&f| unit_normal(positions, f))
+            .collect();
+        positions[i] = std::array::from_fn(|k| old[k] + relaxation * (d[k] - dn * n[k]));
+        let keeps_orientation = vertex_faces.faces(i).iter().zip(&turned).all(|(&f, was)| {
+            let p = faces[f].map(|v| Vec3::from(positions[v as usize]));
+            let area = (p[1] - p[0]).cross(p[2] - p[0]);
+            // Tangential: the face keeps its orientation and does not turn by more than
+            // MAX_TURN (a larger turn folds the surface rather than sliding along it).
+            area.dot(reference[f]) > 0.0
+                && match (area.normalized(), was) {
+                    (Some(now), Some(was)) => now.dot(*was) >= MAX_TURN_COSINE,
+                    _ => false,
+                }
         });
         if keeps_orientation && vertex_faces.min_angle(positions, faces, i) >= before {
             moved += 1;

@@ -1,6 +1,6 @@
 //! Surface diffusion and Willmore flow on perturbed spheres, and C1 fairing of an open patch.
 
-use quadfit_flows::{FourthOrderBoundary, FourthOrderFlow, FourthOrderKind};
+use quadfit_flows::{FixBoundary, FourthOrderFlow, FourthOrderKind};
 use quadfit_mesh::shapes::{edge_length_stats, graph_grid, icosphere, GraphSurface, SplitMix64};
 use quadfit_mesh::TriMesh;
 use quadfit_stencil::FitOptions;
@@ -43,7 +43,7 @@ fn surface_diffusion_rounds_a_perturbed_sphere_at_constant_volume() {
         mesh,
         FourthOrderKind::SurfaceDiffusion,
         2e-3,
-        FourthOrderBoundary::Free,
+        FixBoundary::None,
         &FitOptions::default(),
     )
     .unwrap();
@@ -78,7 +78,7 @@ fn willmore_flow_decreases_the_energy_to_four_pi() {
         mesh,
         FourthOrderKind::Willmore,
         2e-3,
-        FourthOrderBoundary::Free,
+        FixBoundary::None,
         &FitOptions::default(),
     )
     .unwrap();
@@ -108,7 +108,7 @@ fn round_sphere_stays_round_under_willmore_flow() {
         mesh.clone(),
         FourthOrderKind::Willmore,
         1e-2,
-        FourthOrderBoundary::Free,
+        FixBoundary::None,
         &FitOptions::default(),
     )
     .unwrap();
@@ -135,7 +135,7 @@ fn c1_willmore_fairing_keeps_boundary_and_ring() {
         clean.clone(),
         FourthOrderKind::Willmore,
         1.0,
-        FourthOrderBoundary::FixedRing,
+        FixBoundary::C1,
         &FitOptions::default(),
     )
     .unwrap();
@@ -160,7 +160,7 @@ fn c1_willmore_fairing_keeps_boundary_and_ring() {
             m.clone(),
             FourthOrderKind::Willmore,
             tau,
-            FourthOrderBoundary::FixedRing,
+            FixBoundary::C1,
             &FitOptions::default(),
         )
         .unwrap();

@@ -1,6 +1,6 @@
 //! Mean curvature flow: the sphere's radius law, semi-implicit stability, fixed boundaries.
 
-use quadfit_flows::{Boundary, MeanCurvatureFlow};
+use quadfit_flows::{FixBoundary, MeanCurvatureFlow};
 use quadfit_mesh::shapes::{edge_length_stats, graph_grid, icosphere, GraphSurface, SplitMix64};
 use quadfit_mesh::TriMesh;
 use quadfit_stencil::FitOptions;
@@ -27,7 +27,7 @@ fn sphere_radius_follows_r_squared_minus_four_t() {
     let mut flow = MeanCurvatureFlow::new(
         icosphere(4, r0),
         tau,
-        Boundary::Free,
+        FixBoundary::None,
         &FitOptions::default(),
     )
     .unwrap();
@@ -64,7 +64,8 @@ fn semi_implicit_is_stable_where_explicit_euler_diverges() {
     let tau = 10.0 * h * h;
     let steps = 3;
     let mut flow =
-        MeanCurvatureFlow::new(mesh.clone(), tau, Boundary::Free, &FitOptions::default()).unwrap();
+        MeanCurvatureFlow::new(mesh.clone(), tau, FixBoundary::None, &FitOptions::default())
+            .unwrap();
     for _ in 0..steps {
         flow.step().unwrap();
     }
@@ -164,7 +165,7 @@ fn fixed_boundary_mcf_smooths_a_noisy_patch() {
         let mut flow = MeanCurvatureFlow::new(
             m.clone(),
             0.2 * h * h,
-            Boundary::FixedPositions,
+            FixBoundary::C0,
             &FitOptions::default(),
         )
         .unwrap();
@@ -195,7 +196,7 @@ fn bad_time_step_is_an_error() {
         assert!(MeanCurvatureFlow::new(
             icosphere(1, 1.0),
             tau,
-            Boundary::Free,
+            FixBoundary::None,
             &FitOptions::default()
         )
         .is_err());
