@@ -16,8 +16,9 @@
 //! 3. backtracking `α = 1, ½, ¼, …` until the Armijo condition
 //!    `E_h(x^k + α s* n) ≤ E_h(x^k) + 10⁻⁴ α gᵀs*` holds and no face inverts (an inverted face
 //!    counts as an infinite energy);
-//! 4. optional tangential redistribution ([`crate::tangential`]), kept only if the energy stays
-//!    at most halfway between `E_h(x^k)` and the value after step 3.
+//! 4. with tangential redistribution ([`crate::tangential`]) on, each length is tried first with
+//!    the displaced positions redistributed, then without; the first candidate that passes is
+//!    the step.
 //!
 //! Since `G/τ + B` is positive definite, `gᵀs* < 0` whenever `g ≠ 0`, so step 3 terminates and
 //! **an accepted step never raises `E_h`**; there is no explicit stiff term. When no step length
@@ -83,6 +84,7 @@ struct Model {
 struct Search {
     outcome: Result<(TriMesh, f64, f64), Vec<usize>>,
     evaluations: usize,
+    redistributed: bool,
 }
 
 /// Rounds of the active set: vertices of blocking faces are held and the model re-solved.
@@ -263,29 +265,9 @@ impl EnergyFlow {
             } else {
                 ROUND_HALVINGS
             };
-            // With redistribution, the candidates are redistributed too, so that the tangential
-            // motion can open the angles the normal motion closes; without it as the fallback.
-            let mut search = Search {
-                outcome: Err(Vec::new()),
-                evaluations: 0,
-            };
-            for smoothing in [self.redistribution, None] {
-                if smoothing.is_none() && self.redistribution.is_none() && search.evaluations > 0 {
-                    break;
-                }
-                let halvings = if smoothing.is_some() {
-                    ROUND_HALVINGS
-                } else {
-                    halvings
-                };
-                let attempt = self.line_search(&d, &s, slope, &reference, halvings, smoothing);
-                evaluations += attempt.evaluations;
-                redistributed = smoothing.is_some();
-                search = attempt;
-                if search.outcome.is_ok() {
-                    break;
-                }
-            }
+            let search = self.line_search(&d, &s, slope, &reference, halvings);
+            evaluations += search.evaluations;
+            redistributed = search.redistributed;
             match search.outcome {
                 Ok(found) => {
                     accepted = Some(found);
@@ -401,7 +383,8 @@ impl EnergyFlow {
         Ok((s, slope, residual))
     }
 
-    /// Backtracking from `α = 1` on the true energy (module docs, item 3).
+    /// Backtracking from `α = 1` on the true energy (module docs, items 3–4): at each length the
+    /// redistributed candidate first (when redistribution is on), then the plain normal step.
     fn line_search(
         &mut self,
         d: &[[f64; 3]],
@@ -409,26 +392,32 @@ impl EnergyFlow {
         slope: f64,
         reference: &[Vec3],
         halvings: usize,
-        smoothing: Option<Redistribution>,
     ) -> Search {
         let before = self.energy;
         let base = self.state.mesh.positions().to_vec();
         let mut alpha = 1.0;
         let mut violating = Vec::new();
-        for k in 0..=halvings {
-            let mut y = displaced(&base, s, d, alpha);
-            if let Some(r) = smoothing {
-                y = self.redistributed(y, r, reference);
-            }
-            match self.evaluate(y, reference) {
-                Ok((m, e)) if e <= before + ARMIJO * alpha * slope => {
-                    return Search {
-                        outcome: Ok((m, e, alpha)),
-                        evaluations: k + 1,
+        let mut evaluations = 0;
+        for _ in 0..=halvings {
+            let y = displaced(&base, s, d, alpha);
+            let smoothed = self
+                .redistribution
+                .map(|r| self.redistributed(y.clone(), r, reference));
+            for (candidate, redistributed) in
+                smoothed.map(|z| (z, true)).into_iter().chain([(y, false)])
+            {
+                evaluations += 1;
+                match self.evaluate(candidate, reference) {
+                    Ok((m, e)) if e <= before + ARMIJO * alpha * slope => {
+                        return Search {
+                            outcome: Ok((m, e, alpha)),
+                            evaluations,
+                            redistributed,
+                        }
                     }
+                    Ok(_) => {}
+                    Err(faces) => violating.extend(faces),
                 }
-                Ok(_) => {}
-                Err(faces) => violating.extend(faces),
             }
             alpha *= 0.5;
         }
@@ -436,7 +425,8 @@ impl EnergyFlow {
         violating.dedup();
         Search {
             outcome: Err(violating),
-            evaluations: halvings + 1,
+            evaluations,
+            redistributed: false,
         }
     }
 

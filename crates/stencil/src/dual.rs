@@ -1,5 +1,5 @@
-//! Forward-mode dual numbers `a + b ε` (`ε² = 0`) and the small real-number trait the
-//! differentiated fit ([`crate::jacobian`]) is written against.
+//! Forward-mode dual numbers `a + Σ_l b_l ε_l` (`ε_l ε_m = 0`) and the small real-number trait
+//! the differentiated fit ([`crate::jacobian`]) is written against.
 //!
 //! Evaluating a function `f` built from `+ − × ÷`, `sqrt`, `sin`, `cos` and `atan2` at
 //! `x + ε d` gives `f(x) + ε f'(x)·d` exactly (to rounding): no step size, no cancellation.
@@ -52,83 +52,99 @@ impl Real for f64 {
     }
 }
 
-/// `v + d ε`: a value and its derivative along one direction.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub(crate) struct Dual {
+/// `v + Σ_l d_l ε_l`: a value and its derivatives along `N` directions at once (the value part
+/// is computed once for all of them).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct DualN<const N: usize> {
     /// Value.
     pub v: f64,
-    /// Derivative.
-    pub d: f64,
+    /// Derivatives.
+    pub d: [f64; N],
 }
 
-impl Dual {
-    /// `v + d ε`.
-    pub fn new(v: f64, d: f64) -> Self {
-        Self { v, d }
+impl<const N: usize> DualN<N> {
+    fn map(self, v: f64, f: f64) -> Self {
+        // Chain rule with derivative factor f: (v, f·d).
+        Self {
+            v,
+            d: self.d.map(|x| f * x),
+        }
     }
 }
 
-impl Add for Dual {
+impl<const N: usize> Add for DualN<N> {
     type Output = Self;
     fn add(self, o: Self) -> Self {
-        Self::new(self.v + o.v, self.d + o.d)
+        Self {
+            v: self.v + o.v,
+            d: std::array::from_fn(|l| self.d[l] + o.d[l]),
+        }
     }
 }
-impl Sub for Dual {
+impl<const N: usize> Sub for DualN<N> {
     type Output = Self;
     fn sub(self, o: Self) -> Self {
-        Self::new(self.v - o.v, self.d - o.d)
+        Self {
+            v: self.v - o.v,
+            d: std::array::from_fn(|l| self.d[l] - o.d[l]),
+        }
     }
 }
-impl Mul for Dual {
+impl<const N: usize> Mul for DualN<N> {
     type Output = Self;
     fn mul(self, o: Self) -> Self {
-        Self::new(self.v * o.v, self.d * o.v + self.v * o.d)
+        Self {
+            v: self.v * o.v,
+            d: std::array::from_fn(|l| self.d[l] * o.v + self.v * o.d[l]),
+        }
     }
 }
-impl Div for Dual {
+impl<const N: usize> Div for DualN<N> {
     type Output = Self;
     fn div(self, o: Self) -> Self {
         let q = self.v / o.v;
-        Self::new(q, (self.d - q * o.d) / o.v)
+        let inv = 1.0 / o.v;
+        Self {
+            v: q,
+            d: std::array::from_fn(|l| (self.d[l] - q * o.d[l]) * inv),
+        }
     }
 }
-impl Neg for Dual {
+impl<const N: usize> Neg for DualN<N> {
     type Output = Self;
     fn neg(self) -> Self {
-        Self::new(-self.v, -self.d)
+        self.map(-self.v, -1.0)
     }
 }
 
-impl Real for Dual {
+impl<const N: usize> Real for DualN<N> {
     fn constant(x: f64) -> Self {
-        Self::new(x, 0.0)
+        Self { v: x, d: [0.0; N] }
     }
     fn value(self) -> f64 {
         self.v
     }
     fn sqrt(self) -> Self {
         let r = self.v.sqrt();
-        // d√x = dx / (2√x); a zero value has no derivative (only reached for zero vectors,
-        // which the fit never normalizes).
-        let d = if r > 0.0 { self.d / (2.0 * r) } else { 0.0 };
-        Self::new(r, d)
+        self.map(r, if r > 0.0 { 0.5 / r } else { 0.0 })
     }
     fn sin(self) -> Self {
-        Self::new(self.v.sin(), self.d * self.v.cos())
+        self.map(self.v.sin(), self.v.cos())
     }
     fn cos(self) -> Self {
-        Self::new(self.v.cos(), -self.d * self.v.sin())
+        self.map(self.v.cos(), -self.v.sin())
     }
     fn atan2(self, x: Self) -> Self {
-        // d atan2(y, x) = (x dy − y dx) / (x² + y²).
         let r2 = self.v * self.v + x.v * x.v;
-        let d = if r2 > 0.0 {
-            (x.v * self.d - self.v * x.d) / r2
+        let (a, b) = if r2 > 0.0 {
+            (x.v / r2, -self.v / r2)
         } else {
-            0.0
+            (0.0, 0.0)
         };
-        Self::new(self.v.atan2(x.v), d)
+        Self {
+            v: self.v.atan2(x.v),
+            d: std::array::from_fn(|l| a * self.d[l] + b * x.d[l]),
+        }
     }
 }
 
@@ -173,14 +189,36 @@ mod tests {
 
     #[test]
     fn derivatives_match_central_differences() {
+        type D = DualN<1>;
         let x = 0.7;
-        let t = Dual::new(x, 1.0);
-        let f = |t: Dual| (t * t + Dual::constant(1.0)).sqrt() / t.sin() - t.cos() * t;
+        let t = D { v: x, d: [1.0] };
+        let f = |t: D| (t * t + D::constant(1.0)).sqrt() / t.sin() - t.cos() * t;
         let g = |x: f64| (x * x + 1.0).sqrt() / x.sin() - x.cos() * x;
-        assert!((f(t).d - numeric(g, x)).abs() < 1e-8);
+        assert!((f(t).d[0] - numeric(g, x)).abs() < 1e-8);
         assert_eq!(f(t).v, g(x));
-        let a = |t: Dual| t.atan2(Dual::constant(0.3) - t);
+        let a = |t: D| t.atan2(D::constant(0.3) - t);
         let b = |x: f64| x.atan2(0.3 - x);
-        assert!((a(t).d - numeric(b, x)).abs() < 1e-8);
+        assert!((a(t).d[0] - numeric(b, x)).abs() < 1e-8);
+    }
+
+    #[test]
+    fn lanes_carry_independent_directions() {
+        // f(x, y) = sqrt(x² + y) · sin(x) / atan2(y, x): lane 0 is ∂/∂x, lane 1 is ∂/∂y.
+        let f = |x: DualN<2>, y: DualN<2>| (x * x + y).sqrt() * x.sin() / y.atan2(x) - x.cos();
+        let g = |x: f64, y: f64| (x * x + y).sqrt() * x.sin() / y.atan2(x) - x.cos();
+        let (x0, y0) = (0.7, 1.3);
+        let r = f(
+            DualN {
+                v: x0,
+                d: [1.0, 0.0],
+            },
+            DualN {
+                v: y0,
+                d: [0.0, 1.0],
+            },
+        );
+        assert_eq!(r.v, g(x0, y0));
+        assert!((r.d[0] - numeric(|x| g(x, y0), x0)).abs() < 1e-8);
+        assert!((r.d[1] - numeric(|y| g(x0, y), y0)).abs() < 1e-8);
     }
 }

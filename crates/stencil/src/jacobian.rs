@@ -12,8 +12,9 @@
 //!
 //! which equal `½ nᵀ Σ_j w^Δ_j x_j` and `½ nᵀ Σ_j w^□_j x_j` (3.7): Δ and □ of the fitted surface
 //! applied to its own coordinates give `2Hn` and `2Kn`. [`MeshStencils::curvature_jacobian`]
-//! differentiates this function by forward-mode dual numbers ([`crate::dual`]): for each stencil
-//! point `j` of vertex `i`, one evaluation with `x_j + ε d_j` gives `∂H_i/∂s_j` and `∂K_i/∂s_j`
+//! differentiates this function by forward-mode dual numbers ([`crate::dual`]): seeding stencil
+//! point `j` of vertex `i` with `x_j + ε d_j` gives `∂H_i/∂s_j` and `∂K_i/∂s_j` (eight points per
+//! evaluation, one derivative lane each)
 //! for the displacement `x_j ← x_j + s_j d_j` (the flows use `d_j` = the normal of `j`).
 //! The scale `h` only scales the basis (Remark 3.1), which leaves a full-rank fit unchanged, so it
 //! is held constant.
@@ -22,7 +23,7 @@
 //! this sense; there the derivative is a central difference of the fit (step `1e-6 h`), and the
 //! count of such vertices is reported. Unfitted vertices have `H = K = 0` and zero derivatives.
 
-use crate::dual::{cross, dot, norm, scale, sub, Dual, Real};
+use crate::dual::{cross, dot, norm, scale, sub, DualN, Real};
 use crate::mesh_pass::{two_ring, MeshStencils};
 use crate::parametrization::COINCIDENT_RELATIVE;
 use crate::vertex::{fit_planned, FitPlan, FitScratch, Neighborhood, WeightSlices};
@@ -253,19 +254,34 @@ fn fitted_curvature<T: Real>(s: &OrderedStencil, x: &[[T; 3]], h: f64) -> Option
     Some((mean, gauss))
 }
 
-/// `(∂H/∂s_k, ∂K/∂s_k)` for every stencil point `k` of one vertex (fit order), by dual numbers;
-/// `None` when the fit is not smooth there (module docs).
+/// Directions per evaluation of the fit (lanes of [`DualN`]).
+const LANES: usize = 8;
+
+/// `(∂H/∂s_k, ∂K/∂s_k)` for every stencil point `k` of one vertex (fit order), by dual numbers,
+/// `LANES` points per evaluation; `None` when the fit is not smooth there (module docs).
 fn dual_derivatives(s: &OrderedStencil, directions: &[[f64; 3]]) -> Option<Vec<(f64, f64)>> {
     let h = s.radius();
-    let base: Vec<[Dual; 3]> = s.points.iter().map(|p| p.map(Dual::constant)).collect();
-    let mut x = base.clone();
     let mut out = Vec::with_capacity(s.ids.len());
-    for (k, &j) in s.ids.iter().enumerate() {
-        let d = directions[j as usize];
-        x[k] = [0, 1, 2].map(|c| Dual::new(s.points[k][c], d[c]));
+    for first in (0..s.ids.len()).step_by(LANES) {
+        let x: Vec<[DualN<LANES>; 3]> = s
+            .points
+            .iter()
+            .enumerate()
+            .map(|(k, p)| {
+                let lane = k.wrapping_sub(first);
+                let d = directions[s.ids[k] as usize];
+                std::array::from_fn(|c| {
+                    let mut v = DualN::constant(p[c]);
+                    if lane < LANES {
+                        v.d[lane] = d[c];
+                    }
+                    v
+                })
+            })
+            .collect();
         let (mean, gauss) = fitted_curvature(s, &x, h)?;
-        out.push((mean.d, gauss.d));
-        x[k] = base[k];
+        let count = LANES.min(s.ids.len() - first);
+        out.extend((0..count).map(|l| (mean.d[l], gauss.d[l])));
     }
     Some(out)
 }
