@@ -118,17 +118,79 @@ impl FlowOptions {
     }
 }
 
-#[derive(Debug)]
-enum Stepper {
-    Mcf(MeanCurvatureFlow),
-    Fourth(FourthOrderFlow),
-    Energy(Box<EnergyFlow>),
+/// What [`Flow`] needs of a time stepper: one step, the shared state, and the energy the step
+/// decreases. Implemented by the energy step and the two semi-implicit schemes.
+pub(crate) trait Stepper: std::fmt::Debug + Send {
+    /// One step; on error the state is unchanged.
+    fn step(&mut self) -> Result<StepReport, FlowError>;
+    /// The shared state.
+    fn state(&self) -> &FlowState;
+    /// The shared state, to restore or rescale it.
+    fn state_mut(&mut self) -> &mut FlowState;
+    /// The energy the stepper decreases, on the current state.
+    fn energy(&self, kind: FlowKind) -> f64 {
+        match kind {
+            FlowKind::Willmore => self.state().observe().willmore_energy,
+            _ => self.state().mesh.area(),
+        }
+    }
+    /// To be called after the state was changed from outside (restore, rescaling).
+    fn sync(&mut self) {}
+    /// The last step's line search, for steppers that have one.
+    fn line_search(&self) -> Option<LineSearch> {
+        None
+    }
+}
+
+impl Stepper for MeanCurvatureFlow {
+    fn step(&mut self) -> Result<StepReport, FlowError> {
+        MeanCurvatureFlow::step(self)
+    }
+    fn state(&self) -> &FlowState {
+        MeanCurvatureFlow::state(self)
+    }
+    fn state_mut(&mut self) -> &mut FlowState {
+        MeanCurvatureFlow::state_mut(self)
+    }
+}
+
+impl Stepper for FourthOrderFlow {
+    fn step(&mut self) -> Result<StepReport, FlowError> {
+        FourthOrderFlow::step(self)
+    }
+    fn state(&self) -> &FlowState {
+        FourthOrderFlow::state(self)
+    }
+    fn state_mut(&mut self) -> &mut FlowState {
+        FourthOrderFlow::state_mut(self)
+    }
+}
+
+impl Stepper for EnergyFlow {
+    fn step(&mut self) -> Result<StepReport, FlowError> {
+        EnergyFlow::step(self)
+    }
+    fn state(&self) -> &FlowState {
+        EnergyFlow::state(self)
+    }
+    fn state_mut(&mut self) -> &mut FlowState {
+        EnergyFlow::state_mut(self)
+    }
+    fn energy(&self, _kind: FlowKind) -> f64 {
+        EnergyFlow::energy(self)
+    }
+    fn sync(&mut self) {
+        self.sync_energy();
+    }
+    fn line_search(&self) -> Option<LineSearch> {
+        Some(self.last_line_search())
+    }
 }
 
 /// A flow with its run options (see the module docs).
 #[derive(Debug)]
 pub struct Flow {
-    stepper: Stepper,
+    stepper: Box<dyn Stepper>,
     options: FlowOptions,
     reference: Option<f64>,
     halvings: usize,
@@ -176,7 +238,7 @@ impl Flow {
             Some(Preserve::Area) => Some(mesh.area()),
         };
         let stepper = match options.stepping {
-            Stepping::Energy => Stepper::Energy(Box::new(energy_stepper(mesh, &options)?)),
+            Stepping::Energy => Box::new(energy_stepper(mesh, &options)?),
             Stepping::SemiImplicit => semi_implicit_stepper(mesh, &options)?,
         };
         Ok(Self {
@@ -188,19 +250,11 @@ impl Flow {
     }
 
     fn state(&self) -> &FlowState {
-        match &self.stepper {
-            Stepper::Mcf(f) => f.state(),
-            Stepper::Fourth(f) => f.state(),
-            Stepper::Energy(f) => f.state(),
-        }
+        self.stepper.state()
     }
 
     fn state_mut(&mut self) -> &mut FlowState {
-        match &mut self.stepper {
-            Stepper::Mcf(f) => f.state_mut(),
-            Stepper::Fourth(f) => f.state_mut(),
-            Stepper::Energy(f) => f.state_mut(),
-        }
+        self.stepper.state_mut()
     }
 
     /// The current mesh.
@@ -236,27 +290,18 @@ impl Flow {
 
     /// The last energy step's line search (`None` for the semi-implicit schemes).
     pub fn last_line_search(&self) -> Option<LineSearch> {
-        match &self.stepper {
-            Stepper::Energy(f) => Some(f.last_line_search()),
-            _ => None,
-        }
+        self.stepper.line_search()
     }
 
     /// The energy the flow decreases: the energy step's `E_h`; for the semi-implicit schemes
     /// `∫H² dA` for Willmore flow and the area otherwise.
     pub fn energy(&self) -> f64 {
-        match &self.stepper {
-            Stepper::Energy(f) => f.energy(),
-            _ if self.options.kind == FlowKind::Willmore => self.state().observe().willmore_energy,
-            _ => self.mesh().area(),
-        }
+        self.stepper.energy(self.options.kind)
     }
 
     /// Recomputes the energy step's cached energy after the state changed from outside.
     fn sync_energy(&mut self) {
-        if let Stepper::Energy(f) = &mut self.stepper {
-            f.sync_energy();
-        }
+        self.stepper.sync();
     }
 
     /// One step with the run options (see the module docs).
@@ -265,11 +310,7 @@ impl Flow {
             let snapshot = self.state().snapshot();
             let before = self.energy();
             let normals = face_normals(self.mesh());
-            let attempt = match &mut self.stepper {
-                Stepper::Mcf(f) => f.step(),
-                Stepper::Fourth(f) => f.step(),
-                Stepper::Energy(f) => f.step(),
-            };
+            let attempt = self.stepper.step();
             let problem = match attempt {
                 Err(e) => Some(e),
                 Ok(report) => match self.check_and_rescale(report.step, before, &normals) {
@@ -362,11 +403,14 @@ fn energy_stepper(mesh: TriMesh, options: &FlowOptions) -> Result<EnergyFlow, Fl
 }
 
 /// The semi-implicit scheme of `options.kind`.
-fn semi_implicit_stepper(mesh: TriMesh, options: &FlowOptions) -> Result<Stepper, FlowError> {
+fn semi_implicit_stepper(
+    mesh: TriMesh,
+    options: &FlowOptions,
+) -> Result<Box<dyn Stepper>, FlowError> {
     Ok(match options.kind {
         FlowKind::MeanCurvature => {
             let f = MeanCurvatureFlow::new(mesh, options.tau, options.fix_boundary, &options.fit)?;
-            Stepper::Mcf(match options.solver {
+            Box::new(match options.solver {
                 Some(k) => f.with_solver(k),
                 None => f,
             })
@@ -378,7 +422,7 @@ fn semi_implicit_stepper(mesh: TriMesh, options: &FlowOptions) -> Result<Stepper
             };
             let f =
                 FourthOrderFlow::new(mesh, kind, options.tau, options.fix_boundary, &options.fit)?;
-            Stepper::Fourth(match options.solver {
+            Box::new(match options.solver {
                 Some(k) => f.with_solver(k),
                 None => f,
             })

@@ -92,6 +92,8 @@ impl<const N: usize> Sub for DualN<N> {
 }
 impl<const N: usize> Mul for DualN<N> {
     type Output = Self;
+    // The product rule: the derivative of a product is a sum.
+    #[allow(clippy::suspicious_arithmetic_impl)]
     fn mul(self, o: Self) -> Self {
         Self {
             v: self.v * o.v,
