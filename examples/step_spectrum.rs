@@ -62,7 +62,9 @@ fn dominant(n: usize, iterations: usize, mut step: impl FnMut(&[f64]) -> Vec<f64
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let path = args.first().ok_or("usage: step_spectrum MESH [TAU_OVER_H2] [ITERATIONS]")?;
+    let path = args
+        .first()
+        .ok_or("usage: step_spectrum MESH [TAU_OVER_H2] [ITERATIONS]")?;
     let ratio: f64 = args.get(1).map_or(Ok(10.0), |a| a.parse())?;
     let iterations: usize = args.get(2).map_or(Ok(200), |a| a.parse())?;
     let mesh = read_path(path)?.mesh;
@@ -108,7 +110,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let energy = dominant(n, iterations, |d| {
         let s: Vec<f64> = d.iter().map(|x| eps * x).collect();
         let ms: Vec<f64> = s.iter().map(|x| -x).collect();
-        let (gp, gm) = (gradient(&mesh, &normals, &s), gradient(&mesh, &normals, &ms));
+        let (gp, gm) = (
+            gradient(&mesh, &normals, &s),
+            gradient(&mesh, &normals, &ms),
+        );
         let hd: Vec<f64> = (0..n)
             .map(|j| {
                 if fixed[j] {

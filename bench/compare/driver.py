@@ -42,6 +42,8 @@ QUADFIT_JOBS = [
     ("mcf_lu", {}),
     ("mcf_bicgstab", {}),
     ("willmore_lu", {}),
+    ("mcf_energy", {}),
+    ("willmore_energy", {}),
 ]
 PEER_JOBS = ["cotmatrix", "massmatrix", "gaussian_curvature", "principal_curvature",
              "mcf_cholmod", "mcf_cg"]

@@ -26,6 +26,8 @@ QUADFIT_LABELS = {
     "mcf_lu": "MCF step, LU",
     "mcf_bicgstab": "MCF step, BiCGStab-ILU(1)",
     "willmore_lu": "Willmore step, LU",
+    "mcf_energy": "MCF energy step (default)",
+    "willmore_energy": "Willmore energy step (default)",
 }
 PEER_LABELS = {
     "cotmatrix": "libigl cotmatrix",
@@ -290,6 +292,7 @@ def ratio_tables(res):
          [("libigl", "principal_curvature")]),
         ("curvature pass / (cotmatrix + massmatrix + gaussian_curvature)", [("quadfit", "curvature")],
          [("libigl", "cotmatrix"), ("libigl", "massmatrix"), ("libigl", "gaussian_curvature")]),
+        ("MCF energy step / CHOLMOD step", [("quadfit", "mcf_energy")], [("cholmod", "mcf_cholmod")]),
         ("MCF step BiCGStab / CHOLMOD step", [("quadfit", "mcf_bicgstab")], [("cholmod", "mcf_cholmod")]),
         ("MCF step LU / CHOLMOD step", [("quadfit", "mcf_lu")], [("cholmod", "mcf_cholmod")]),
         ("MCF step BiCGStab / SciPy CG step", [("quadfit", "mcf_bicgstab")], [("scipy", "mcf_cg")]),
@@ -339,6 +342,7 @@ def solver_details(res):
     for m in res.meshes:
         name = m["name"]
         for tool, method in (("quadfit", "mcf_lu"), ("quadfit", "mcf_bicgstab"), ("quadfit", "willmore_lu"),
+                             ("quadfit", "mcf_energy"), ("quadfit", "willmore_energy"),
                              ("cholmod", "mcf_cholmod"), ("scipy", "mcf_cg")):
             rs = [r for r in res.get(name, tool, method) if not r.get("error") and not r.get("skipped")]
             if not rs:
@@ -428,11 +432,25 @@ def targets(res):
                    f"{fmt_s(q)} s vs CHOLMOD {fmt_s(ch)} s (ratio {fmt_r(r1)}, target ≤ 0.3) and CG {fmt_s(cg)} s "
                    f"(ratio {fmt_r(r2)}, target ≤ 1.0); quadfit LU {fmt_s(ql)} s (ratios {fmt_r(ratio(ql, ch))}, "
                    f"{fmt_r(ratio(ql, cg))}){where(big, 'icosphere8')}")
+    # 3b, 5: the energy steps (issue 11, item 6)
+    if big:
+        qe = med(res, big["name"], "quadfit", "mcf_energy")
+        ch = med(res, big["name"], "cholmod", "mcf_cholmod")
+        r = ratio(qe, ch)
+        out.append(f"3b. MCF energy step (the default of `fair`) ≤ 0.3 × CHOLMOD cotangent step (655k): "
+                   f"{verdict(None if r is None else r <= 0.3)} — {fmt_s(qe)} s vs {fmt_s(ch)} s "
+                   f"(ratio {fmt_r(r)}){where(big, 'icosphere8')}")
+        we = med(res, big["name"], "quadfit", "willmore_energy")
+        peak = res.peak_rss(big["name"], "quadfit", "willmore_energy")
+        rss = None if not peak else peak / 1e9
+        ok = None if we is None or not rss else (we <= 10 and rss <= 3)
+        out.append(f"5. Willmore energy step ≤ 10 s and ≤ 3 GB (655k): {verdict(ok)} — {fmt_s(we)} s, "
+                   f"peak {'n/a' if not rss else f'{rss:.2f} GB'}{where(big, 'icosphere8')}")
     # 4
     if len(icos) >= 2:
         parts, passes_ok = [], True
         for method in ("connectivity", "assemble_scalar", "assemble", "curvature", "mcf_bicgstab", "mcf_lu",
-                       "willmore_lu"):
+                       "willmore_lu", "mcf_energy", "willmore_energy"):
             per = [(m["vertices"], med(res, m["name"], "quadfit", method)) for m in icos]
             per = [(n, t / n) for n, t in per if t is not None]
             if len(per) < 2:
