@@ -131,10 +131,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // Semi-implicit: (I − τΔ), fixed rows identity.
     let dv = ops.laplace();
     let mut values = Vec::with_capacity(dv.nnz());
-    for i in 0..n {
+    for (i, &held) in fixed.iter().enumerate() {
         let (cols, vals) = dv.row(i);
         for (&j, &v) in cols.iter().zip(vals) {
-            let a = if fixed[i] { 0.0 } else { -tau * v };
+            let a = if held { 0.0 } else { -tau * v };
             values.push(a + if i == j { 1.0 } else { 0.0 });
         }
     }
