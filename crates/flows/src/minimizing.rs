@@ -852,6 +852,32 @@ mod tests {
         }
     }
 
+    /// A step that no length can make admissible stops with `Stalled`, a message, and the state
+    /// unchanged (an impossible angle floor blocks every candidate).
+    #[test]
+    fn a_step_that_cannot_make_progress_is_reported_and_changes_nothing() {
+        let mesh = bumpy();
+        let n = mesh.vertex_count();
+        let objective = Objective::Curvature(Arc::new(Willmore));
+        let mut flow = EnergyFlow::new(
+            mesh.clone(),
+            objective,
+            1e-3,
+            vec![false; n],
+            &FitOptions::default(),
+        )
+        .unwrap();
+        flow.angle_floor = 179.0;
+        flow.min_angle = 179.0;
+        let before = flow.energy();
+        let err = flow.step().unwrap_err();
+        assert!(matches!(err, FlowError::Stalled { step: 1, .. }), "{err:?}");
+        assert!(err.to_string().contains("cannot make progress"), "{err}");
+        assert_eq!(flow.mesh(), &mesh);
+        assert_eq!(flow.energy(), before);
+        assert_eq!(flow.state.step, 0);
+    }
+
     #[test]
     fn gradients_are_exact_derivatives_of_the_discrete_energies() {
         check_gradient(Objective::Curvature(Arc::new(Willmore)));
