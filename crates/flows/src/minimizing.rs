@@ -2,7 +2,8 @@
 //! (`docs/design.md`, "Energy steps").
 //!
 //! The unknowns are normal displacements `s` (`N`), `x_j ← x_j + s_j n_j` with `n_j` the fitted
-//! normal at `x^k` (zero for fixed vertices). One step minimises a quadratic model of
+//! normal at `x^k` for the curvature energies and the area-weighted vertex normal for the area
+//! objectives (zero for fixed vertices). One step minimises a quadratic model of
 //!
 //! ```text
 //! E_h(x^k + s n) + ½ |s|²_G / τ
@@ -14,8 +15,10 @@
 //! 2. the step `s*` from the SPD system `(G/τ + B) s* = −g` (sparse Cholesky), with `B` a
 //!    positive semi-definite model of the Hessian of `E_h`;
 //! 3. backtracking `α = 1, ½, ¼, …` until the Armijo condition
-//!    `E_h(x^k + α s* n) ≤ E_h(x^k) + 10⁻⁴ α gᵀs*` holds and no face inverts (an inverted face
-//!    counts as an infinite energy);
+//!    `E_h(x^k + α s* n) ≤ E_h(x^k) + 10⁻⁴ α gᵀs*` holds, no face inverts and no angle closes
+//!    below the floor (such candidates count as an infinite energy); if constraints blocked the
+//!    search, the vertices of the blocking faces are held and the model is re-solved (an active
+//!    set, up to [`ACTIVE_SET_ROUNDS`] rounds);
 //! 4. with tangential redistribution ([`crate::tangential`]) on, each length is tried first with
 //!    the displaced positions redistributed, then without; the first candidate that passes is
 //!    the step.
@@ -35,10 +38,10 @@
 //! `A` are the barycentric vertex areas, `J_i = [∂H_i/∂s; ∂K_i/∂s]` the exact derivatives of the
 //! fitted curvatures (`quadfit_stencil::MeshStencils::curvature_jacobian`), `L` the cotangent
 //! Laplacian (only as a positive semi-definite model and metric: the energy and its gradient are
-//! exact). For surface diffusion the step solves `(A/τ + ½ L A⁻¹ L) s* = ½ L A⁻¹ g`, which keeps
-//! `Σ_j A_j s*_j = 0` (volume to first order); on closed meshes without fixed vertices every
-//! candidate is then moved by a uniform normal offset that restores the initial volume exactly
-//! (two Newton steps), before its area is compared.
+//! exact). For surface diffusion the step solves `(A/τ + ½ L A⁻¹ L) s* = ½ L A⁻¹ g`, projected in
+//! the `diag(A)` metric onto the exact linearised volume constraint `Σ_j (∂V/∂s_j) s_j = 0`; on
+//! closed meshes without fixed vertices every candidate is then moved by `c ∇V` to the initial
+//! volume (two Newton steps on `c`) before its area is compared.
 
 use crate::cholesky::CholeskySolver;
 use crate::energy::{psd_part, Energy};
