@@ -18,7 +18,7 @@
 //!    `E_h(x^k + α s* n) ≤ E_h(x^k) + 10⁻⁴ α gᵀs*` holds, no face inverts and no angle closes
 //!    below the floor (such candidates count as an infinite energy); if constraints blocked the
 //!    search, the vertices of the blocking faces are held and the model is re-solved (an active
-//!    set, up to [`ACTIVE_SET_ROUNDS`] rounds);
+//!    set, up to 8 rounds);
 //! 4. with tangential redistribution ([`crate::tangential`]) on, each length is tried first with
 //!    the displaced positions redistributed, then without; the first candidate that passes is
 //!    the step.

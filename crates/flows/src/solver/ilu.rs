@@ -5,7 +5,7 @@ use super::SolveError;
 use quadfit_assembly::CsrView;
 use rayon::prelude::*;
 
-/// Preconditioner of [`BiCgStabSolver`] (applied on the right, so the residual the iteration
+/// Preconditioner of [`BiCgStabSolver`](super::BiCgStabSolver) (applied on the right, so the residual the iteration
 /// tracks is the residual of `A x = b` itself).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Preconditioner {
