@@ -52,7 +52,9 @@ use faer::sparse::linalg::SupernodalThreshold;
 use faer::{Conj, Mat, Par, Side};
 use quadfit_assembly::CsrView;
 
-use crate::solver::{relative_residual, SolveError, DIRECT_RESIDUAL_TOLERANCE};
+#[cfg(doc)]
+use crate::solver::DIRECT_RESIDUAL_TOLERANCE;
+use crate::solver::{accept_direct_solutions, SolveError};
 
 /// Sparse Cholesky of SPD matrices with one fixed pattern; symbolic analysis (ordering + etree) done once and reused.
 ///
@@ -233,35 +235,14 @@ impl CholeskySolver {
             .map_err(|_| out_of_memory("Cholesky solve workspace"))?;
         llt.solve_in_place_with_conj(Conj::No, rhs.as_mut(), Par::Seq, MemStack::new(&mut mem));
 
-        let mut worst = 0.0f64;
-        let mut solutions = Vec::with_capacity(b.len());
-        for (j, col) in b.iter().enumerate() {
-            let x: Vec<f64> = rhs.col(j).iter().copied().collect();
-            let residual = relative_residual(a, &x, col);
-            // NaN must fail (f64::max would drop it), so it is tested explicitly.
-            if residual.is_nan()
-                || residual > DIRECT_RESIDUAL_TOLERANCE
-                || x.iter().any(|v| !v.is_finite())
-            {
-                return Err(SolveError::Inaccurate {
-                    residual,
-                    tolerance: DIRECT_RESIDUAL_TOLERANCE,
-                });
-            }
-            worst = worst.max(residual);
-            solutions.push(x);
-        }
-        for (col, x) in b.iter_mut().zip(solutions) {
-            *col = x;
-        }
-        Ok(worst)
+        accept_direct_solutions(a, rhs.as_ref(), b)
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::solver::LuSolver;
+    use crate::solver::{relative_residual, LuSolver};
     use quadfit_assembly::CsrMatrix;
     use quadfit_mesh::shapes::icosphere;
 

@@ -8,6 +8,7 @@
 //! parallel, each row summed over the stencils in increasing vertex order, so the result does not
 //! depend on the thread count.
 
+use crate::product::split_rows;
 use quadfit_assembly::CsrView;
 use rayon::prelude::*;
 
@@ -81,13 +82,7 @@ impl GramPattern {
     pub fn assemble(&mut self, stencils: CsrView, jh: &[f64], jk: &[f64], weights: &[[f64; 3]]) {
         let (row_ptr, col_idx) = (&self.row_ptr, &self.col_idx);
         let (tp, t) = (&self.transpose_ptr, &self.transpose);
-        let mut rows: Vec<&mut [f64]> = Vec::with_capacity(stencils.nrows());
-        let mut rest = &mut self.values[..];
-        for j in 0..stencils.nrows() {
-            let (head, tail) = std::mem::take(&mut rest).split_at_mut(row_ptr[j + 1] - row_ptr[j]);
-            rows.push(head);
-            rest = tail;
-        }
+        let rows = split_rows(&mut self.values, row_ptr);
         rows.into_par_iter().enumerate().for_each(|(j, out)| {
             out.fill(0.0);
             let cols = &col_idx[row_ptr[j]..row_ptr[j + 1]];

@@ -56,13 +56,7 @@ impl SquarePattern {
     /// have the pattern this was built from.
     pub fn multiply(&mut self, delta: CsrView, weight: impl Fn(usize, usize) -> f64 + Sync) {
         let (row_ptr, col_idx) = (&self.row_ptr, &self.col_idx);
-        let mut rows: Vec<&mut [f64]> = Vec::with_capacity(delta.nrows());
-        let mut rest = &mut self.values[..];
-        for i in 0..delta.nrows() {
-            let (head, tail) = std::mem::take(&mut rest).split_at_mut(row_ptr[i + 1] - row_ptr[i]);
-            rows.push(head);
-            rest = tail;
-        }
+        let rows = split_rows(&mut self.values, row_ptr);
         rows.into_par_iter().enumerate().for_each(|(i, out)| {
             out.fill(0.0);
             let cols = &col_idx[row_ptr[i]..row_ptr[i + 1]];
@@ -86,6 +80,18 @@ impl SquarePattern {
         CsrView::try_new(n, n, &self.row_ptr, &self.col_idx, &self.values)
             .expect("the product pattern is a valid CSR pattern")
     }
+}
+
+/// The rows of a CSR value array as disjoint mutable slices (for filling rows in parallel).
+pub(crate) fn split_rows<'a>(values: &'a mut [f64], row_ptr: &[usize]) -> Vec<&'a mut [f64]> {
+    let mut rows = Vec::with_capacity(row_ptr.len().saturating_sub(1));
+    let mut rest = values;
+    for w in row_ptr.windows(2) {
+        let (head, tail) = std::mem::take(&mut rest).split_at_mut(w[1] - w[0]);
+        rows.push(head);
+        rest = tail;
+    }
+    rows
 }
 
 #[cfg(test)]

@@ -5,22 +5,9 @@
 
 use quadfit_flows::{Flow, FlowKind, FlowOptions};
 use quadfit_mesh::shapes::{
-    ellipsoid_mesh, icosphere, valence_irregular, IrregularOptions, Sphere,
+    ellipsoid_mesh, icosphere, valence_irregular_sphere as irregular_sphere,
 };
 use quadfit_mesh::TriMesh;
-
-fn irregular_sphere(level: u32, seed: u64) -> TriMesh {
-    let sphere = Sphere {
-        center: [0.0; 3],
-        radius: 1.0,
-    };
-    valence_irregular(
-        &icosphere(level, 1.0),
-        &sphere,
-        seed,
-        &IrregularOptions::default(),
-    )
-}
 
 /// `mesh` with a smooth radial bump of relative size `amplitude`.
 fn bumpy(mesh: &TriMesh, amplitude: f64) -> TriMesh {

@@ -5,9 +5,7 @@ use quadfit_flows::solver::{
     BiCgStabOptions, BiCgStabSolver, LuSolver, Preconditioner, SolveError, Solver, SolverKind,
     AUTO_BICGSTAB_THRESHOLD,
 };
-use quadfit_mesh::shapes::{
-    edge_length_stats, icosphere, valence_irregular, IrregularOptions, Sphere,
-};
+use quadfit_mesh::shapes::{edge_length_stats, icosphere, valence_irregular_sphere};
 use quadfit_mesh::{Connectivity, TriMesh};
 use quadfit_stencil::FitOptions;
 use std::time::Instant;
@@ -26,20 +24,6 @@ fn mcf_matrix(mesh: &TriMesh, tau: f64) -> CsrMatrix {
         }
     }
     CsrMatrix::try_new(n, n, l.row_ptr().to_vec(), l.col_idx().to_vec(), values).unwrap()
-}
-
-/// A valence-irregular unit sphere from icosphere `level`.
-fn irregular_sphere(level: u32) -> TriMesh {
-    let sphere = Sphere {
-        center: [0.0; 3],
-        radius: 1.0,
-    };
-    valence_irregular(
-        &icosphere(level, 1.0),
-        &sphere,
-        7,
-        &IrregularOptions::default(),
-    )
 }
 
 /// The three coordinate columns.
@@ -101,7 +85,7 @@ fn bicgstab_matches_lu_on_the_icosphere_at_ten_h_squared() {
 /// positive real (see the next test for τ = 10 h²).
 #[test]
 fn bicgstab_matches_lu_on_the_irregular_sphere_at_small_tau() {
-    let mesh = irregular_sphere(4);
+    let mesh = valence_irregular_sphere(4, 7);
     let h = edge_length_stats(&mesh).2;
     assert_agrees_with_lu(&mesh, 0.1 * h * h);
 }
@@ -112,7 +96,7 @@ fn bicgstab_matches_lu_on_the_irregular_sphere_at_small_tau() {
 /// these preconditioners does not converge in 1000 iterations. It must say so, not return.
 #[test]
 fn indefinite_irregular_matrix_is_reported_not_solved() {
-    let mesh = irregular_sphere(4);
+    let mesh = valence_irregular_sphere(4, 7);
     let a = mcf_matrix(&mesh, ten_h_squared(&mesh));
     for preconditioner in [Preconditioner::Jacobi, Preconditioner::Ilu(1)] {
         let b = coordinates(&mesh);

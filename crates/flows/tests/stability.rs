@@ -19,17 +19,9 @@ use quadfit_assembly::cotan::cotangent_laplacian;
 use quadfit_assembly::Operators;
 use quadfit_flows::observe::barycentric_areas;
 use quadfit_flows::surface::area_gradient;
-use quadfit_mesh::shapes::{icosphere, valence_irregular, IrregularOptions, Sphere, SplitMix64};
+use quadfit_mesh::shapes::{valence_irregular_sphere, SplitMix64};
 use quadfit_mesh::{Connectivity, TriMesh, Vec3};
 use quadfit_stencil::FitOptions;
-
-fn irregular_sphere() -> TriMesh {
-    let sphere = Sphere {
-        center: [0.0; 3],
-        radius: 1.0,
-    };
-    valence_irregular(&icosphere(3, 1.0), &sphere, 7, &IrregularOptions::default())
-}
 
 /// `∂²Area/∂s_j∂s_l` for `x + s n`, by central differences of the exact gradient.
 fn area_hessian(mesh: &TriMesh, normals: &[[f64; 3]]) -> DMatrix<f64> {
@@ -108,7 +100,7 @@ fn growth(
 
 #[test]
 fn energy_step_damps_every_mode_and_the_semi_implicit_fitted_step_amplifies_some() {
-    let mesh = irregular_sphere();
+    let mesh = valence_irregular_sphere(3, 7);
     let n = mesh.vertex_count();
     let conn = Connectivity::build(&mesh).unwrap();
     let ops = Operators::assemble_scalar(&mesh, &conn, &FitOptions::default());

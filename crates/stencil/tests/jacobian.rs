@@ -2,22 +2,9 @@
 //! (stencils refreshed on moved positions, neighbourhoods frozen): the derivative of the H and K
 //! that the flows' energies are built from.
 
-use quadfit_mesh::shapes::{icosphere, valence_irregular, IrregularOptions, Sphere};
+use quadfit_mesh::shapes::{icosphere, valence_irregular_sphere as irregular_sphere};
 use quadfit_mesh::{Connectivity, TriMesh};
 use quadfit_stencil::{compute_stencils_with, FitOptions, StencilLayout, StencilStorage};
-
-fn irregular_sphere(level: u32, seed: u64) -> TriMesh {
-    let sphere = Sphere {
-        center: [0.0; 3],
-        radius: 1.0,
-    };
-    valence_irregular(
-        &icosphere(level, 1.0),
-        &sphere,
-        seed,
-        &IrregularOptions::default(),
-    )
-}
 
 /// Pseudo-random unit directions (not the normals, so tangential parts are exercised too).
 fn directions(n: usize) -> Vec<[f64; 3]> {

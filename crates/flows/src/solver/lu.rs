@@ -42,27 +42,39 @@ impl LuSolver {
         let n = a.nrows();
         let mut rhs = Mat::from_fn(n, b.len(), |i, j| b[j][i]);
         lu.solve_transpose_in_place(rhs.as_mut());
-        let mut worst = 0.0f64;
-        let mut solutions = Vec::with_capacity(b.len());
-        for (j, col) in b.iter().enumerate() {
-            let x: Vec<f64> = (0..n).map(|i| rhs[(i, j)]).collect();
-            let residual = relative_residual(a, &x, col);
-            // NaN must fail (f64::max would drop it), so it is tested explicitly.
-            if residual.is_nan()
-                || residual > DIRECT_RESIDUAL_TOLERANCE
-                || x.iter().any(|v| !v.is_finite())
-            {
-                return Err(SolveError::Inaccurate {
-                    residual,
-                    tolerance: DIRECT_RESIDUAL_TOLERANCE,
-                });
-            }
-            worst = worst.max(residual);
-            solutions.push(x);
-        }
-        for (col, x) in b.iter_mut().zip(solutions) {
-            *col = x;
-        }
-        Ok(worst)
+        accept_direct_solutions(a, rhs.as_ref(), b)
     }
+}
+
+/// Copies the columns of `x` (the solutions of a direct solve of `A X = B`) into `b` if every
+/// column is finite with relative residual at most [`DIRECT_RESIDUAL_TOLERANCE`]; returns the
+/// largest residual. On error `b` is untouched. Shared by LU and Cholesky.
+pub(crate) fn accept_direct_solutions(
+    a: CsrView,
+    x: faer::MatRef<'_, f64>,
+    b: &mut [Vec<f64>],
+) -> Result<f64, SolveError> {
+    let n = a.nrows();
+    let mut worst = 0.0f64;
+    let mut solutions = Vec::with_capacity(b.len());
+    for (j, col) in b.iter().enumerate() {
+        let xj: Vec<f64> = (0..n).map(|i| x[(i, j)]).collect();
+        let residual = relative_residual(a, &xj, col);
+        // NaN must fail (f64::max would drop it), so it is tested explicitly.
+        if residual.is_nan()
+            || residual > DIRECT_RESIDUAL_TOLERANCE
+            || xj.iter().any(|v| !v.is_finite())
+        {
+            return Err(SolveError::Inaccurate {
+                residual,
+                tolerance: DIRECT_RESIDUAL_TOLERANCE,
+            });
+        }
+        worst = worst.max(residual);
+        solutions.push(xj);
+    }
+    for (col, xj) in b.iter_mut().zip(solutions) {
+        *col = xj;
+    }
+    Ok(worst)
 }

@@ -23,6 +23,7 @@ mod lu;
 
 pub use bicgstab::{BiCgStabOptions, BiCgStabSolver};
 pub use ilu::Preconditioner;
+pub(crate) use lu::accept_direct_solutions;
 pub use lu::{LuSolver, DIRECT_RESIDUAL_TOLERANCE};
 
 use quadfit_assembly::CsrView;

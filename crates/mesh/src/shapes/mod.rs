@@ -54,4 +54,4 @@ pub use stats::{edge_length_stats, vertex_valences};
 pub use surface::Surface;
 pub use torus::Torus;
 pub use torus_grid::torus_grid;
-pub use valence_irregular::{valence_irregular, IrregularOptions};
+pub use valence_irregular::{valence_irregular, valence_irregular_sphere, IrregularOptions};

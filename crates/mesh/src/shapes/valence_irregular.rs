@@ -5,6 +5,21 @@ use super::rng::SplitMix64;
 use super::{jitter, Surface};
 use crate::{TriMesh, Vec3};
 
+/// The valence-irregular unit sphere of the test suites: [`valence_irregular`] of the level-`level`
+/// unit icosphere on the unit sphere with [`IrregularOptions::default`] and `seed`.
+pub fn valence_irregular_sphere(level: u32, seed: u64) -> TriMesh {
+    let sphere = super::Sphere {
+        center: [0.0; 3],
+        radius: 1.0,
+    };
+    valence_irregular(
+        &super::icosphere(level, 1.0),
+        &sphere,
+        seed,
+        &IrregularOptions::default(),
+    )
+}
+
 /// Parameters of [`valence_irregular`]; [`Default`] is what the convergence suite uses.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct IrregularOptions {
