@@ -9,7 +9,6 @@
 //! `τ` halved and the step retried, down to a minimum `τ`; without adaptivity such a step is an
 //! error and the state stays at the last good one.
 
-use crate::boundary::fixed_vertices;
 pub use crate::boundary::FixBoundary;
 use crate::energy::{Helfrich, TotalCurvature, Willmore};
 use crate::error::{FlowError, StepReport};
@@ -20,7 +19,7 @@ use crate::observe::Observation;
 use crate::solver::SolverKind;
 use crate::state::FlowState;
 use crate::tangential::Redistribution;
-use quadfit_mesh::{Connectivity, TriMesh, Vec3};
+use quadfit_mesh::{TriMesh, Vec3};
 use quadfit_stencil::FitOptions;
 use std::sync::Arc;
 
@@ -376,12 +375,6 @@ impl Flow {
     }
 }
 
-/// The fixed vertices of a boundary option.
-fn fixed_mask(mesh: &TriMesh, fix: FixBoundary) -> Result<Vec<bool>, FlowError> {
-    let conn = Connectivity::build(mesh)?;
-    Ok(fixed_vertices(mesh, &conn, fix))
-}
-
 /// The energy step of `options.kind` ([`crate::minimizing`]).
 fn energy_stepper(mesh: TriMesh, options: &FlowOptions) -> Result<EnergyFlow, FlowError> {
     let objective = match options.kind {
@@ -395,11 +388,14 @@ fn energy_stepper(mesh: TriMesh, options: &FlowOptions) -> Result<EnergyFlow, Fl
         })),
         FlowKind::TotalCurvature => Objective::Curvature(Arc::new(TotalCurvature)),
     };
-    let fixed = fixed_mask(&mesh, options.fix_boundary)?;
-    Ok(
-        EnergyFlow::new(mesh, objective, options.tau, fixed, &options.fit)?
-            .with_redistribution(options.redistribution),
-    )
+    Ok(EnergyFlow::new(
+        mesh,
+        objective,
+        options.tau,
+        options.fix_boundary,
+        &options.fit,
+    )?
+    .with_redistribution(options.redistribution))
 }
 
 /// The semi-implicit scheme of `options.kind`.

@@ -43,6 +43,7 @@
 //! closed meshes without fixed vertices every candidate is then moved by `c ∇V` to the initial
 //! volume (two Newton steps on `c`) before its area is compared.
 
+use crate::boundary::{fixed_vertices, FixBoundary};
 use crate::cholesky::CholeskySolver;
 use crate::energy::{psd_part, Energy};
 use crate::error::{FlowError, StepReport};
@@ -51,7 +52,9 @@ use crate::mcf::diagonal_positions;
 use crate::observe::barycentric_areas;
 use crate::product::SquarePattern;
 use crate::state::FlowState;
-use crate::surface::{area_gradient, face_normals, min_angle_degrees, volume_gradient};
+use crate::surface::{
+    area_gradient, area_weighted_normals, face_normals, min_angle_degrees, volume_gradient,
+};
 use crate::tangential::{smooth_tangentially, Redistribution, SmoothingFrame, VertexFaces};
 use quadfit_assembly::cotan::cotangent_laplacian;
 use quadfit_assembly::{CsrMatrix, CsrView, Operators};
@@ -153,16 +156,16 @@ pub struct EnergyFlow {
 }
 
 impl EnergyFlow {
-    /// Prepares the flow; `fixed[i]` marks vertices that keep their positions.
+    /// Prepares the flow; `boundary` says which vertices keep their positions.
     pub fn new(
         mesh: TriMesh,
         objective: Objective,
         tau: f64,
-        fixed: Vec<bool>,
+        boundary: FixBoundary,
         fit: &FitOptions,
     ) -> Result<Self, FlowError> {
         let mut state = FlowState::new(mesh, tau, fit)?;
-        state.fixed = fixed;
+        state.fixed = fixed_vertices(&state.mesh, &state.conn, boundary);
         let closed = state.conn.boundary_loops().is_empty();
         let volume = (matches!(objective, Objective::AreaAtFixedVolume)
             && closed
@@ -227,10 +230,7 @@ impl EnergyFlow {
     fn directions(&self) -> Vec<[f64; 3]> {
         let normals: Vec<[f64; 3]> = match self.objective {
             Objective::Curvature(_) => self.state.ops.stencils().normals(),
-            _ => volume_gradient(&self.state.mesh)
-                .into_iter()
-                .map(|g| g.normalized().map_or([0.0; 3], Into::into))
-                .collect(),
+            _ => area_weighted_normals(&self.state.mesh),
         };
         normals
             .into_iter()
@@ -448,10 +448,7 @@ impl EnergyFlow {
             let Ok(displaced) = TriMesh::new(y.clone(), self.state.mesh.faces().to_vec()) else {
                 return y;
             };
-            let normals: Vec<[f64; 3]> = volume_gradient(&displaced)
-                .into_iter()
-                .map(|g| g.normalized().map_or([0.0; 3], Into::into))
-                .collect();
+            let normals = area_weighted_normals(&displaced);
             let frame = SmoothingFrame {
                 faces: self.state.mesh.faces(),
                 conn: &self.state.conn,
@@ -469,7 +466,6 @@ impl EnergyFlow {
     /// surface diffusion the cotangent Laplacian of the H⁻¹ metric.
     fn model(&mut self, d: &[[f64; 3]], areas: &[f64]) -> Model {
         let mesh = &self.state.mesh;
-        let none = vec![false; mesh.vertex_count()];
         match &self.objective {
             Objective::Curvature(f) => {
                 let st = self.state.ops.stencils();
@@ -480,8 +476,7 @@ impl EnergyFlow {
                     .map(|v| (v.mean_curvature, v.gaussian_curvature))
                     .collect();
                 let pattern = self.state.ops.laplace();
-                let gradient =
-                    curvature_gradient(f.as_ref(), mesh, &hk, areas, pattern, &jac, d, &none);
+                let gradient = curvature_gradient(f.as_ref(), mesh, &hk, areas, pattern, &jac, d);
                 let weights: Vec<[f64; 3]> = hk
                     .iter()
                     .zip(areas)
@@ -501,7 +496,7 @@ impl EnergyFlow {
                 let v = l.view();
                 let neg: Vec<f64> = v.values().iter().map(|x| -x).collect();
                 Model {
-                    gradient: project(&area_gradient(mesh), d, &none),
+                    gradient: project(&area_gradient(mesh), d),
                     hessian: CsrMatrix::try_new(
                         v.nrows(),
                         v.ncols(),
@@ -519,12 +514,10 @@ impl EnergyFlow {
                 let square = self.square.as_mut().expect("surface diffusion");
                 square.multiply(l.view(), |_, k| 0.5 / areas[k].max(f64::MIN_POSITIVE));
                 Model {
-                    gradient: project(&area_gradient(mesh), d, &none),
+                    gradient: project(&area_gradient(mesh), d),
                     hessian: square.view().to_owned(),
                     laplacian: Some(l),
-                    volume_gradient: self
-                        .volume
-                        .map(|_| project(&volume_gradient(mesh), d, &none)),
+                    volume_gradient: self.volume.map(|_| project(&volume_gradient(mesh), d)),
                 }
             }
         }
@@ -597,12 +590,17 @@ pub(crate) fn energy_of(objective: &Objective, mesh: &TriMesh, ops: &Operators) 
     }
 }
 
+/// `xᵀA⁻¹y` with `A = diag(areas)`.
+fn inverse_area_dot(x: &[f64], y: &[f64], areas: &[f64]) -> f64 {
+    (0..x.len())
+        .map(|k| x[k] * y[k] * (1.0 / areas[k].max(f64::MIN_POSITIVE)))
+        .sum()
+}
+
 /// `g − (gᵀA⁻¹a / aᵀA⁻¹a) a`: the part of a gradient along the constraint `aᵀs = 0` (its
 /// steepest descent `−A⁻¹(·)` then satisfies the constraint).
 fn project_out(g: &[f64], a: &[f64], areas: &[f64]) -> Vec<f64> {
-    let inv = |k: usize| 1.0 / areas[k].max(f64::MIN_POSITIVE);
-    let ga: f64 = (0..g.len()).map(|k| g[k] * a[k] * inv(k)).sum();
-    let aa: f64 = (0..g.len()).map(|k| a[k] * a[k] * inv(k)).sum();
+    let (ga, aa) = (inverse_area_dot(g, a, areas), inverse_area_dot(a, a, areas));
     if aa > 0.0 {
         g.iter().zip(a).map(|(x, y)| x - ga / aa * y).collect()
     } else {
@@ -612,12 +610,11 @@ fn project_out(g: &[f64], a: &[f64], areas: &[f64]) -> Vec<f64> {
 
 /// `s − (aᵀs / aᵀA⁻¹a) A⁻¹a`: the diag(A)-orthogonal projection of a step onto `aᵀs = 0`.
 fn project_out_scaled(s: &[f64], a: &[f64], areas: &[f64]) -> Vec<f64> {
-    let inv = |k: usize| 1.0 / areas[k].max(f64::MIN_POSITIVE);
     let sa: f64 = s.iter().zip(a).map(|(x, y)| x * y).sum();
-    let aa: f64 = (0..s.len()).map(|k| a[k] * a[k] * inv(k)).sum();
+    let aa = inverse_area_dot(a, a, areas);
     if aa > 0.0 {
         (0..s.len())
-            .map(|k| s[k] - sa / aa * a[k] * inv(k))
+            .map(|k| s[k] - sa / aa * a[k] * (1.0 / areas[k].max(f64::MIN_POSITIVE)))
             .collect()
     } else {
         s.to_vec()
@@ -632,19 +629,18 @@ fn displaced(base: &[[f64; 3]], s: &[f64], d: &[[f64; 3]], alpha: f64) -> Vec<[f
         .collect()
 }
 
-/// `g_j = d_j · ∂E/∂x_j`, zero for fixed vertices.
-fn project(gradient: &[Vec3], d: &[[f64; 3]], fixed: &[bool]) -> Vec<f64> {
+/// `g_j = d_j · ∂E/∂x_j` (zero where `d_j` is, e.g. for fixed vertices).
+fn project(gradient: &[Vec3], d: &[[f64; 3]]) -> Vec<f64> {
     gradient
         .iter()
         .zip(d)
-        .zip(fixed)
-        .map(|((g, dj), &f)| if f { 0.0 } else { g.dot(Vec3::from(*dj)) })
+        .map(|(g, dj)| g.dot(Vec3::from(*dj)))
         .collect()
 }
 
 /// The exact `∂E/∂s_j` of `E = Σ_i A_i f(H_i, K_i)`: the fit part through the Jacobian, the area
-/// part through `E = Σ_f |f| (f_a + f_b + f_c)/3`.
-#[allow(clippy::too_many_arguments)]
+/// part through `E = Σ_f |f| (f_a + f_b + f_c)/3` (zero where `d_j` is: the Jacobian was taken
+/// along `d`).
 fn curvature_gradient(
     f: &dyn Energy,
     mesh: &TriMesh,
@@ -653,7 +649,6 @@ fn curvature_gradient(
     pattern: CsrView,
     jac: &quadfit_stencil::CurvatureJacobian,
     d: &[[f64; 3]],
-    fixed: &[bool],
 ) -> Vec<f64> {
     let n = mesh.vertex_count();
     let density: Vec<f64> = hk.iter().map(|&(h, k)| f.density(h, k)).collect();
@@ -671,11 +666,6 @@ fn curvature_gradient(
         let grad = crate::surface::face_area_gradient(mesh.face_positions(fi));
         for (k, &v) in face.iter().enumerate() {
             g[v as usize] += mean * grad[k].dot(Vec3::from(d[v as usize]));
-        }
-    }
-    for (gj, &fx) in g.iter_mut().zip(fixed) {
-        if fx {
-            *gj = 0.0;
         }
     }
     g
@@ -754,7 +744,7 @@ mod tests {
             mesh,
             objective,
             1e-3,
-            vec![false; n],
+            FixBoundary::None,
             &FitOptions::default(),
         )
         .unwrap();
@@ -794,7 +784,7 @@ mod tests {
             mesh,
             Objective::Curvature(f.clone()),
             1e-3,
-            vec![false; n],
+            FixBoundary::None,
             &FitOptions::default(),
         )
         .unwrap();
@@ -860,13 +850,12 @@ mod tests {
     #[test]
     fn a_step_that_cannot_make_progress_is_reported_and_changes_nothing() {
         let mesh = bumpy();
-        let n = mesh.vertex_count();
         let objective = Objective::Curvature(Arc::new(Willmore));
         let mut flow = EnergyFlow::new(
             mesh.clone(),
             objective,
             1e-3,
-            vec![false; n],
+            FixBoundary::None,
             &FitOptions::default(),
         )
         .unwrap();

@@ -47,6 +47,14 @@ pub(crate) fn volume_gradient(mesh: &TriMesh) -> Vec<Vec3> {
     g
 }
 
+/// Unit area-weighted vertex normals `∇_jV/|∇_jV|` (zero where the volume gradient vanishes).
+pub(crate) fn area_weighted_normals(mesh: &TriMesh) -> Vec<[f64; 3]> {
+    volume_gradient(mesh)
+        .into_iter()
+        .map(|g| g.normalized().map_or([0.0; 3], Into::into))
+        .collect()
+}
+
 /// Area vectors `(x_b − x_a) × (x_c − x_a)` of every face (twice the area, along the normal).
 pub(crate) fn face_normals(mesh: &TriMesh) -> Vec<Vec3> {
     (0..mesh.face_count())
