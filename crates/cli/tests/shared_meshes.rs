@@ -95,8 +95,9 @@ fn log_column(path: &std::path::Path, column: &str) -> Vec<f64> {
 /// the open ones): mean curvature flow at τ̂ = 1e-5, surface diffusion and Willmore flow at
 /// τ̂ = 1e-6. Each run exits 0; its energy column never rises; no face inverts in any step
 /// (consecutive frames keep every face's orientation); the smallest angle stays at or above
-/// 0.8 of the input's; surface diffusion keeps the volume of the closed ones within 0.5%. The
-/// 100-step runs at τ̂ ∈ {1e-7, 1e-6, 1e-4} are `bench/flows/shared_meshes.sh`.
+/// 0.8 of the input's; surface diffusion keeps the volume of the closed ones within 0.5%; the
+/// area flows log the max |H| of a fresh fit of their output. The
+/// 100-step runs at τ̂ ∈ {1e-7, 1e-6, 1e-4} are `bench/flows/shared_meshes.py`.
 #[test]
 fn shared_meshes_fair() {
     let Some(dir) = shared_meshes_dir() else {
@@ -176,6 +177,21 @@ fn shared_meshes_fair() {
                 assert!(
                     (v[20] - v[0]).abs() < 5e-3 * v[0].abs(),
                     "{name}: volume {v:?}"
+                );
+            }
+            if flow != "willmore" {
+                // The area flows observe H by a fresh fit of every state (docs/design.md 4.4):
+                // the log's last max |H| is what `quadfit curvature` finds on the output.
+                let csv = out_dir.path().join(format!("{flow}-{name}-curvature.csv"));
+                let out = quadfit(&["curvature", s(&out_path), "-o", s(&csv)]);
+                assert_eq!(out.status.code(), Some(0), "{name}: {}", stderr(&out));
+                let max_h = log_column(&csv, "H")
+                    .iter()
+                    .fold(0.0f64, |m, h| m.max(h.abs()));
+                assert_eq!(
+                    log_column(&log, "max_abs_h")[20],
+                    max_h,
+                    "{name} {flow}: logged max |H| against a fresh fit"
                 );
             }
             println!(

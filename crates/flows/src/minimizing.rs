@@ -153,6 +153,8 @@ pub struct EnergyFlow {
     vertex_faces: VertexFaces,
     angle_floor: f64,
     min_angle: f64,
+    /// The fit of the observed curvatures of the area objectives, planned afresh every step.
+    fit: FitOptions,
 }
 
 impl EnergyFlow {
@@ -192,6 +194,7 @@ impl EnergyFlow {
             volume,
             energy,
             last: LineSearch::default(),
+            fit: *fit,
         })
     }
 
@@ -220,6 +223,9 @@ impl EnergyFlow {
     }
     /// Recomputes the energy after the state was changed from outside (restore, rescaling).
     pub(crate) fn sync_energy(&mut self) {
+        if !matches!(self.objective, Objective::Curvature(_)) {
+            self.refit();
+        }
         self.energy = energy_of(&self.objective, &self.state.mesh, &self.state.ops);
         self.min_angle = min_angle_degrees(&self.state.mesh);
     }
@@ -558,18 +564,23 @@ impl EnergyFlow {
         }
     }
 
+    /// The area objectives' operators, fitted afresh on the current positions: the area does not
+    /// depend on the fit, which only gives the observed `H`, so it is planned as
+    /// `quadfit curvature` would plan it (`docs/design.md` 4.4).
+    fn refit(&mut self) {
+        self.state.ops = Operators::assemble_scalar(&self.state.mesh, &self.state.conn, &self.fit);
+    }
+
     /// Makes `mesh` (the last candidate evaluated) the current state.
     fn accept(&mut self, mesh: TriMesh, energy: f64, step: usize) {
-        match self.objective {
-            Objective::Curvature(_) => std::mem::swap(&mut self.state.ops, &mut self.spare),
-            _ => self
-                .state
-                .ops
-                .refresh(&mesh, &self.state.conn)
-                .expect("same vertex count"),
-        }
         self.min_angle = min_angle_degrees(&mesh);
         self.state.mesh = mesh;
+        if matches!(self.objective, Objective::Curvature(_)) {
+            // The spare operators were refreshed on `mesh` by its evaluation.
+            std::mem::swap(&mut self.state.ops, &mut self.spare);
+        } else {
+            self.refit();
+        }
         self.energy = energy;
         self.state.time += self.state.tau;
         self.state.step = step;
