@@ -1,5 +1,5 @@
 //! Convergence report: for every shape (sphere, ellipsoid, torus), mesh family (regular,
-//! jittered, valence-irregular) and scheme (paper, adaptive), the max and RMS errors of the
+//! jittered, valence-irregular) and scheme (paper, adaptive, cubic), the max and RMS errors of the
 //! normal, ∇f, Δf, □f, H and K per refinement level and the fitted orders.
 //!
 //! ```text
@@ -29,7 +29,7 @@ fn main() -> Result<(), Box<dyn Error>> {
     let mut csv = String::from(
         "scheme,shape,family,level,vertices,h_max,h_mean,quantity,max_error,rms_error\n",
     );
-    for scheme in [Scheme::Paper, Scheme::Adaptive] {
+    for scheme in [Scheme::Paper, Scheme::Adaptive, Scheme::Cubic] {
         let opts = FitOptions::default().with_scheme(scheme);
         for shape in Shape::ALL {
             for family in Family::ALL {
@@ -75,19 +75,25 @@ fn print_series(scheme: Scheme, s: &Series) {
         s.family.name(),
         s.shape.name()
     );
-    print!("{:>8} {:>8} {:>6}", "vertices", "h_max", "2-ring");
+    print!(
+        "{:>8} {:>8} {:>6} {:>6}",
+        "vertices", "h_max", "2-ring", "3-ring"
+    );
     for q in QUANTITIES {
         print!(" {:>19}", format!("{q} max / rms"));
     }
     println!();
     for l in &s.levels {
-        print!("{:>8} {:>8.4} {:>6}", l.vertices, l.h_max, l.extended);
+        print!(
+            "{:>8} {:>8.4} {:>6} {:>6}",
+            l.vertices, l.h_max, l.extended, l.three_ring
+        );
         for e in l.errors {
             print!(" {:>9.2e} {:>9.2e}", e.max, e.rms);
         }
         println!();
     }
-    print!("{:>24}", "order");
+    print!("{:>31}", "order");
     for q in 0..QUANTITIES.len() {
         let (max, rms) = s.order(q);
         print!(" {:>9.2} {:>9.2}", max, rms);

@@ -13,7 +13,7 @@ use quadfit_mesh::shapes::{
     Sphere, Surface, Torus,
 };
 use quadfit_mesh::{Connectivity, TriMesh};
-use quadfit_stencil::{compute_stencils, FitOptions, MeshStencils};
+use quadfit_stencil::{compute_stencils, FitOptions, MeshStencils, VertexStatus};
 
 /// The analytic surfaces of the study.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -223,8 +223,11 @@ pub struct LevelErrors {
     pub h_mean: f64,
     /// Errors of each of [`QUANTITIES`], in that order.
     pub errors: [ErrorStats; 8],
-    /// Vertices whose fit used the 2-ring (adaptive scheme).
+    /// Vertices whose quadratic fit used the 2-ring (adaptive scheme; cubic scheme: quadratic
+    /// fallbacks beyond the one-ring).
     pub extended: usize,
+    /// Vertices whose cubic fit ([`quadfit_stencil::Scheme::Cubic`]) grew to the 3-ring.
+    pub three_ring: usize,
 }
 
 /// Fits every vertex of `mesh` and measures the errors of [`QUANTITIES`] against `surface`.
@@ -241,11 +244,13 @@ pub fn measure_stencils(mesh: &TriMesh, surface: &dyn Surface, st: &MeshStencils
     let f = TestFunction;
     let values: Vec<f64> = mesh.positions().iter().map(|&p| f.value(p)).collect();
     let mut errs: [Vec<f64>; 8] = Default::default();
-    let mut extended = 0;
+    let (mut extended, mut three_ring) = (0, 0);
     for (v, info) in st.vertices().iter().enumerate() {
         let p = mesh.position(v);
-        if matches!(info.status, quadfit_stencil::VertexStatus::Extended { .. }) {
-            extended += 1;
+        match info.status {
+            VertexStatus::Extended { .. } => extended += 1,
+            VertexStatus::Cubic { rings: 3, .. } => three_ring += 1,
+            _ => {}
         }
         let s = st.stencil(v);
         let (grad_exact, lap_exact, gh_exact) = exact_operators(&f, surface, p);
@@ -282,6 +287,7 @@ pub fn measure_stencils(mesh: &TriMesh, surface: &dyn Surface, st: &MeshStencils
         h_mean,
         errors: errs.map(|e| ErrorStats::of(&e)),
         extended,
+        three_ring,
     }
 }
 

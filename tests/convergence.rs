@@ -219,3 +219,28 @@ fn cotangent_and_angle_deficit_do_not_converge_on_irregular_meshes() {
     let regular = run(Shape::Torus, Family::Regular, &FitOptions::default(), false);
     assert!(regular.order(COTAN_H).1 >= 0.9 && regular.order(DEFICIT_K).1 >= 0.9);
 }
+
+/// The cubic scheme (`Scheme::Cubic`): second order for H and K on every family, including the
+/// jittered and valence-irregular ones where the quadratic schemes are first order. Measured
+/// (default levels): H, K max 1.96–2.08, RMS 2.00–2.11; the normal and ∇f 2.88–4.0 (max and RMS);
+/// Δf 1.93–2.12. About 16 s in release mode on 2 cores.
+#[test]
+fn cubic_scheme_is_second_order_on_every_family() {
+    for shape in Shape::ALL {
+        for family in Family::ALL {
+            let s = run(shape, family, &FitOptions::cubic(), false);
+            for q in [H, K] {
+                assert_orders(&s, q, 1.5, 1.8);
+            }
+            for q in [LAPLACE, GH] {
+                assert_orders(&s, q, 1.5, 1.8);
+            }
+            for q in [NORMAL, GRAD] {
+                assert_orders(&s, q, 2.5, 2.5);
+            }
+            // Only the valence-irregular meshes have vertices whose 2-ring is too small.
+            let grown: usize = s.levels.iter().map(|l| l.three_ring).sum();
+            assert_eq!(grown > 0, family == Family::Irregular, "{grown}");
+        }
+    }
+}

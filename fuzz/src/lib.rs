@@ -121,7 +121,7 @@ pub struct Arrays {
 ///
 /// * byte 0: vertex count `n = b % 65`;
 /// * byte 1: flags — bits 0–4 the [`RepairOptions`] fields in order, bit 5 [`Scheme::Paper`]
-///   (else adaptive), bit 6 `force_svd`;
+///   (else bit 7 [`Scheme::Cubic`], else adaptive), bit 6 `force_svd`;
 /// * `3 n` coordinates, each a tag byte `t`: `t < 0x80` is the grid value `(t − 64) / 8`,
 ///   `t = 0xff` is followed by 8 bytes of a little-endian `f64` (any bits: NaN, ±inf,
 ///   subnormals), any other `t` is `(t − 0xc0) · 2^e` with `e` the next byte as `i8`
@@ -146,6 +146,8 @@ pub fn decode_arrays(data: &[u8]) -> Arrays {
     let fit = FitOptions {
         scheme: if bit(5) {
             Scheme::Paper
+        } else if bit(7) {
+            Scheme::Cubic
         } else {
             Scheme::Adaptive
         },

@@ -93,6 +93,9 @@ struct Summary {
     boundary: usize,
     one_ring: usize,
     extended: usize,
+    cubic: bool,
+    cubic_fits: usize,
+    three_ring: usize,
     rank_deficient: Vec<u32>,
     unfittable: Vec<u32>,
     isolated: Vec<u32>,
@@ -158,6 +161,7 @@ pub fn run(args: &CurvatureArgs) -> Result<(), CliError> {
     let mut values: Vec<VertexCurvature> = stencils.vertices()[..n].to_vec();
     let mut summary = Summary {
         boundary: stencils.is_boundary()[..n].iter().filter(|&&b| b).count(),
+        cubic: args.scheme == SchemeArg::Cubic,
         ..Summary::default()
     };
     for (i, v) in values.iter_mut().enumerate() {
@@ -165,6 +169,10 @@ pub fn run(args: &CurvatureArgs) -> Result<(), CliError> {
         match v.status {
             VertexStatus::OneRing { .. } => summary.one_ring += 1,
             VertexStatus::Extended { .. } => summary.extended += 1,
+            VertexStatus::Cubic { rings, .. } => {
+                summary.cubic_fits += 1;
+                summary.three_ring += usize::from(rings == 3);
+            }
             VertexStatus::Unfittable { .. } => summary.unfittable.push(i),
             VertexStatus::Isolated => summary.isolated.push(i),
         }
@@ -241,12 +249,29 @@ fn summary_lines(values: &[VertexCurvature], s: &Summary) -> Vec<String> {
         format!("H range: {}", range(values, |v| v.mean_curvature)),
         format!("K range: {}", range(values, |v| v.gaussian_curvature)),
         format!("boundary vertices: {}", s.boundary),
-        format!("one-ring fits: {}", s.one_ring),
-        format!("2-ring fallback (extended): {}", s.extended),
+    ];
+    if s.cubic {
+        lines.extend([
+            format!("cubic fits: {}", s.cubic_fits),
+            format!("  grown to the 3-ring: {}", s.three_ring),
+            format!(
+                "quadratic fallback (boundary or ill-posed cubic): {} (one-ring {}, extended {})",
+                s.one_ring + s.extended,
+                s.one_ring,
+                s.extended
+            ),
+        ]);
+    } else {
+        lines.extend([
+            format!("one-ring fits: {}", s.one_ring),
+            format!("2-ring fallback (extended): {}", s.extended),
+        ]);
+    }
+    lines.extend([
         listed("rank deficient (minimum-norm fit)", &s.rank_deficient),
         listed("unfittable (zeros written)", &s.unfittable),
         listed("isolated (zeros written)", &s.isolated),
-    ];
+    ]);
     if !s.non_finite.is_empty() {
         lines.push(listed(
             "non-finite results replaced by zeros",

@@ -17,6 +17,9 @@ pub enum SchemeArg {
     /// One-ring fit, adding the 2-ring where the one-ring fit is rank deficient or
     /// ill-conditioned.
     Adaptive,
+    /// Weighted cubic fit of the 2-ring (3-ring where needed): second-order H and K on
+    /// jittered and irregular meshes; boundary vertices as adaptive.
+    Cubic,
 }
 
 impl SchemeArg {
@@ -25,6 +28,7 @@ impl SchemeArg {
         match self {
             SchemeArg::Paper => Scheme::Paper,
             SchemeArg::Adaptive => Scheme::Adaptive,
+            SchemeArg::Cubic => Scheme::Cubic,
         }
     }
     /// The name as on the command line.
@@ -32,6 +36,7 @@ impl SchemeArg {
         match self {
             SchemeArg::Paper => "paper",
             SchemeArg::Adaptive => "adaptive",
+            SchemeArg::Cubic => "cubic",
         }
     }
 }

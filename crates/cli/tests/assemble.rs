@@ -88,7 +88,29 @@ fn outputs_do_not_depend_on_the_thread_count() {
             assert!(out.status.success(), "{}", stderr(&out));
             outputs.push(mtx);
         }
-        for (scheme, ext) in [("adaptive", "csv"), ("paper", "csv"), ("adaptive", "ply")] {
+        let cubic_mtx = dir.path().join(format!("laplace-cubic{threads}.mtx"));
+        let out = quadfit_with_threads(
+            threads,
+            &[
+                "assemble",
+                s(&input),
+                "--op",
+                "laplace",
+                "--scheme",
+                "cubic",
+                "-o",
+                s(&cubic_mtx),
+            ],
+        );
+        assert!(out.status.success(), "{}", stderr(&out));
+        assert!(stdout(&out).contains("scheme cubic"), "{}", stdout(&out));
+        outputs.push(cubic_mtx);
+        for (scheme, ext) in [
+            ("adaptive", "csv"),
+            ("paper", "csv"),
+            ("adaptive", "ply"),
+            ("cubic", "csv"),
+        ] {
             let path = dir.path().join(format!("k-{scheme}{threads}.{ext}"));
             let out = quadfit_with_threads(
                 threads,

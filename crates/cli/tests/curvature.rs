@@ -36,10 +36,13 @@ fn check_sphere_csv(scheme: &str) {
     let (header, rows) = read_csv(&out_path);
     assert_eq!(header, "H,K,k1,k2,nx,ny,nz");
     assert_eq!(rows.len(), mesh.vertex_count());
+    // The cubic 2-ring fit has a larger error constant than the one-ring quadratic on an
+    // icosphere, where every quadratic fit is already second order (2.0e-3 measured here).
+    let tol = if scheme == "cubic" { 5e-3 } else { 1e-3 };
     for (i, r) in rows.iter().enumerate() {
         assert!(r.iter().all(|x| x.is_finite()), "row {i}: {r:?}");
-        assert!((r[0] + 0.5).abs() < 1e-3, "H[{i}] = {}", r[0]);
-        assert!((r[1] - 0.25).abs() < 1e-3, "K[{i}] = {}", r[1]);
+        assert!((r[0] + 0.5).abs() < tol, "H[{i}] = {}", r[0]);
+        assert!((r[1] - 0.25).abs() < tol, "K[{i}] = {}", r[1]);
         assert!(r[2] >= r[3]);
         let p = mesh.position(i);
         let dot = p[0] * r[4] + p[1] * r[5] + p[2] * r[6];
@@ -56,6 +59,34 @@ fn icosphere_csv_adaptive() {
 #[test]
 fn icosphere_csv_paper() {
     check_sphere_csv("paper");
+}
+
+#[test]
+fn icosphere_csv_cubic() {
+    check_sphere_csv("cubic");
+}
+
+/// The cubic scheme's summary counts cubic fits, 3-ring growth and quadratic fallbacks; on a
+/// closed valence-6/5 icosphere every vertex gets the cubic 2-ring fit.
+#[test]
+fn cubic_summary_counts_the_fits() {
+    let dir = tempfile::tempdir().unwrap();
+    let (input, mesh) = sphere_file(dir.path());
+    let out_path = dir.path().join("k.csv");
+    let out = quadfit(&[
+        "curvature",
+        s(&input),
+        "-o",
+        s(&out_path),
+        "--scheme",
+        "cubic",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = stdout(&out);
+    assert_eq!(summary_number(&text, "cubic fits"), mesh.vertex_count());
+    assert_eq!(summary_number(&text, "  grown to the 3-ring"), 0, "{text}");
+    assert_eq!(summary_number(&text, "quadratic fallback"), 0, "{text}");
+    assert!(!text.contains("one-ring fits"), "{text}");
 }
 
 #[test]
@@ -133,7 +164,7 @@ fn suzanne_needs_repair_then_works() {
         "{err}"
     );
     assert!(!out_path.exists());
-    for scheme in ["adaptive", "paper"] {
+    for scheme in ["adaptive", "paper", "cubic"] {
         let out = quadfit(&[
             "curvature",
             s(&input),

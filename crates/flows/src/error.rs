@@ -38,6 +38,17 @@ pub enum FlowError {
         /// The first one.
         first: usize,
     },
+    /// The energy steps of the curvature energies (Willmore, Helfrich, total curvature) need
+    /// the derivatives of the fitted curvatures, which the fitting scheme does not provide
+    /// (`quadfit_stencil::Scheme::Cubic`; see `Scheme::has_curvature_jacobian`). Use the adaptive
+    /// or paper scheme, or the semi-implicit stepping.
+    #[error("the {flow} energy step needs the curvature Jacobian, which the {scheme:?} fitting scheme does not provide; use the adaptive or paper scheme")]
+    UnsupportedScheme {
+        /// The flow asked for.
+        flow: &'static str,
+        /// The fitting scheme.
+        scheme: quadfit_stencil::Scheme,
+    },
     /// The flow options do not fit the mesh (e.g. preserving volume of an open mesh).
     #[error("{0}")]
     Options(String),

@@ -158,7 +158,9 @@ pub struct EnergyFlow {
 }
 
 impl EnergyFlow {
-    /// Prepares the flow; `boundary` says which vertices keep their positions.
+    /// Prepares the flow; `boundary` says which vertices keep their positions. A curvature
+    /// energy with a fitting scheme that has no curvature Jacobian
+    /// (`quadfit_stencil::Scheme::has_curvature_jacobian`) is [`FlowError::UnsupportedScheme`].
     pub fn new(
         mesh: TriMesh,
         objective: Objective,
@@ -166,6 +168,14 @@ impl EnergyFlow {
         boundary: FixBoundary,
         fit: &FitOptions,
     ) -> Result<Self, FlowError> {
+        if let Objective::Curvature(f) = &objective {
+            if !fit.scheme.has_curvature_jacobian() {
+                return Err(FlowError::UnsupportedScheme {
+                    flow: f.name(),
+                    scheme: fit.scheme,
+                });
+            }
+        }
         let mut state = FlowState::new(mesh, tau, fit)?;
         state.fixed = fixed_vertices(&state.mesh, &state.conn, boundary);
         let closed = state.conn.boundary_loops().is_empty();

@@ -173,3 +173,59 @@ fn zero_area_input_faces_are_refused() {
         );
     }
 }
+
+/// The energy steps of the curvature energies need the curvature Jacobian, which the cubic
+/// fitting scheme does not provide: refused with a typed error, not silently approximated. The
+/// area flows and the semi-implicit schemes only need the operators and accept it.
+#[test]
+fn cubic_scheme_is_refused_by_the_curvature_energy_steps_only() {
+    use quadfit_stencil::{FitOptions, Scheme};
+    let mesh = icosphere(2, 1.0);
+    let cubic = FitOptions::cubic();
+    for kind in [
+        FlowKind::Willmore,
+        FlowKind::TotalCurvature,
+        FlowKind::Helfrich {
+            spontaneous_curvature: -1.0,
+        },
+    ] {
+        let mut o = FlowOptions::new(kind, 1e-3);
+        o.fit = cubic;
+        let Err(err) = Flow::new(mesh.clone(), o) else {
+            panic!("{kind:?} with the cubic scheme was accepted");
+        };
+        assert!(
+            matches!(
+                err,
+                FlowError::UnsupportedScheme {
+                    scheme: Scheme::Cubic,
+                    ..
+                }
+            ),
+            "{err:?}"
+        );
+        assert!(err.to_string().contains("Jacobian"), "{err}");
+    }
+    for (kind, stepping) in [
+        (FlowKind::MeanCurvature, Stepping::Energy),
+        (FlowKind::SurfaceDiffusion, Stepping::Energy),
+        (FlowKind::MeanCurvature, Stepping::SemiImplicit),
+        (FlowKind::Willmore, Stepping::SemiImplicit),
+    ] {
+        let mut o = FlowOptions::new(kind, 1e-4);
+        o.fit = cubic;
+        o.stepping = stepping;
+        let mut flow = Flow::new(mesh.clone(), o).unwrap();
+        if kind == FlowKind::Willmore {
+            continue; // accepted at construction; its steps are not what this test checks
+        }
+        flow.step()
+            .unwrap_or_else(|e| panic!("{kind:?} {stepping:?}: {e}"));
+        assert!(flow
+            .mesh()
+            .positions()
+            .iter()
+            .flatten()
+            .all(|x| x.is_finite()));
+    }
+}

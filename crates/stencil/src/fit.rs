@@ -9,7 +9,7 @@
 //! `M⁺ = M⁻¹` and both paths agree to rounding); otherwise an SVD of `M` with the truncation.
 
 use crate::FitOptions;
-use nalgebra::{Matrix6, Vector6};
+use nalgebra::{Matrix6, SMatrix, Vector6};
 
 /// How the normal equations of one vertex were solved.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -24,11 +24,17 @@ pub enum FitMethod {
 }
 
 impl FitMethod {
-    /// Whether the fit used all six basis functions.
+    /// Whether the fit used all six basis functions of the quadratic fit.
     pub fn is_full_rank(&self) -> bool {
+        self.has_full_rank(6)
+    }
+
+    /// Whether the fit used all `columns` basis functions (6 for the quadratic fits, 9 for the
+    /// cubic fits of [`crate::Scheme::Cubic`]).
+    pub fn has_full_rank(&self, columns: u8) -> bool {
         match self {
             FitMethod::Cholesky => true,
-            FitMethod::Svd { rank } => *rank == 6,
+            FitMethod::Svd { rank } => *rank == columns,
         }
     }
 }
@@ -49,8 +55,8 @@ pub(crate) fn scaled_normal_matrix(q: &[[f64; 2]], inv_h: f64) -> Matrix6<f64> {
     m
 }
 
-/// The 1-norm of a 6×6 matrix (maximum absolute column sum).
-fn norm1(m: &Matrix6<f64>) -> f64 {
+/// The 1-norm of an `N×N` matrix (maximum absolute column sum).
+pub(crate) fn norm1<const N: usize>(m: &SMatrix<f64, N, N>) -> f64 {
     m.column_iter()
         .map(|c| c.iter().map(|x| x.abs()).sum::<f64>())
         .fold(0.0, f64::max)
@@ -88,30 +94,32 @@ pub(crate) fn pseudo_inverse(m: &Matrix6<f64>, opts: &FitOptions) -> PseudoInver
 /// `Cholesky::inverse` spent most of the fit's time in its triangular solves (perf, 655k
 /// icosphere), this is about three times faster and equally accurate (the fast-path test
 /// checks it against the SVD to 1e-10).
-fn cholesky_inverse(m: &Matrix6<f64>) -> Option<Matrix6<f64>> {
-    let mut l = [[0.0f64; 6]; 6];
-    for j in 0..6 {
+pub(crate) fn cholesky_inverse<const N: usize>(
+    m: &SMatrix<f64, N, N>,
+) -> Option<SMatrix<f64, N, N>> {
+    let mut l = [[0.0f64; N]; N];
+    for j in 0..N {
         let d = m[(j, j)] - (0..j).map(|k| l[j][k] * l[j][k]).sum::<f64>();
         if !(d > 0.0 && d.is_finite()) {
             return None;
         }
         let ljj = d.sqrt();
         l[j][j] = ljj;
-        for i in j + 1..6 {
+        for i in j + 1..N {
             let s = m[(i, j)] - (0..j).map(|k| l[i][k] * l[j][k]).sum::<f64>();
             l[i][j] = s / ljj;
         }
     }
-    let mut li = [[0.0f64; 6]; 6];
-    for j in 0..6 {
+    let mut li = [[0.0f64; N]; N];
+    for j in 0..N {
         li[j][j] = 1.0 / l[j][j];
-        for i in j + 1..6 {
+        for i in j + 1..N {
             let s: f64 = (j..i).map(|k| l[i][k] * li[k][j]).sum();
             li[i][j] = -s / l[i][i];
         }
     }
-    Some(Matrix6::from_fn(|i, j| {
-        (i.max(j)..6).map(|k| li[k][i] * li[k][j]).sum()
+    Some(SMatrix::<f64, N, N>::from_fn(|i, j| {
+        (i.max(j)..N).map(|k| li[k][i] * li[k][j]).sum()
     }))
 }
 

@@ -19,15 +19,18 @@
 //! The scale `h` only scales the basis (Remark 3.1), which leaves a full-rank fit unchanged, so it
 //! is held constant.
 //!
+//! Only the quadratic schemes are supported: stencils of [`crate::Scheme::Cubic`] give
+//! [`JacobianError::UnsupportedScheme`] ([`MeshStencils::try_curvature_jacobian`]).
+//!
 //! Rank-deficient fits (the minimum-norm solution of Remark 3.1, rank < 6) are not smooth in
 //! this sense; there the derivative is a central difference of the fit (step `1e-6 h`), and the
 //! count of such vertices is reported. Unfitted vertices have `H = K = 0` and zero derivatives.
 
 use crate::dual::{cross, dot, norm, scale, sub, DualN, Real};
-use crate::mesh_pass::{two_ring, MeshStencils};
+use crate::mesh_pass::{k_ring, MeshStencils};
 use crate::parametrization::COINCIDENT_RELATIVE;
 use crate::vertex::{fit_planned, FitPlan, FitScratch, Neighborhood, WeightSlices};
-use crate::StencilLayout;
+use crate::{Scheme, StencilLayout};
 use quadfit_mesh::{Connectivity, TriMesh};
 use rayon::prelude::*;
 
@@ -41,6 +44,15 @@ pub struct CurvatureJacobian {
     pub gaussian: Vec<f64>,
     /// Vertices whose derivative is a central difference (rank-deficient fits).
     pub finite_difference_vertices: usize,
+}
+
+/// Why [`MeshStencils::try_curvature_jacobian`] cannot differentiate the fit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum JacobianError {
+    /// The stencils were computed with a scheme whose fit is not differentiated (the cubic fit
+    /// of [`Scheme::Cubic`]; see [`Scheme::has_curvature_jacobian`]).
+    #[error("the curvature Jacobian is not implemented for the {0:?} scheme (use the adaptive or paper scheme)")]
+    UnsupportedScheme(Scheme),
 }
 
 /// The stencil points of one vertex in fit order: centre, one-ring, used 2-ring.
@@ -58,9 +70,9 @@ impl OrderedStencil {
         let mut ids = Vec::with_capacity(plan.len);
         ids.push(v as u32);
         ids.extend_from_slice(ring);
-        if plan.extended {
+        if plan.extended() {
             let mut seen = Vec::new();
-            two_ring(conn, v, &mut seen, &mut ids);
+            k_ring(conn, v, plan.rings, &mut seen, &mut ids);
         }
         let p = mesh.positions();
         Self {
@@ -68,7 +80,7 @@ impl OrderedStencil {
             ids,
             ring_len: ring.len(),
             closed: conn.one_ring(v).is_closed(),
-            extended: plan.extended,
+            extended: plan.extended(),
         }
     }
 
@@ -339,13 +351,35 @@ impl MeshStencils {
     /// Parallel over vertices, each vertex sequential: bit-identical whatever the thread count.
     ///
     /// # Panics
-    /// If `directions` or `mesh` do not have this stencil set's vertex count.
+    /// If `directions` or `mesh` do not have this stencil set's vertex count, or if the
+    /// stencils use [`Scheme::Cubic`] (see [`MeshStencils::try_curvature_jacobian`]).
     pub fn curvature_jacobian(
         &self,
         mesh: &TriMesh,
         conn: &Connectivity,
         directions: &[[f64; 3]],
     ) -> CurvatureJacobian {
+        match self.try_curvature_jacobian(mesh, conn, directions) {
+            Ok(j) => j,
+            Err(e) => panic!("{e}"),
+        }
+    }
+
+    /// [`MeshStencils::curvature_jacobian`], or [`JacobianError::UnsupportedScheme`] for
+    /// stencils of [`Scheme::Cubic`] (instead of silently differentiating a different fit).
+    ///
+    /// # Panics
+    /// If `directions` or `mesh` do not have this stencil set's vertex count.
+    pub fn try_curvature_jacobian(
+        &self,
+        mesh: &TriMesh,
+        conn: &Connectivity,
+        directions: &[[f64; 3]],
+    ) -> Result<CurvatureJacobian, JacobianError> {
+        let scheme = self.options().scheme;
+        if !scheme.has_curvature_jacobian() {
+            return Err(JacobianError::UnsupportedScheme(scheme));
+        }
         let n = self.vertex_count();
         assert_eq!(directions.len(), n, "one direction per vertex");
         assert_eq!(mesh.vertex_count(), n, "the stencils' mesh");
@@ -361,11 +395,11 @@ impl MeshStencils {
             mean.extend(row.iter().map(|e| e.0));
             gaussian.extend(row.iter().map(|e| e.1));
         }
-        CurvatureJacobian {
+        Ok(CurvatureJacobian {
             mean,
             gaussian,
             finite_difference_vertices,
-        }
+        })
     }
 
     /// One row in the stored order, and whether it is a finite difference.

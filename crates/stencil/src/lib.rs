@@ -18,6 +18,12 @@
 //! Entry points: [`fit_vertex`] for one vertex given its points, [`compute_stencils`] for a
 //! whole mesh (parallel, bit-identical whatever the thread count).
 //!
+//! Besides the paper's one-ring fit ([`Scheme::Paper`]) and its adaptive extension
+//! ([`Scheme::Adaptive`], the default), [`Scheme::Cubic`] fits a weighted cubic to the 2-ring
+//! (3-ring where needed), which makes `H` and `K` second-order accurate on jittered and
+//! valence-irregular meshes; the operators are built from its fitted surface by the same
+//! formulas, so the consistency identities hold for it too.
+//!
 //! ## Edge cases (asserted in `tests/edge_cases.rs` and `tests/mesh_pass.rs`)
 //!
 //! Every weight, normal and curvature is finite whatever the input geometry:
@@ -51,6 +57,7 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+mod cubic;
 mod dual;
 mod fit;
 mod geometry;
@@ -63,7 +70,7 @@ mod vertex;
 
 pub use fit::FitMethod;
 pub use geometry::{Derivatives, FundamentalForms};
-pub use jacobian::CurvatureJacobian;
+pub use jacobian::{CurvatureJacobian, JacobianError};
 pub use mesh_pass::{
     compute_stencils, compute_stencils_with, MeshStencils, RefreshError, StencilLayout,
     StencilStorage, VertexCurvature, VertexStatus, VertexStencil,

@@ -2,7 +2,8 @@
 //!
 //! Layout (CSR-like): vertex `i`'s stencil is `indices[offsets[i]..offsets[i+1]]`; in the
 //! default [`StencilLayout::CenterFirst`] it starts with `i` itself, then its one-ring in ring
-//! order, then (adaptive scheme, where used) its 2-ring in traversal order, and in
+//! order, then (adaptive scheme, where used) its 2-ring in traversal order ([`Scheme::Cubic`]:
+//! its 2-ring and, where grown, its 3-ring, each in breadth-first traversal order), and in
 //! [`StencilLayout::SortedColumns`] it is sorted by vertex index (a CSR row). The weight arrays
 //! share those offsets; ∇ and ◇ are stored as one array per component. The pass runs in two
 //! parallel sweeps — plan the stencil sizes, then fill pre-sized blocks of vertices — so no
@@ -10,10 +11,10 @@
 //! the result is bit-identical whatever the number of threads.
 
 use crate::vertex::{
-    fan_normal, fit_planned, needs_extension, plan_with, FitError, FitPlan, FitScratch,
-    Neighborhood, VertexGeometry, WeightSlices,
+    cubic_plan_ok, fan_normal, fit_planned, needs_extension, plan_rings, plan_with, FitError,
+    FitPlan, FitScratch, Neighborhood, VertexGeometry, WeightSlices,
 };
-use crate::{FitMethod, FitOptions};
+use crate::{FitMethod, FitOptions, Scheme};
 use quadfit_mesh::{Connectivity, TriMesh, VertexKind};
 use rayon::prelude::*;
 
@@ -35,6 +36,14 @@ pub enum VertexStatus {
         /// Number of 2-ring points added.
         extra: u32,
     },
+    /// [`Scheme::Cubic`]: the weighted cubic fit of the one-ring and the `rings − 1` further
+    /// rings (tangent-projection parameters about the fan normal).
+    Cubic {
+        /// How the (equilibrated) normal equations were solved; `Svd { rank }` out of 9.
+        method: FitMethod,
+        /// Rings in the stencil: 2, or 3 where the 2-ring was too small or ill-conditioned.
+        rings: u8,
+    },
     /// No fit possible: zero weights, zero curvature, normal from the fan (or zero).
     Unfittable {
         /// Why.
@@ -49,7 +58,9 @@ impl VertexStatus {
     pub fn is_fitted(&self) -> bool {
         matches!(
             self,
-            VertexStatus::OneRing { .. } | VertexStatus::Extended { .. }
+            VertexStatus::OneRing { .. }
+                | VertexStatus::Extended { .. }
+                | VertexStatus::Cubic { .. }
         )
     }
     /// Whether the fit is the minimum-norm one of a rank-deficient system.
@@ -58,6 +69,7 @@ impl VertexStatus {
             VertexStatus::OneRing { method } | VertexStatus::Extended { method, .. } => {
                 !method.is_full_rank()
             }
+            VertexStatus::Cubic { method, .. } => !method.has_full_rank(9),
             _ => false,
         }
     }
@@ -262,32 +274,57 @@ struct PassScratch {
     sort: SortScratch,
 }
 
-/// Positions and 2-ring indices of the vertex being fitted.
+/// Positions (and, for the cubic scheme, vertex normals) and extra-ring indices of the vertex
+/// being fitted.
 #[derive(Default)]
 struct PointScratch {
     ring: Vec<[f64; 3]>,
     extra_ids: Vec<u32>,
     extra: Vec<[f64; 3]>,
+    normals: Vec<[f64; 3]>,
     seen: Vec<u32>,
 }
 
 impl PointScratch {
-    /// Gathers vertex `v`'s ring positions (and clears the extra points).
-    fn gather_ring(&mut self, mesh: &TriMesh, conn: &Connectivity, v: usize) {
+    /// Gathers vertex `v`'s ring positions and, when `normals` is not empty, their normals (and
+    /// clears the extra points).
+    fn gather_ring(&mut self, mesh: &TriMesh, conn: &Connectivity, v: usize, normals: &[[f64; 3]]) {
         let p = mesh.positions();
         let ring = conn.one_ring(v).neighbors();
         self.ring.clear();
         self.ring.extend(ring.iter().map(|&j| p[j as usize]));
+        self.normals.clear();
+        if !normals.is_empty() {
+            self.normals
+                .extend(ring.iter().map(|&j| normals[j as usize]));
+        }
         self.extra_ids.clear();
         self.extra.clear();
     }
 
-    /// Adds vertex `v`'s 2-ring candidates (only the vertices the adaptive scheme extends).
-    fn gather_extra(&mut self, mesh: &TriMesh, conn: &Connectivity, v: usize) {
+    /// Sets the extra points to vertex `v`'s rings 2 to `rings` ([`k_ring`]), with their
+    /// normals when `normals` is not empty.
+    fn gather_extra(
+        &mut self,
+        mesh: &TriMesh,
+        conn: &Connectivity,
+        v: usize,
+        rings: u8,
+        normals: &[[f64; 3]],
+    ) {
         let p = mesh.positions();
-        two_ring(conn, v, &mut self.seen, &mut self.extra_ids);
+        let ring_len = self.ring.len();
+        self.extra_ids.clear();
+        self.extra.clear();
+        self.normals
+            .truncate(if normals.is_empty() { 0 } else { ring_len });
+        k_ring(conn, v, rings, &mut self.seen, &mut self.extra_ids);
         self.extra
             .extend(self.extra_ids.iter().map(|&j| p[j as usize]));
+        if !normals.is_empty() {
+            self.normals
+                .extend(self.extra_ids.iter().map(|&j| normals[j as usize]));
+        }
     }
 
     fn neighborhood<'s>(
@@ -298,24 +335,106 @@ impl PointScratch {
     ) -> Neighborhood<'s> {
         Neighborhood::one_ring(mesh.position(v), &self.ring, conn.one_ring(v).is_closed())
             .with_extra(&self.extra)
+            .with_normals(&self.normals)
     }
 }
 
-/// The 2-ring of `v` minus its closed one-ring, in traversal order, into `out`.
-pub(crate) fn two_ring(conn: &Connectivity, v: usize, seen: &mut Vec<u32>, out: &mut Vec<u32>) {
+/// Rings 2 to `depth` of `v` (the vertices at graph distance 2, …, `depth`), appended to `out`
+/// layer by layer in breadth-first traversal order: layer `l` visits the one-rings of layer
+/// `l − 1` in order (layer 1 = the one-ring in ring order). Deterministic; `seen` is scratch.
+pub(crate) fn k_ring(
+    conn: &Connectivity,
+    v: usize,
+    depth: u8,
+    seen: &mut Vec<u32>,
+    out: &mut Vec<u32>,
+) {
     let ring = conn.one_ring(v).neighbors();
     seen.clear();
     seen.push(v as u32);
     seen.extend_from_slice(ring);
     seen.sort_unstable();
-    for &r in ring {
-        for &s in conn.one_ring(r as usize).neighbors() {
-            if let Err(pos) = seen.binary_search(&s) {
-                seen.insert(pos, s);
-                out.push(s);
+    let start = out.len();
+    let mut layer = start..start;
+    for l in 2..=depth {
+        let next_start = out.len();
+        if l == 2 {
+            for &r in ring {
+                visit(conn, r, seen, out);
+            }
+        } else {
+            for k in layer.clone() {
+                let r = out[k];
+                visit(conn, r, seen, out);
             }
         }
+        layer = next_start..out.len();
     }
+}
+
+/// Appends the unseen one-ring neighbours of `r` to `out` (and marks them seen).
+fn visit(conn: &Connectivity, r: u32, seen: &mut Vec<u32>, out: &mut Vec<u32>) {
+    for &s in conn.one_ring(r as usize).neighbors() {
+        if let Err(pos) = seen.binary_search(&s) {
+            seen.insert(pos, s);
+            out.push(s);
+        }
+    }
+}
+
+/// Area-weighted fan normals ([`fan_normal`]) of every vertex, the vertex normals of the cubic
+/// scheme's backfacing cull (zero where a vertex has no fan normal); empty for the quadratic
+/// schemes. Each vertex is computed independently: deterministic for any thread count.
+fn cull_normals(mesh: &TriMesh, conn: &Connectivity, opts: &FitOptions) -> Vec<[f64; 3]> {
+    if opts.scheme != Scheme::Cubic {
+        return Vec::new();
+    }
+    let p = mesh.positions();
+    (0..mesh.vertex_count())
+        .into_par_iter()
+        .map_init(Vec::new, |ring: &mut Vec<[f64; 3]>, v| {
+            let one = conn.one_ring(v);
+            ring.clear();
+            ring.extend(one.neighbors().iter().map(|&j| p[j as usize]));
+            fan_normal(&Neighborhood::one_ring(p[v], ring, one.is_closed()))
+                .map_or([0.0; 3], Into::into)
+        })
+        .collect()
+}
+
+/// The neighbourhood plan of vertex `v` (`None` for an isolated vertex). [`Scheme::Cubic`] on a
+/// closed fan: the cubic 2-ring fit if well posed, else the cubic 3-ring fit if well posed,
+/// else the quadratic fit of the 3-ring; every other case as [`Scheme::Adaptive`] /
+/// [`Scheme::Paper`].
+fn plan_vertex(
+    mesh: &TriMesh,
+    conn: &Connectivity,
+    v: usize,
+    opts: &FitOptions,
+    normals: &[[f64; 3]],
+    s: &mut PassScratch,
+) -> Option<FitPlan> {
+    s.points.gather_ring(mesh, conn, v, normals);
+    let ring_len = s.points.ring.len();
+    if ring_len == 0 {
+        return None;
+    }
+    if opts.scheme == Scheme::Cubic && conn.one_ring(v).is_closed() {
+        for rings in [2, 3] {
+            s.points.gather_extra(mesh, conn, v, rings, normals);
+            let nb = s.points.neighborhood(mesh, conn, v);
+            if cubic_plan_ok(&nb, opts, &mut s.fit) {
+                return Some(plan_rings(ring_len, rings, s.points.extra.len(), true));
+            }
+        }
+        return Some(plan_rings(ring_len, 3, s.points.extra.len(), false));
+    }
+    let nb = s.points.neighborhood(mesh, conn, v);
+    let extend = needs_extension(&nb, opts, &mut s.fit).ok()?;
+    if extend {
+        s.points.gather_extra(mesh, conn, v, 2, normals);
+    }
+    Some(plan_with(ring_len, extend, s.points.extra.len()))
 }
 
 /// Algorithm 3.1 at every vertex of `mesh` (see the module docs), stencils in
@@ -335,16 +454,11 @@ pub fn compute_stencils_with(
     storage: StencilStorage,
 ) -> MeshStencils {
     let n = mesh.vertex_count();
+    let normals = cull_normals(mesh, conn, opts);
     let plans: Vec<Option<FitPlan>> = (0..n)
         .into_par_iter()
         .map_init(PassScratch::default, |s, v| {
-            s.points.gather_ring(mesh, conn, v);
-            let nb = s.points.neighborhood(mesh, conn, v);
-            let extend = needs_extension(&nb, opts, &mut s.fit).ok()?;
-            if extend {
-                s.points.gather_extra(mesh, conn, v);
-            }
-            Some(plan_with(s.points.ring.len(), extend, s.points.extra.len()))
+            plan_vertex(mesh, conn, v, opts, &normals, s)
         })
         .collect();
     let mut offsets = Vec::with_capacity(n + 1);
@@ -371,7 +485,7 @@ pub fn compute_stencils_with(
         options: *opts,
         storage,
     };
-    fill_blocks(mesh, conn, &mut out);
+    fill_blocks(mesh, conn, &normals, &mut out);
     out
 }
 
@@ -391,7 +505,8 @@ impl MeshStencils {
                 found: mesh.vertex_count(),
             });
         }
-        fill_blocks(mesh, conn, self);
+        let normals = cull_normals(mesh, conn, &self.options);
+        fill_blocks(mesh, conn, &normals, self);
         Ok(())
     }
 
@@ -430,7 +545,7 @@ fn take<'a, T>(rest: &mut &'a mut [T], len: usize) -> &'a mut [T] {
     head
 }
 
-fn fill_blocks(mesh: &TriMesh, conn: &Connectivity, out: &mut MeshStencils) {
+fn fill_blocks(mesh: &TriMesh, conn: &Connectivity, normals: &[[f64; 3]], out: &mut MeshStencils) {
     let (offsets, plans, opts, layout) =
         (&out.offsets, &out.plans, &out.options, out.storage.layout);
     let mut ind = &mut out.indices[..];
@@ -457,7 +572,7 @@ fn fill_blocks(mesh: &TriMesh, conn: &Connectivity, out: &mut MeshStencils) {
     blocks
         .into_par_iter()
         .for_each_init(PassScratch::default, |s, block| {
-            fill_block(mesh, conn, opts, plans, offsets, layout, s, block)
+            fill_block(mesh, conn, normals, opts, plans, offsets, layout, s, block)
         });
 }
 
@@ -465,6 +580,7 @@ fn fill_blocks(mesh: &TriMesh, conn: &Connectivity, out: &mut MeshStencils) {
 fn fill_block(
     mesh: &TriMesh,
     conn: &Connectivity,
+    normals: &[[f64; 3]],
     opts: &FitOptions,
     plans: &[Option<FitPlan>],
     offsets: &[usize],
@@ -487,20 +603,25 @@ fn fill_block(
         let Some(plan) = plans[v] else {
             continue; // isolated: stencil [v], zero weight, already initialised
         };
-        s.points.gather_ring(mesh, conn, v);
-        if plan.extended {
-            s.points.gather_extra(mesh, conn, v);
+        s.points.gather_ring(mesh, conn, v, normals);
+        if plan.extended() {
+            s.points.gather_extra(mesh, conn, v, plan.rings, normals);
         }
         let ring = conn.one_ring(v).neighbors();
         ids[1..=ring.len()].copy_from_slice(ring);
-        if plan.extended {
+        if plan.extended() {
             ids[1 + ring.len()..].copy_from_slice(&s.points.extra_ids);
         }
         let mut slices = weights.range(r);
         let nb = s.points.neighborhood(mesh, conn, v);
         *result = match fit_planned(&nb, opts, &plan, &mut s.fit, &mut slices) {
             Ok(g) => {
-                let status = if plan.extended {
+                let status = if plan.cubic {
+                    VertexStatus::Cubic {
+                        method: g.method,
+                        rings: plan.rings,
+                    }
+                } else if plan.extended() {
                     VertexStatus::Extended {
                         method: g.method,
                         extra: s.points.extra_ids.len() as u32,

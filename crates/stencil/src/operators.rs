@@ -20,7 +20,7 @@ use nalgebra::{Matrix6, Vector6};
 /// c_v  = −[p11(g11 g222 − g12 g122) + 2 p12 (g12 g112 − g11 g212) + p22 (g11 g211 − g12 g111)] / g²
 /// c_uu = p22 / g,   c_uv = −2 p12 / g,   c_vv = p11 / g
 /// ```
-fn second_order_coefficients(p: [f64; 3], ff: &FundamentalForms) -> [f64; 5] {
+pub(crate) fn second_order_coefficients(p: [f64; 3], ff: &FundamentalForms) -> [f64; 5] {
     let [p11, p12, p22] = p;
     let [g11, g12, g22] = ff.g;
     let [g111, g112, g122, g211, g212, g222] = ff.christoffel;
@@ -40,7 +40,7 @@ fn second_order_coefficients(p: [f64; 3], ff: &FundamentalForms) -> [f64; 5] {
 /// Vector coefficients `(g_u, g_v)` of a first-order operator `g_u f_u + g_v f_v` from outer
 /// coefficients `p`: `p = [g11, g12, g22]` gives ∇ (eq. (2.1)), `p = [b11, b12, b22]` gives ◇
 /// (eq. (2.2)): `g_u = (p22 x_u − p12 x_v)/g`, `g_v = (p11 x_v − p12 x_u)/g`.
-fn first_order_coefficients(p: [f64; 3], d: &Derivatives, g: f64) -> [[f64; 3]; 2] {
+pub(crate) fn first_order_coefficients(p: [f64; 3], d: &Derivatives, g: f64) -> [[f64; 3]; 2] {
     let [p11, p12, p22] = p;
     let mut gu = [0.0; 3];
     let mut gv = [0.0; 3];

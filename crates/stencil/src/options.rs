@@ -1,6 +1,6 @@
 //! Options of the fit: neighbourhood scheme and numerical thresholds.
 
-/// Which points enter each vertex's quadratic fit.
+/// Which points enter each vertex's fit, and which fit (quadratic or cubic).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Scheme {
     /// Exactly the paper: the one-ring with the normalized-angle parametrization of
@@ -19,6 +19,34 @@ pub enum Scheme {
     /// --example convergence`.
     #[default]
     Adaptive,
+    /// A weighted least-squares **cubic** fit of a larger neighbourhood, exact for cubic height
+    /// functions, so `H` and `K` converge at order 2 on any mesh (jittered, valence-irregular),
+    /// where the quadratic schemes give order 1 (see `crate::cubic` for the formulas):
+    ///
+    /// * neighbourhood: the 2-ring (centre, one-ring, 2-ring in traversal order: about 19 points
+    ///   on valence-6 meshes); grown to the 3-ring where fewer than
+    ///   [`FitOptions::cubic_min_points`] points have positive weight or the equilibrated normal
+    ///   matrix is rank deficient or has condition above [`FitOptions::cubic_max_condition`];
+    ///   where the 3-ring fails too, the unweighted quadratic fit of [`Scheme::Adaptive`]'s
+    ///   extended neighbourhoods on the same points;
+    /// * frame: tangent-plane projection about the area-weighted fan normal `n_0`;
+    /// * basis `[u, v, u²/2, uv, v²/2, u³/6, u²v/2, uv²/2, v³/6]` (centre interpolated);
+    /// * row weights `1/√(d² + ε)`, `ε = 0.01 · mean d²`, zero for points whose area-weighted
+    ///   vertex normal has `n_j · n_0 ≤ 0` (Jiao–Zha 2008);
+    /// * boundary vertices (open fans) get exactly the [`Scheme::Adaptive`] fit.
+    ///
+    /// The operators ∇, ◇, Δ, □ are built from the one fitted surface as in the paper, so
+    /// `Δx = 2Hn`, `□x = 2Kn`, `∇x = I − nnᵀ` and zero row sums hold exactly. Not supported by
+    /// [`crate::MeshStencils::curvature_jacobian`] (the energy-step curvature flows).
+    Cubic,
+}
+
+impl Scheme {
+    /// Whether [`crate::MeshStencils::curvature_jacobian`] supports stencils of this scheme
+    /// (all but [`Scheme::Cubic`]).
+    pub fn has_curvature_jacobian(&self) -> bool {
+        !matches!(self, Scheme::Cubic)
+    }
 }
 
 /// Numerical options of the fit. Use [`FitOptions::paper`] or [`FitOptions::default`].
@@ -43,6 +71,19 @@ pub struct FitOptions {
     pub max_condition: f64,
     /// Always use the SVD path (for testing the fast path against it).
     pub force_svd: bool,
+    /// [`Scheme::Cubic`]: the least number of stencil points (centre excluded) with positive
+    /// row weight for a cubic fit of the 2-ring; below it the 3-ring is used. Default `12`
+    /// (9 unknowns; valence-3 vertices of random meshes have about 9 points in their 2-ring).
+    pub cubic_min_points: usize,
+    /// [`Scheme::Cubic`]: largest 1-norm condition estimate of the Jacobi-equilibrated
+    /// 9×9 normal matrix for which a neighbourhood counts as well posed (otherwise it grows to
+    /// the 3-ring, then falls back to the quadratic). Default `1e4`, well below
+    /// [`FitOptions::max_cholesky_condition`], so planned cubic fits take the Cholesky path.
+    pub cubic_max_condition: f64,
+    /// [`Scheme::Cubic`]: fit a second time in the frame of the first fit's normal. Off by
+    /// default: it adds 20–30% to the mesh pass and leaves the H RMS error on the jittered
+    /// torus and ellipsoid unchanged to three digits (see `docs/design.md` §3.2).
+    pub cubic_refit: bool,
 }
 
 impl FitOptions {
@@ -59,6 +100,11 @@ impl FitOptions {
         Self::default()
     }
 
+    /// The cubic scheme ([`Scheme::Cubic`]) with the default thresholds.
+    pub fn cubic() -> Self {
+        Self::default().with_scheme(Scheme::Cubic)
+    }
+
     /// The same options with another scheme.
     pub fn with_scheme(self, scheme: Scheme) -> Self {
         Self { scheme, ..self }
@@ -73,6 +119,9 @@ impl Default for FitOptions {
             max_cholesky_condition: 1e6,
             max_condition: 1e3,
             force_svd: false,
+            cubic_min_points: 12,
+            cubic_max_condition: 1e4,
+            cubic_refit: false,
         }
     }
 }

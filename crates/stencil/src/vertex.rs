@@ -1,5 +1,6 @@
 //! One vertex: Algorithm 3.1 from its points to weights and curvatures.
 
+use crate::cubic::{cubic_well_posed, fit_cubic};
 use crate::fit::{pseudo_inverse, scaled_basis, scaled_normal_matrix, FitMethod, PseudoInverse};
 use crate::geometry::{principal_curvatures, principal_directions, Derivatives, FundamentalForms};
 use crate::operators::OperatorForms;
@@ -36,8 +37,13 @@ pub struct Neighborhood<'a> {
     pub ring: &'a [[f64; 3]],
     /// Whether the fan is closed (interior vertex) or open (boundary vertex).
     pub closed: bool,
-    /// Candidate extra points (the 2-ring) for [`Scheme::Adaptive`]; empty for the paper scheme.
+    /// Candidate extra points (the 2-ring) for [`Scheme::Adaptive`], the points beyond the
+    /// one-ring for [`Scheme::Cubic`] (2-ring, or 2- and 3-ring); empty for the paper scheme.
     pub extra: &'a [[f64; 3]],
+    /// Unit vertex normals of `ring` then `extra` (same order), for the backfacing cull of
+    /// [`Scheme::Cubic`] (a point with `n_j · n_0 ≤ 0` gets weight zero, `n_0` the fan normal of
+    /// the centre); empty: no cull. Ignored by the quadratic schemes.
+    pub normals: &'a [[f64; 3]],
 }
 
 impl<'a> Neighborhood<'a> {
@@ -48,12 +54,19 @@ impl<'a> Neighborhood<'a> {
             ring,
             closed,
             extra: &[],
+            normals: &[],
         }
     }
 
     /// A one-ring with candidate 2-ring points for the adaptive scheme.
     pub fn with_extra(self, extra: &'a [[f64; 3]]) -> Self {
         Self { extra, ..self }
+    }
+
+    /// The same neighbourhood with vertex normals of `ring` then `extra` for the cubic
+    /// scheme's backfacing cull (see [`Neighborhood::normals`]).
+    pub fn with_normals(self, normals: &'a [[f64; 3]]) -> Self {
+        Self { normals, ..self }
     }
 }
 
@@ -148,14 +161,18 @@ pub struct VertexGeometry {
     pub principal_curvatures: [f64; 2],
     /// Unit principal directions of `k1` and `k2`.
     pub principal_directions: [[f64; 3]; 2],
-    /// How the normal equations were solved.
+    /// How the normal equations were solved (`Svd { rank }` out of 6 basis functions for the
+    /// quadratic fit, out of 9 for the cubic one).
     pub method: FitMethod,
-    /// Condition estimate of the scaled normal matrix.
+    /// Condition estimate of the scaled normal matrix (of the Jacobi-equilibrated one for the
+    /// cubic fit).
     pub condition: f64,
     /// Number of stencil points used (centre included).
     pub stencil_len: usize,
     /// Parametrization used.
     pub parametrization: Parametrization,
+    /// Whether this is the cubic fit of [`Scheme::Cubic`] (otherwise a quadratic fit).
+    pub cubic: bool,
 }
 
 /// Everything Algorithm 3.1 gives at one vertex: geometry and weights.
@@ -176,9 +193,14 @@ pub struct VertexFit {
 pub(crate) struct FitScratch {
     params: Vec<[f64; 2]>,
     points: Vec<[f64; 3]>,
+    weights: Vec<f64>,
 }
 
 /// Algorithm 3.1 at one vertex with the chosen scheme (see [`Scheme`]).
+///
+/// With [`Scheme::Cubic`] the cubic fit uses `ring` and all of `extra` (pass the 2-ring there)
+/// when the fan is closed and the fit is well posed, otherwise the quadratic fit of the same
+/// points ([`VertexGeometry::cubic`] says which).
 ///
 /// ```
 /// use quadfit_stencil::{fit_vertex, FitOptions, Neighborhood};
@@ -225,13 +247,23 @@ pub fn fit_vertex(nb: &Neighborhood, opts: &FitOptions) -> Result<VertexFit, Fit
     })
 }
 
-/// Which points a vertex's fit uses: decided from the one-ring alone.
+/// Which points a vertex's fit uses and how it is fitted.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct FitPlan {
     /// Stencil length `1 + ring + (extra if extended)`.
     pub len: usize,
-    /// Whether the extra points are used.
-    pub extended: bool,
+    /// Rings used: 1 (one-ring only), 2 (plus the 2-ring), 3 (plus 2- and 3-ring). The extra
+    /// points of the neighbourhood are used iff `rings > 1`.
+    pub rings: u8,
+    /// Cubic fit ([`Scheme::Cubic`]) rather than quadratic.
+    pub cubic: bool,
+}
+
+impl FitPlan {
+    /// Whether the extra points (beyond the one-ring) are used.
+    pub(crate) fn extended(&self) -> bool {
+        self.rings > 1
+    }
 }
 
 /// Radius `h = max_k |x_k − x_i|` of a set of points around `center`.
@@ -275,10 +307,49 @@ pub(crate) fn needs_extension(
 /// The plan for a neighbourhood whose candidate extra points are `extra_len` many: extended
 /// when the one-ring needs it and there is something to add.
 pub(crate) fn plan_with(ring_len: usize, extend: bool, extra_len: usize) -> FitPlan {
-    let extended = extend && extra_len > 0;
+    plan_rings(ring_len, if extend { 2 } else { 1 }, extra_len, false)
+}
+
+/// The plan of a fit over the one-ring and, with `rings > 1`, its `extra_len` extra points
+/// (one-ring only when there are none).
+pub(crate) fn plan_rings(ring_len: usize, rings: u8, extra_len: usize, cubic: bool) -> FitPlan {
+    let rings = if extra_len > 0 { rings } else { 1 };
     FitPlan {
-        len: 1 + ring_len + if extended { extra_len } else { 0 },
-        extended,
+        len: 1 + ring_len + if rings > 1 { extra_len } else { 0 },
+        rings,
+        cubic,
+    }
+}
+
+/// Whether the cubic fit of the one-ring plus all extra points of `nb` is well posed (see
+/// [`crate::cubic::cubic_well_posed`]); `false` for open fans and when there is no fan normal.
+pub(crate) fn cubic_plan_ok(
+    nb: &Neighborhood,
+    opts: &FitOptions,
+    scratch: &mut FitScratch,
+) -> bool {
+    if !nb.closed || nb.ring.is_empty() {
+        return false;
+    }
+    let Some(n0) = fan_normal(nb) else {
+        return false;
+    };
+    let FitScratch {
+        params,
+        points,
+        weights,
+    } = scratch;
+    gather_points(nb, true, points);
+    cubic_well_posed(points, nb.normals, n0, nb.ring[0], opts, params, weights)
+}
+
+/// `points` ← the centre, the one-ring and, when `extended`, the extra (2- or 3-ring) points.
+fn gather_points(nb: &Neighborhood, extended: bool, points: &mut Vec<[f64; 3]>) {
+    points.clear();
+    points.push(nb.center);
+    points.extend_from_slice(nb.ring);
+    if extended {
+        points.extend_from_slice(nb.extra);
     }
 }
 
@@ -288,6 +359,14 @@ pub(crate) fn plan_fit(
     opts: &FitOptions,
     scratch: &mut FitScratch,
 ) -> Result<FitPlan, FitError> {
+    if nb.ring.is_empty() {
+        return Err(FitError::NoNeighbors);
+    }
+    if opts.scheme == Scheme::Cubic && nb.closed {
+        let rings = if nb.extra.is_empty() { 1 } else { 2 };
+        let cubic = cubic_plan_ok(nb, opts, scratch);
+        return Ok(plan_rings(nb.ring.len(), rings, nb.extra.len(), cubic));
+    }
     let extend = needs_extension(nb, opts, scratch)?;
     Ok(plan_with(nb.ring.len(), extend, nb.extra.len()))
 }
@@ -342,20 +421,40 @@ pub(crate) fn fit_planned(
     scratch: &mut FitScratch,
     out: &mut WeightSlices,
 ) -> Result<VertexGeometry, FitError> {
-    let FitScratch { params, points } = scratch;
-    points.clear();
-    points.push(nb.center);
-    points.extend_from_slice(nb.ring);
-    if plan.extended {
-        points.extend_from_slice(nb.extra);
-    }
+    let FitScratch {
+        params,
+        points,
+        weights,
+    } = scratch;
+    gather_points(nb, plan.extended(), points);
     let h = radius(nb.center, points);
     if !(h > 0.0 && h.is_finite()) {
         return Err(FitError::AllPointsCoincident);
     }
+    if plan.cubic {
+        let n0 = fan_normal(nb).ok_or(FitError::NoTangentPlane)?;
+        let normals = &nb.normals[..nb.normals.len().min(points.len() - 1)];
+        let fit = fit_cubic(
+            points, normals, n0, nb.ring[0], h, opts, params, weights, out,
+        )
+        .ok_or(FitError::NoTangentPlane)?;
+        let geometry = curvature_from_weights(
+            nb.center,
+            points,
+            out.laplace,
+            out.gh,
+            fit.derivatives,
+            &fit.forms,
+            (fit.method, fit.condition),
+            Parametrization::TangentProjection,
+            true,
+        );
+        check_finite(&geometry, out)?;
+        return Ok(geometry);
+    }
     params.clear();
     params.push([0.0, 0.0]);
-    let parametrization = if plan.extended {
+    let parametrization = if plan.extended() {
         let n = fan_normal(nb).ok_or(FitError::NoTangentPlane)?;
         tangent_projection_params(nb.center, n, nb.ring[0], &points[1..], params);
         Parametrization::TangentProjection
@@ -376,8 +475,9 @@ pub(crate) fn fit_planned(
         out.gh,
         derivatives,
         &ff,
-        &pinv,
+        (pinv.method, pinv.condition),
         parametrization,
+        false,
     );
     check_finite(&geometry, out)?;
     Ok(geometry)
@@ -456,8 +556,9 @@ fn curvature_from_weights(
     gh: &[f64],
     derivatives: Derivatives,
     ff: &FundamentalForms,
-    pinv: &PseudoInverse,
+    (method, condition): (FitMethod, f64),
     parametrization: Parametrization,
+    cubic: bool,
 ) -> VertexGeometry {
     let c = Vec3::from(center);
     let apply = |w: &[f64]| {
@@ -484,10 +585,11 @@ fn curvature_from_weights(
         gaussian_curvature: k,
         principal_curvatures: [k1, k2],
         principal_directions: [d1, d2],
-        method: pinv.method,
-        condition: pinv.condition,
+        method,
+        condition,
         stencil_len: points.len(),
         parametrization,
+        cubic,
     }
 }
 

@@ -1,0 +1,471 @@
+//! `Scheme::Cubic`: consistency identities, exactness for cubics and quadratics, rigid-motion
+//! and scale invariance, thread-count determinism, refresh, boundary fallback and 3-ring growth.
+
+use quadfit_mesh::shapes::{
+    graph_grid, icosphere, jitter, torus_grid, valence_irregular, GraphSurface, IrregularOptions,
+    Sphere, Torus,
+};
+use quadfit_mesh::{Connectivity, TriMesh};
+use quadfit_stencil::{
+    compute_stencils, compute_stencils_with, fit_vertex, FitMethod, FitOptions, MeshStencils,
+    Neighborhood, StencilLayout, StencilStorage, VertexStatus,
+};
+
+fn jittered_torus() -> TriMesh {
+    let t = Torus {
+        major: 1.0,
+        minor: 0.4,
+    };
+    jitter(&torus_grid(48, 24, 1.0, 0.4), &t, 0.3, 11)
+}
+
+fn irregular_sphere() -> TriMesh {
+    let s = Sphere {
+        center: [0.0; 3],
+        radius: 1.0,
+    };
+    valence_irregular(&icosphere(4, 1.0), &s, 7, &IrregularOptions::default())
+}
+
+fn bits(x: &[f64]) -> Vec<u64> {
+    x.iter().map(|v| v.to_bits()).collect()
+}
+
+fn assert_same(a: &MeshStencils, b: &MeshStencils) {
+    assert_eq!(a.offsets(), b.offsets());
+    assert_eq!(a.indices(), b.indices());
+    assert_eq!(bits(a.laplace_weights()), bits(b.laplace_weights()));
+    assert_eq!(bits(a.gh_weights()), bits(b.gh_weights()));
+    for c in 0..3 {
+        assert_eq!(bits(a.grad_weights(c)), bits(b.grad_weights(c)));
+        assert_eq!(bits(a.diamond_weights(c)), bits(b.diamond_weights(c)));
+    }
+    assert_eq!(bits(&a.mean_curvatures()), bits(&b.mean_curvatures()));
+    assert_eq!(
+        bits(&a.gaussian_curvatures()),
+        bits(&b.gaussian_curvatures())
+    );
+    let normals = |s: &MeshStencils| s.normals().into_iter().flatten().collect::<Vec<_>>();
+    assert_eq!(bits(&normals(a)), bits(&normals(b)));
+    assert_eq!(
+        a.vertices().iter().map(|v| v.status).collect::<Vec<_>>(),
+        b.vertices().iter().map(|v| v.status).collect::<Vec<_>>()
+    );
+}
+
+/// `Σ_k w_k x_k` of one weight array of vertex `v`.
+fn apply(mesh: &TriMesh, ids: &[u32], w: &[f64]) -> [f64; 3] {
+    let c = mesh.position(ids[0] as usize);
+    let mut s = [0.0; 3];
+    for (&j, &wk) in ids.iter().zip(w) {
+        let p = mesh.position(j as usize);
+        for d in 0..3 {
+            s[d] += wk * (p[d] - c[d]);
+        }
+    }
+    s
+}
+
+/// `Δx = 2Hn`, `□x = 2Kn` (parallel to the fitted normal), `∇x = I − nnᵀ`, zero row sums, for
+/// every cubic fit, in both layouts.
+#[test]
+fn consistency_identities_hold_for_every_cubic_fit() {
+    for mesh in [jittered_torus(), irregular_sphere()] {
+        let conn = Connectivity::build(&mesh).unwrap();
+        for layout in [StencilLayout::CenterFirst, StencilLayout::SortedColumns] {
+            let st = compute_stencils_with(
+                &mesh,
+                &conn,
+                &FitOptions::cubic(),
+                StencilStorage {
+                    layout,
+                    vector_operators: true,
+                },
+            );
+            let mut cubic = 0;
+            for (v, info) in st.vertices().iter().enumerate() {
+                assert!(info.status.is_fitted(), "vertex {v}: {:?}", info.status);
+                if !matches!(info.status, VertexStatus::Cubic { .. }) {
+                    continue;
+                }
+                cubic += 1;
+                let s = st.stencil(v);
+                let mut ids = s.indices.to_vec();
+                // `apply` subtracts the first point; any reference point works since rows
+                // sum to zero, so use the vertex itself.
+                if layout == StencilLayout::SortedColumns {
+                    let k = ids.iter().position(|&j| j == v as u32).unwrap();
+                    ids.swap(0, k);
+                }
+                let reorder = |w: &[f64]| -> Vec<f64> {
+                    let mut w = w.to_vec();
+                    if layout == StencilLayout::SortedColumns {
+                        let k = s.indices.iter().position(|&j| j == v as u32).unwrap();
+                        w.swap(0, k);
+                    }
+                    w
+                };
+                let n = info.normal;
+                let scale = s.laplace.iter().map(|w| w.abs()).sum::<f64>();
+                let tol = 1e-12 * scale.max(1.0);
+                for (w, value) in [
+                    (s.laplace, info.mean_curvature),
+                    (s.gh, info.gaussian_curvature),
+                ] {
+                    assert!(w.iter().sum::<f64>().abs() < tol);
+                    let y = apply(&mesh, &ids, &reorder(w));
+                    for d in 0..3 {
+                        assert!((y[d] - 2.0 * value * n[d]).abs() < tol, "vertex {v}");
+                    }
+                }
+                for c in 0..3 {
+                    assert!(s.grad[c].iter().sum::<f64>().abs() < tol);
+                    assert!(s.diamond[c].iter().sum::<f64>().abs() < tol);
+                    let y = apply(&mesh, &ids, &reorder(s.grad[c]));
+                    for d in 0..3 {
+                        let exact = f64::from(c == d) - n[c] * n[d];
+                        assert!((y[d] - exact).abs() < 1e-12 * scale.sqrt().max(1.0));
+                    }
+                }
+            }
+            assert!(cubic > mesh.vertex_count() * 9 / 10, "{cubic}");
+        }
+    }
+}
+
+/// A 3-fold symmetric (not point-symmetric) stencil of 6 ring and 12 extra points on `f`.
+fn three_fold(f: &dyn Fn(f64, f64) -> f64) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
+    let at = |r: f64, deg: f64| {
+        let t = deg.to_radians();
+        let (x, y) = (r * t.cos(), r * t.sin());
+        [x, y, f(x, y)]
+    };
+    let mut ring = Vec::new();
+    let mut extra = Vec::new();
+    for k in 0..3 {
+        let o = 120.0 * k as f64;
+        ring.push(at(0.1, o + 10.0));
+        ring.push(at(0.13, o + 75.0));
+        for (r, deg) in [(0.2, 30.0), (0.23, 55.0), (0.19, 100.0), (0.26, 5.0)] {
+            extra.push(at(r, o + deg));
+        }
+    }
+    (ring, extra)
+}
+
+/// A cubic height field over the tangent plane is reproduced exactly (H, K to rounding), where
+/// the quadratic fit of the same points is off by the cubic leak.
+#[test]
+fn cubic_height_field_is_exact() {
+    let (kappa, c1, c2) = (1.3, 0.7, -0.4);
+    let f = move |x: f64, y: f64| {
+        0.5 * kappa * (x * x + y * y)
+            + c1 * (x * x * x - 3.0 * x * y * y)
+            + c2 * (3.0 * x * x * y - y * y * y)
+    };
+    let (ring, extra) = three_fold(&f);
+    let nb = Neighborhood::one_ring([0.0; 3], &ring, true).with_extra(&extra);
+    for refit in [false, true] {
+        let opts = FitOptions {
+            cubic_refit: refit,
+            ..FitOptions::cubic()
+        };
+        let fit = fit_vertex(&nb, &opts).unwrap();
+        assert!(fit.geometry.cubic);
+        assert_eq!(fit.geometry.method, FitMethod::Cholesky);
+        assert_eq!(fit.weights.laplace.len(), 19);
+        assert!(
+            (fit.mean_curvature - kappa).abs() < 1e-12,
+            "{}",
+            fit.mean_curvature
+        );
+        assert!((fit.gaussian_curvature - kappa * kappa).abs() < 1e-12);
+        assert!((fit.geometry.normal[2] - 1.0).abs() < 1e-14);
+    }
+    let quadratic = fit_vertex(&nb, &FitOptions::default()).unwrap();
+    assert!(!quadratic.geometry.cubic);
+    assert!((quadratic.mean_curvature - kappa).abs() > 1e-3);
+}
+
+/// Quadratic height fields are exact too, on a point-symmetric irregular stencil.
+#[test]
+fn quadratic_height_field_is_exact() {
+    let (a, b, c) = (0.8, -0.5, 0.3);
+    let f = |x: f64, y: f64| a * x * x + b * x * y + c * y * y;
+    let at = |r: f64, deg: f64| {
+        let t = deg.to_radians();
+        let (x, y) = (r * t.cos(), r * t.sin());
+        [x, y, f(x, y)]
+    };
+    let ring: Vec<[f64; 3]> = [(0.1, 5.0), (0.12, 70.0), (0.09, 130.0)]
+        .iter()
+        .chain(&[(0.1, 185.0), (0.12, 250.0), (0.09, 310.0)])
+        .map(|&(r, d)| at(r, d))
+        .collect();
+    let extra: Vec<[f64; 3]> = [
+        (0.2, 30.0),
+        (0.22, 95.0),
+        (0.18, 150.0),
+        (0.25, 10.0),
+        (0.21, 60.0),
+        (0.24, 120.0),
+    ]
+    .iter()
+    .flat_map(|&(r, d)| [at(r, d), at(r, d + 180.0)])
+    .collect();
+    let nb = Neighborhood::one_ring([0.0; 3], &ring, true).with_extra(&extra);
+    let fit = fit_vertex(&nb, &FitOptions::cubic()).unwrap();
+    assert!(fit.geometry.cubic);
+    assert!((fit.mean_curvature - (a + c)).abs() < 1e-12);
+    assert!((fit.gaussian_curvature - (4.0 * a * c - b * b)).abs() < 1e-12);
+}
+
+fn transformed(mesh: &TriMesh, f: impl Fn([f64; 3]) -> [f64; 3]) -> TriMesh {
+    let mut m = mesh.clone();
+    m.set_positions(mesh.positions().iter().map(|&p| f(p)).collect())
+        .unwrap();
+    m
+}
+
+/// Rotating and translating the mesh rotates the normals and keeps H and K; scaling by `s`
+/// scales H by `1/s` and K by `1/s²`.
+#[test]
+fn rigid_motion_and_scale_invariance() {
+    let mesh = jittered_torus();
+    let conn = Connectivity::build(&mesh).unwrap();
+    let opts = FitOptions::cubic();
+    let base = compute_stencils(&mesh, &conn, &opts);
+    let (ca, sa, cb, sb) = (0.6f64.cos(), 0.6f64.sin(), 1.1f64.cos(), 1.1f64.sin());
+    let rot = |p: [f64; 3]| {
+        let (x, y, z) = (ca * p[0] - sa * p[1], sa * p[0] + ca * p[1], p[2]);
+        [x, cb * y - sb * z, sb * y + cb * z]
+    };
+    let moved = transformed(&mesh, |p| {
+        let r = rot(p);
+        [r[0] + 3.0, r[1] - 1.0, r[2] + 0.5]
+    });
+    let scaled = transformed(&mesh, |p| p.map(|x| 2.5 * x));
+    let a = compute_stencils(&moved, &conn, &opts);
+    let b = compute_stencils(&scaled, &conn, &opts);
+    assert_eq!(base.indices(), a.indices());
+    assert_eq!(base.indices(), b.indices());
+    for v in 0..mesh.vertex_count() {
+        let (o, m, s) = (&base.vertices()[v], &a.vertices()[v], &b.vertices()[v]);
+        assert_eq!(o.status, m.status);
+        assert_eq!(o.status, s.status);
+        let tol = 1e-9 * (1.0 + o.mean_curvature.abs());
+        assert!((o.mean_curvature - m.mean_curvature).abs() < tol);
+        assert!((o.gaussian_curvature - m.gaussian_curvature).abs() < 10.0 * tol);
+        assert!((o.mean_curvature - 2.5 * s.mean_curvature).abs() < tol);
+        assert!((o.gaussian_curvature - 6.25 * s.gaussian_curvature).abs() < 10.0 * tol);
+        let rn = rot(o.normal);
+        for ((r, m), (o, s)) in rn.iter().zip(m.normal).zip(o.normal.iter().zip(s.normal)) {
+            assert!((r - m).abs() < 1e-10);
+            assert!((o - s).abs() < 1e-10);
+        }
+    }
+}
+
+fn with_threads(mesh: &TriMesh, threads: usize, layout: StencilLayout) -> MeshStencils {
+    let conn = Connectivity::build(mesh).unwrap();
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(|| {
+            compute_stencils_with(
+                mesh,
+                &conn,
+                &FitOptions::cubic(),
+                StencilStorage {
+                    layout,
+                    vector_operators: true,
+                },
+            )
+        })
+}
+
+#[test]
+fn bit_identical_for_one_two_and_four_threads() {
+    let mesh = irregular_sphere();
+    for layout in [StencilLayout::CenterFirst, StencilLayout::SortedColumns] {
+        let one = with_threads(&mesh, 1, layout);
+        for threads in [2, 4] {
+            assert_same(&one, &with_threads(&mesh, threads, layout));
+        }
+    }
+}
+
+/// With the plans unchanged, refreshing on moved positions equals a fresh computation bit for
+/// bit (both layouts, with and without the vector operators).
+#[test]
+fn refresh_equals_fresh_computation() {
+    let mesh = irregular_sphere();
+    let conn = Connectivity::build(&mesh).unwrap();
+    let moved = transformed(&mesh, |p| {
+        [
+            1.1 * p[0],
+            0.9 * p[1] + 0.01 * p[0],
+            p[2] * (1.0 + 0.05 * p[0]),
+        ]
+    });
+    for layout in [StencilLayout::CenterFirst, StencilLayout::SortedColumns] {
+        for vector_operators in [true, false] {
+            let storage = StencilStorage {
+                layout,
+                vector_operators,
+            };
+            let opts = FitOptions::cubic();
+            let mut refreshed = compute_stencils_with(&mesh, &conn, &opts, storage);
+            refreshed.refresh(&moved, &conn).unwrap();
+            let fresh = compute_stencils_with(&moved, &conn, &opts, storage);
+            assert_same(&fresh, &refreshed);
+        }
+    }
+}
+
+/// Boundary vertices (open fans) get exactly the adaptive scheme's fit; interior ones the cubic.
+#[test]
+fn boundary_vertices_fall_back_to_the_adaptive_fit() {
+    let mesh = graph_grid(16, &GraphSurface::default());
+    let conn = Connectivity::build(&mesh).unwrap();
+    let cubic = compute_stencils(&mesh, &conn, &FitOptions::cubic());
+    let adaptive = compute_stencils(&mesh, &conn, &FitOptions::default());
+    let mut boundary = 0;
+    for v in 0..mesh.vertex_count() {
+        let (c, a) = (&cubic.vertices()[v], &adaptive.vertices()[v]);
+        if cubic.is_boundary()[v] {
+            boundary += 1;
+            assert_eq!(c.status, a.status, "vertex {v}");
+            assert_eq!(cubic.stencil(v).indices, adaptive.stencil(v).indices);
+            assert_eq!(
+                bits(cubic.stencil(v).laplace),
+                bits(adaptive.stencil(v).laplace)
+            );
+            assert_eq!(c.mean_curvature.to_bits(), a.mean_curvature.to_bits());
+            assert_eq!(
+                c.gaussian_curvature.to_bits(),
+                a.gaussian_curvature.to_bits()
+            );
+        } else {
+            assert!(
+                matches!(c.status, VertexStatus::Cubic { .. }),
+                "vertex {v}: {:?}",
+                c.status
+            );
+        }
+    }
+    assert!(boundary > 0);
+}
+
+/// Splits face `f` at the projection of its centroid onto the unit sphere: the new vertex (the
+/// last) has valence 3.
+fn split_face(mesh: &TriMesh, f: usize) -> TriMesh {
+    let mut positions = mesh.positions().to_vec();
+    let mut faces = mesh.faces().to_vec();
+    let [a, b, c] = faces[f];
+    let g = [0, 1, 2].map(|d| {
+        (positions[a as usize][d] + positions[b as usize][d] + positions[c as usize][d]) / 3.0
+    });
+    let r = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
+    let p = positions.len() as u32;
+    positions.push(g.map(|x| x / r));
+    faces[f] = [a, b, p];
+    faces.push([b, c, p]);
+    faces.push([c, a, p]);
+    TriMesh::new(positions, faces).unwrap()
+}
+
+/// A valence-3 vertex whose 2-ring has fewer than 12 points grows to the 3-ring and is still
+/// accurate; forcing a larger minimum grows every vertex, and an impossible one falls back to
+/// the quadratic fit of the 3-ring.
+#[test]
+fn small_two_rings_grow_to_the_three_ring() {
+    // Split a face, then one of the new faces at the new vertex: the second new vertex has
+    // valence 3 and a 2-ring of 11 points.
+    let once = split_face(&icosphere(3, 1.0), 0);
+    let first = once.vertex_count() - 1;
+    let f = once
+        .faces()
+        .iter()
+        .position(|t| t.contains(&(first as u32)))
+        .unwrap();
+    let mesh = split_face(&once, f);
+    let v = mesh.vertex_count() - 1;
+    let conn = Connectivity::build(&mesh).unwrap();
+    assert_eq!(conn.one_ring(v).neighbors().len(), 3);
+    let st = compute_stencils(&mesh, &conn, &FitOptions::cubic());
+    let info = st.vertices()[v];
+    assert!(
+        matches!(info.status, VertexStatus::Cubic { rings: 3, .. }),
+        "{:?}",
+        info.status
+    );
+    assert!(st.stencil(v).indices.len() > 20);
+    assert!(
+        (info.mean_curvature + 1.0).abs() < 0.05,
+        "{}",
+        info.mean_curvature
+    );
+    assert!((info.gaussian_curvature - 1.0).abs() < 0.1);
+    // Every regular vertex keeps its 2-ring.
+    let grown = st
+        .vertices()
+        .iter()
+        .filter(|i| matches!(i.status, VertexStatus::Cubic { rings: 3, .. }))
+        .count();
+    assert!(grown < 10, "{grown}");
+
+    let sphere = icosphere(4, 1.0);
+    let conn = Connectivity::build(&sphere).unwrap();
+    let all = compute_stencils(
+        &sphere,
+        &conn,
+        &FitOptions {
+            cubic_min_points: 25,
+            ..FitOptions::cubic()
+        },
+    );
+    assert!(all
+        .vertices()
+        .iter()
+        .all(|i| matches!(i.status, VertexStatus::Cubic { rings: 3, .. })));
+    let none = compute_stencils(
+        &sphere,
+        &conn,
+        &FitOptions {
+            cubic_min_points: 1000,
+            ..FitOptions::cubic()
+        },
+    );
+    for (v, i) in none.vertices().iter().enumerate() {
+        assert!(
+            matches!(i.status, VertexStatus::Extended { .. }),
+            "{:?}",
+            i.status
+        );
+        assert_eq!(none.stencil(v).indices.len(), all.stencil(v).indices.len());
+        assert!(
+            (i.mean_curvature + 1.0).abs() < 0.02,
+            "{}",
+            i.mean_curvature
+        );
+    }
+}
+
+/// The curvature Jacobian is refused for cubic stencils with a typed error.
+#[test]
+fn curvature_jacobian_is_refused_for_cubic_stencils() {
+    let mesh = icosphere(2, 1.0);
+    let conn = Connectivity::build(&mesh).unwrap();
+    let st = compute_stencils(&mesh, &conn, &FitOptions::cubic());
+    let d = st.normals();
+    assert_eq!(
+        st.try_curvature_jacobian(&mesh, &conn, &d),
+        Err(quadfit_stencil::JacobianError::UnsupportedScheme(
+            quadfit_stencil::Scheme::Cubic
+        ))
+    );
+    let adaptive = compute_stencils(&mesh, &conn, &FitOptions::default());
+    assert!(adaptive.try_curvature_jacobian(&mesh, &conn, &d).is_ok());
+}
