@@ -11,25 +11,38 @@
 //! parallelism, `faer::get_global_parallelism()`), and because it lets the factor storage and
 //! the workspace be owned and reused here.
 //!
-//! * Symbolic analysis, once per pattern:
-//!   `faer::sparse::linalg::cholesky::factorize_symbolic_cholesky(A, Side::Lower,
-//!   SymmetricOrdering::Amd, CholeskySymbolicParams { supernodal_flop_ratio_threshold:
-//!   faer::sparse::linalg::SupernodalThreshold::AUTO, .. })`, returning a
-//!   `faer::sparse::linalg::cholesky::SymbolicCholesky<usize>` (AMD permutation, elimination
-//!   tree, column counts, and the simplicial or supernodal structure — faer picks supernodal
-//!   when the flop count per factor entry is high, as for the 2-ring patterns of the
-//!   fourth-order flows).
-//! * Numeric factorization, every call:
-//!   `SymbolicCholesky::factorize_numeric_llt(L_values, A, Side::Lower,
-//!   faer::linalg::cholesky::llt::factor::LltRegularization::default(), par,
-//!   &mut faer::dyn_stack::MemStack, Spec::<LltParams, f64>::default())`, with the workspace
-//!   `faer::dyn_stack::MemBuffer::try_new(SymbolicCholesky::factorize_numeric_llt_scratch::<f64>(par, ..))`.
-//!   With the default (zero) regularization, a pivot that is not `> 0` (negative, zero or NaN)
-//!   is `faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot`, reported as
+//! * Symbolic analysis, once per pattern, for two fill-reducing orderings:
+//!   `faer::sparse::linalg::cholesky::factorize_symbolic_cholesky(A, Side::Lower, ordering,
+//!   CholeskySymbolicParams { supernodal_flop_ratio_threshold:
+//!   faer::sparse::linalg::SupernodalThreshold::AUTO, .. })` with `ordering` =
+//!   `SymmetricOrdering::Amd` (faer's AMD) and `SymmetricOrdering::Custom(faer::perm::PermRef::
+//!   new_checked(&perm, &inverse, N))` (`perm` from [`crate::ordering::nested_dissection`],
+//!   faer's forward array: `perm[k]` = the vertex eliminated `k`-th), each returning a
+//!   `faer::sparse::linalg::cholesky::SymbolicCholesky<usize>` (permutation, elimination tree,
+//!   column counts, and the simplicial or supernodal structure — faer picks supernodal when the
+//!   flop count per factor entry is high, as for the 2-ring patterns of the fourth-order flows).
+//!   The two run side by side (`rayon::join`; each is sequential) and the one with the smaller
+//!   factor storage `SymbolicCholesky::len_val()` is kept, AMD on a tie. On the 2-ring patterns
+//!   of icospheres from 2562 to 655k vertices nested dissection wins (at 655k: 0.61× the storage
+//!   and 0.28× the flops of AMD); below its leaf size (64) it is AMD itself and the two tie; on
+//!   other patterns the comparison keeps whichever is better.
+//! * Numeric factorization, every call, on the triangle of `P A Pᵀ` that faer reads, which is
+//!   built here (its pattern once per analysis, its values each call, see `Triangle`) instead
+//!   of faer's permuted copy of `A` that `SymbolicCholesky::factorize_numeric_llt` would make
+//!   (`A_nnz` values and indices, 0.1 GB at 655k vertices):
+//!   `faer::sparse::linalg::cholesky::supernodal::factorize_supernodal_numeric_llt(L_values,
+//!   A_lower, faer::linalg::cholesky::llt::factor::LltRegularization::default(), symbolic, par,
+//!   &mut faer::dyn_stack::MemStack, Spec::<LltParams, f64>::default())` with the workspace
+//!   `supernodal::factorize_supernodal_numeric_llt_scratch::<usize, f64>(symbolic, par, ..)`,
+//!   or `simplicial::factorize_simplicial_numeric_llt(L_values, A_upper, regularization,
+//!   symbolic, stack)` with `simplicial::factorize_simplicial_numeric_llt_scratch::<usize,
+//!   f64>(N)` (the structures of `SymbolicCholesky::raw()`). With the default (zero)
+//!   regularization, a pivot that is not `> 0` (negative, zero or NaN) is
+//!   `faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot`, reported as
 //!   [`SolveError::NotPositiveDefinite`].
 //! * Solve: `faer::sparse::linalg::cholesky::LltRef::new(&symbolic, &L_values)
-//!   .solve_in_place_with_conj(Conj::No, rhs, Par::Seq, stack)`, workspace from
-//!   `SymbolicCholesky::solve_in_place_scratch::<f64>(k, Par::Seq)`.
+//!   .solve_in_place_with_conj(Conj::No, rhs, Par::Seq, stack)` (it applies the permutation),
+//!   workspace from `SymbolicCholesky::solve_in_place_scratch::<f64>(k, Par::Seq)`.
 //!
 //! `LLᵀ` rather than `LDLᵀ`: the matrices are SPD by construction, and `LLᵀ` is the variant that
 //! *checks* it — faer's `LDLᵀ` without regularization only stops on a zero or non-finite pivot,
@@ -44,24 +57,30 @@
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::{LltError, LltRegularization};
+use faer::perm::PermRef;
 use faer::sparse::linalg::cholesky::{
-    factorize_symbolic_cholesky, CholeskySymbolicParams, SymbolicCholesky, SymbolicCholeskyRaw,
-    SymmetricOrdering,
+    factorize_symbolic_cholesky, simplicial, supernodal, CholeskySymbolicParams, LltRef,
+    SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering,
 };
 use faer::sparse::linalg::SupernodalThreshold;
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, Mat, Par, Side};
 use quadfit_assembly::CsrView;
 
+use crate::ordering::{inverse_permutation, nested_dissection};
 #[cfg(doc)]
 use crate::solver::DIRECT_RESIDUAL_TOLERANCE;
 use crate::solver::{accept_direct_solutions, SolveError};
 
 /// Sparse Cholesky of SPD matrices with one fixed pattern; symbolic analysis (ordering + etree) done once and reused.
 ///
-/// * The analysis (AMD ordering, elimination tree, supernodes) of the first call is kept with a
-///   copy of its pattern; a later call with the same pattern only refactors numerically. A call
-///   with a different pattern redoes the analysis (so a wrong pattern can never reach faer's
-///   numeric factorization, which would panic or read out of bounds of its structure).
+/// * The analysis (AMD or nested-dissection ordering, elimination tree, supernodes) of the
+///   first call is kept with its row offsets and the pattern of the triangle faer reads; a
+///   later call whose row offsets and triangle entries (the CSR entries with column ≥ row) are
+///   the same only refactors numerically. A call with a different pattern redoes the analysis
+///   (so a wrong pattern can never reach faer's numeric factorization, which would panic or
+///   read out of bounds of its structure). Entries below the diagonal are not read by faer and
+///   not compared: an unsymmetric `A` is caught by the residual check.
 /// * The factor storage is kept between calls (no reallocation per time step).
 /// * Threading: see [`with_par`](Self::with_par); [`new`](Self::new) is sequential, and the
 ///   result is bit-identical whatever the rayon thread count.
@@ -71,14 +90,137 @@ pub struct CholeskySolver {
     analysis: Option<Analysis>,
     /// Symbolic analyses done so far (for the tests).
     analyses: usize,
+    /// Whether `analysis` holds the factor of the last successful [`solve`](Self::solve).
+    factored: bool,
+    /// Workspace of [`apply_inverse`](Self::apply_inverse), for the current analysis.
+    solve_buffer: Option<MemBuffer>,
 }
 
-/// The symbolic analysis of one pattern, and the storage of its factor.
+/// The symbolic analysis of one pattern, the pattern of the triangle that faer factors, and the
+/// storage of the factor.
 struct Analysis {
+    /// The analysed CSR row offsets (`N + 1`).
     row_ptr: Vec<usize>,
-    col_idx: Vec<usize>,
+    /// The triangle of `P A Pᵀ` read by faer's numeric factorization ([`Triangle`]).
+    triangle: Triangle,
     symbolic: SymbolicCholesky<usize>,
+    ordering: Ordering,
     l_values: Vec<f64>,
+}
+
+/// The pattern of the triangle of `P A Pᵀ` that faer's numeric factorization reads: the lower
+/// one (row ≥ column) for the supernodal kind, the upper one for the simplicial kind. CSC, `N`
+/// columns: column `j` has the row indices `idx[ptr[j]..ptr[j + 1]]` (unsorted, as faer's own
+/// permuted copy).
+///
+/// It holds the CSR entries `(r, c)` of `A` with `c ≥ r` (the triangle faer analyses, see the
+/// module docs), entry `(r, c)` going to `(i, j) = (inv[r], inv[c])` (`inv` the inverse of the
+/// fill-reducing permutation), in column `min(i, j)` (lower) or `max(i, j)` (upper) and at the
+/// next free position of that column, the entries taken in CSR order. [`Triangle::scatter`]
+/// repeats that walk, so it both checks a matrix's pattern against the analysed one and places
+/// its values; no copy of the whole pattern of `A` is kept, and faer's own permuted copy of `A`
+/// (`A_nnz` values and indices) is not made.
+struct Triangle {
+    lower: bool,
+    ptr: Vec<usize>,
+    idx: Vec<usize>,
+}
+
+impl Triangle {
+    /// Column and row of the CSR entry `(r, c)` in the triangle.
+    #[inline]
+    fn place(&self, inv: &[usize], r: usize, c: usize) -> (usize, usize) {
+        let (i, j) = (inv[r], inv[c]);
+        let (lo, hi) = if i < j { (i, j) } else { (j, i) };
+        if self.lower {
+            (lo, hi)
+        } else {
+            (hi, lo)
+        }
+    }
+
+    /// The triangle of the CSR pattern `a` for the permutation with inverse `inv`.
+    fn new(a: CsrView, inv: &[usize], lower: bool) -> Self {
+        let n = a.nrows();
+        let mut this = Self {
+            lower,
+            ptr: vec![0; n + 1],
+            idx: Vec::new(),
+        };
+        let used = |r: usize| {
+            let cols = &a.col_idx()[a.row_ptr()[r]..a.row_ptr()[r + 1]];
+            cols.iter().copied().filter(move |&c| c >= r)
+        };
+        for r in 0..n {
+            for c in used(r) {
+                let (col, _) = this.place(inv, r, c);
+                this.ptr[col + 1] += 1;
+            }
+        }
+        for j in 0..n {
+            this.ptr[j + 1] += this.ptr[j];
+        }
+        let mut next = this.ptr[..n].to_vec();
+        this.idx = vec![0; this.ptr[n]];
+        for r in 0..n {
+            for c in used(r) {
+                let (col, row) = this.place(inv, r, c);
+                this.idx[next[col]] = row;
+                next[col] += 1;
+            }
+        }
+        this
+    }
+
+    /// Whether the used entries of `a` (row offsets already checked equal) have the analysed
+    /// pattern; with `values`, also writes their values at their triangle positions.
+    fn scatter(&self, a: CsrView, inv: &[usize], mut values: Option<&mut [f64]>) -> bool {
+        let n = a.nrows();
+        let mut next = self.ptr[..n].to_vec();
+        let mut count = 0;
+        for r in 0..n {
+            for k in a.row_ptr()[r]..a.row_ptr()[r + 1] {
+                let c = a.col_idx()[k];
+                if c < r {
+                    continue;
+                }
+                let (col, row) = self.place(inv, r, c);
+                let at = next[col];
+                if at == self.ptr[col + 1] || self.idx[at] != row {
+                    return false;
+                }
+                next[col] += 1;
+                count += 1;
+                if let Some(v) = values.as_deref_mut() {
+                    v[at] = a.values()[k];
+                }
+            }
+        }
+        // No column overflowed and the totals agree: every column is complete.
+        count == self.idx.len()
+    }
+}
+
+impl Analysis {
+    /// The inverse of the fill-reducing permutation (`None`: the identity, never chosen here).
+    fn inverse_permutation(&self) -> Option<&[usize]> {
+        self.symbolic.perm().map(|p| p.arrays().1)
+    }
+
+    /// Whether `a` (square, of the analysed order) has the analysed pattern (of the entries
+    /// faer reads); with `values`, also scatters its values into the triangle.
+    fn matches(&self, a: CsrView, values: Option<&mut [f64]>) -> bool {
+        if a.nrows() != self.symbolic.nrows() || a.row_ptr() != self.row_ptr {
+            return false;
+        }
+        match self.inverse_permutation() {
+            Some(inv) => self.triangle.scatter(a, inv, values),
+            None => {
+                let identity: Vec<usize> = (0..a.nrows()).collect();
+                self.triangle.scatter(a, &identity, values)
+            }
+        }
+    }
 }
 
 impl Default for CholeskySolver {
@@ -98,9 +240,10 @@ impl std::fmt::Debug for CholeskySolver {
                 SymbolicCholeskyRaw::Supernodal(_) => "supernodal",
             };
             d.field("n", &a.symbolic.nrows())
-                .field("a_nnz", &a.col_idx.len())
+                .field("triangle_nnz", &a.triangle.idx.len())
                 .field("l_nnz", &a.symbolic.len_val())
-                .field("kind", &kind);
+                .field("kind", &kind)
+                .field("ordering", &a.ordering);
         }
         d.finish_non_exhaustive()
     }
@@ -120,15 +263,22 @@ impl CholeskySolver {
     /// even for `n = 1`). With faer's `rayon` feature the numeric factorization was measured
     /// bit-identical for `Par::Seq`, `Par::rayon(1)` and `Par::rayon(2)` on `(I + τG)²`
     /// (G a graph Laplacian of icospheres with 41k and 164k vertices), but that feature is off
-    /// in this workspace (enabling it makes faer's global parallelism — which the high-level
-    /// LU of [`crate::solver::LuSolver`] reads — follow the rayon pool, and the one-column LU
-    /// solves then depend on the thread count), so `Par::Seq` is the only value available.
+    /// in this workspace, so `Par::Seq` is the only value available: enabling it makes faer's
+    /// global parallelism — which the high-level LU of [`crate::solver::LuSolver`] reads —
+    /// follow the rayon pool (the one-column LU solves then depend on the thread count), and
+    /// it does not pay here: on the nested-dissection factor of the 2-ring pattern of 655k
+    /// vertices `Par::rayon(2)` took 4.2–4.4 s against 3.8–3.9 s for `Par::Seq` (0.82–0.95 s
+    /// against 0.59–0.63 s at 164k; 2 cores). faer's supernodal factorization is left-looking,
+    /// one supernode after the other, and parallelises only inside each dense update, most of
+    /// which have a few columns.
     pub fn with_par(par: Par) -> Self {
         Self {
             par,
             threshold: SupernodalThreshold::AUTO,
             analysis: None,
             analyses: 0,
+            factored: false,
+            solve_buffer: None,
         }
     }
 
@@ -178,64 +328,174 @@ impl CholeskySolver {
             return Ok(0.0);
         }
 
-        // Column-major view of Aᵀ = A.
-        let at = a.as_faer().transpose();
-        let same_pattern = self
-            .analysis
-            .as_ref()
-            .is_some_and(|s| s.row_ptr == a.row_ptr() && s.col_idx == a.col_idx());
+        let out_of_memory =
+            |what: &str| SolveError::Numeric(format!("Cholesky: out of memory ({what})"));
+        // The values of the triangle faer factors, placed while the pattern is checked.
+        let mut tri_values = Vec::new();
+        let same_pattern = self.analysis.as_ref().is_some_and(|s| {
+            tri_values = vec![0.0; s.triangle.idx.len()];
+            s.matches(a, Some(&mut tri_values))
+        });
         if !same_pattern {
             self.analysis = None;
-            let params = CholeskySymbolicParams {
-                supernodal_flop_ratio_threshold: self.threshold,
-                ..Default::default()
+            self.solve_buffer = None;
+            // Column-major view of Aᵀ = A.
+            let at = a.as_faer().transpose();
+            let (symbolic, ordering) =
+                analyse(at.symbolic(), a.row_ptr(), a.col_idx(), self.threshold)?;
+            let lower = matches!(symbolic.raw(), SymbolicCholeskyRaw::Supernodal(_));
+            let triangle = match symbolic.perm() {
+                Some(p) => Triangle::new(a, p.arrays().1, lower),
+                None => Triangle::new(a, &(0..n).collect::<Vec<_>>(), lower),
             };
-            let symbolic = factorize_symbolic_cholesky(
-                at.symbolic(),
-                Side::Lower,
-                SymmetricOrdering::Amd,
-                params,
-            )
-            .map_err(|e| SolveError::Symbolic(format!("Cholesky: {e:?}")))?;
             let l_values = vec![0.0; symbolic.len_val()];
-            self.analysis = Some(Analysis {
+            let analysis = Analysis {
                 row_ptr: a.row_ptr().to_vec(),
-                col_idx: a.col_idx().to_vec(),
+                triangle,
                 symbolic,
+                ordering,
                 l_values,
-            });
+            };
+            tri_values = vec![0.0; analysis.triangle.idx.len()];
+            let placed = analysis.matches(a, Some(&mut tri_values));
+            debug_assert!(placed, "a matrix has its own pattern");
+            self.analysis = Some(analysis);
             self.analyses += 1;
         }
+        self.factored = false;
         let analysis = self.analysis.as_mut().expect("analysed above");
         let symbolic = &analysis.symbolic;
 
-        let out_of_memory =
-            |what: &str| SolveError::Numeric(format!("Cholesky: out of memory ({what})"));
-        let mut mem = MemBuffer::try_new(
-            symbolic.factorize_numeric_llt_scratch::<f64>(self.par, Default::default()),
-        )
-        .map_err(|_| out_of_memory("Cholesky factorization workspace"))?;
-        let llt = symbolic
-            .factorize_numeric_llt(
-                &mut analysis.l_values,
-                at,
-                Side::Lower,
-                LltRegularization::default(),
-                self.par,
-                MemStack::new(&mut mem),
-                Default::default(),
-            )
-            .map_err(|e| match e {
-                LltError::NonPositivePivot { .. } => SolveError::NotPositiveDefinite,
-            })?;
-        drop(mem);
+        // P A Pᵀ's triangle, read in place by faer's numeric factorization of either kind.
+        let triangle = &analysis.triangle;
+        let a_tri = SparseColMatRef::new(
+            SymbolicSparseColMatRef::new_unsorted_checked(n, n, &triangle.ptr, None, &triangle.idx),
+            &tri_values,
+        );
+        let regularization = LltRegularization::default();
+        let factored = match symbolic.raw() {
+            SymbolicCholeskyRaw::Supernodal(sn) => {
+                let mut mem =
+                    MemBuffer::try_new(supernodal::factorize_supernodal_numeric_llt_scratch::<
+                        usize,
+                        f64,
+                    >(sn, self.par, Default::default()))
+                    .map_err(|_| out_of_memory("Cholesky factorization workspace"))?;
+                supernodal::factorize_supernodal_numeric_llt(
+                    &mut analysis.l_values,
+                    a_tri,
+                    regularization,
+                    sn,
+                    self.par,
+                    MemStack::new(&mut mem),
+                    Default::default(),
+                )
+            }
+            SymbolicCholeskyRaw::Simplicial(sp) => {
+                let mut mem =
+                    MemBuffer::try_new(simplicial::factorize_simplicial_numeric_llt_scratch::<
+                        usize,
+                        f64,
+                    >(n))
+                    .map_err(|_| out_of_memory("Cholesky factorization workspace"))?;
+                simplicial::factorize_simplicial_numeric_llt(
+                    &mut analysis.l_values,
+                    a_tri,
+                    regularization,
+                    sp,
+                    MemStack::new(&mut mem),
+                )
+            }
+        };
+        drop(tri_values);
+        factored.map_err(|e| match e {
+            LltError::NonPositivePivot { .. } => SolveError::NotPositiveDefinite,
+        })?;
+        let llt = LltRef::new(symbolic, &analysis.l_values);
 
         let mut rhs = Mat::from_fn(n, b.len(), |i, j| b[j][i]);
         let mut mem = MemBuffer::try_new(symbolic.solve_in_place_scratch::<f64>(b.len(), Par::Seq))
             .map_err(|_| out_of_memory("Cholesky solve workspace"))?;
         llt.solve_in_place_with_conj(Conj::No, rhs.as_mut(), Par::Seq, MemStack::new(&mut mem));
 
-        accept_direct_solutions(a, rhs.as_ref(), b)
+        let accepted = accept_direct_solutions(a, rhs.as_ref(), b);
+        self.factored = accepted.is_ok();
+        accepted
+    }
+}
+
+/// Which fill-reducing ordering [`analyse`] keeps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Ordering {
+    Amd,
+    NestedDissection,
+}
+
+/// The symbolic analysis of `at` (= `A`, column-major, pattern `row_ptr`/`col_idx` of the CSR
+/// `A`): faer's AMD and [`nested_dissection`] are both analysed (in parallel when the pool has
+/// two threads; each is sequential, so the choice does not depend on the thread count), and the
+/// one with the smaller factor storage `len_val` is kept, AMD on a tie.
+fn analyse(
+    at: faer::sparse::SymbolicSparseColMatRef<'_, usize>,
+    row_ptr: &[usize],
+    col_idx: &[usize],
+    threshold: SupernodalThreshold,
+) -> Result<(SymbolicCholesky<usize>, Ordering), SolveError> {
+    let params = CholeskySymbolicParams {
+        supernodal_flop_ratio_threshold: threshold,
+        ..Default::default()
+    };
+    let symbolic = |ord: SymmetricOrdering<'_, usize>| {
+        factorize_symbolic_cholesky(at, Side::Lower, ord, params)
+            .map_err(|e| SolveError::Symbolic(format!("Cholesky: {e:?}")))
+    };
+    let (amd, nd) = rayon::join(
+        || symbolic(SymmetricOrdering::Amd),
+        || {
+            let perm = nested_dissection(row_ptr, col_idx);
+            let inverse = inverse_permutation(&perm);
+            symbolic(SymmetricOrdering::Custom(PermRef::new_checked(
+                &perm,
+                &inverse,
+                perm.len(),
+            )))
+        },
+    );
+    let (amd, nd) = (amd?, nd?);
+    Ok(if nd.len_val() < amd.len_val() {
+        (nd, Ordering::NestedDissection)
+    } else {
+        (amd, Ordering::Amd)
+    })
+}
+
+/// The kept factor as a preconditioner ([`crate::model_solver`]).
+impl CholeskySolver {
+    /// Whether a factor of a matrix with the pattern of `a` is kept (from a successful
+    /// [`solve`](Self::solve)).
+    pub fn has_factor_for(&self, a: CsrView) -> bool {
+        self.factored && self.analysis.as_ref().is_some_and(|s| s.matches(a, None))
+    }
+
+    /// `z = (P L Lᵀ Pᵀ)⁻¹ r` with the kept factor (sequential, [`Par::Seq`]).
+    ///
+    /// # Panics
+    ///
+    /// If no factor is kept ([`has_factor_for`](Self::has_factor_for)) or the lengths differ
+    /// from its order.
+    pub fn apply_inverse(&mut self, r: &[f64], z: &mut [f64]) {
+        assert!(self.factored, "no Cholesky factor kept");
+        let analysis = self.analysis.as_ref().expect("a factor is kept");
+        let symbolic = &analysis.symbolic;
+        let n = symbolic.nrows();
+        assert!(r.len() == n && z.len() == n, "wrong length");
+        let mem = self.solve_buffer.get_or_insert_with(|| {
+            MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(1, Par::Seq))
+        });
+        let mut rhs = faer::MatMut::from_column_major_slice_mut(z, n, 1);
+        rhs.copy_from(faer::MatRef::from_column_major_slice(r, n, 1));
+        faer::sparse::linalg::cholesky::LltRef::new(symbolic, &analysis.l_values)
+            .solve_in_place_with_conj(Conj::No, rhs, Par::Seq, MemStack::new(mem));
     }
 }
 
@@ -471,6 +731,66 @@ mod tests {
         // No columns: still factored (and checked), nothing to solve.
         assert_eq!(solver.solve(a.view(), &mut []), Ok(0.0));
         assert_eq!(solver.analyses, 1);
+    }
+
+    #[test]
+    fn keeps_the_ordering_with_less_storage() {
+        // 2-ring pattern of 2562 vertices: nested dissection needs less storage than AMD.
+        let a = square(&shifted_laplacian(&weighted_graph(4), 1.0, 1.0));
+        let mut solver = CholeskySolver::new();
+        let mut x = rhs(a.view().nrows());
+        let mut expected = x.clone();
+        solver.solve(a.view(), &mut x).unwrap();
+        LuSolver::new().solve(a.view(), &mut expected).unwrap();
+        assert_close(&x, &expected, 1e-10);
+        let debug = format!("{solver:?}");
+        assert!(debug.contains("NestedDissection"), "{debug}");
+        // 42 vertices: below the leaf size nested dissection is AMD itself; a tie keeps AMD.
+        let a = shifted_laplacian(&weighted_graph(1), 1.0, 1.0);
+        let mut x = rhs(a.view().nrows());
+        solver.solve(a.view(), &mut x).unwrap();
+        assert!(format!("{solver:?}").contains("Amd"));
+    }
+
+    /// `P₄` with the edges `e` (`i < j`), `4` on the diagonal and `−1` off it: SPD.
+    fn path(edges: [(usize, usize); 3]) -> CsrMatrix {
+        let mut rows: Vec<Vec<(usize, f64)>> = (0..4).map(|i| vec![(i, 4.0)]).collect();
+        for (i, j) in edges {
+            rows[i].push((j, -1.0));
+            rows[j].push((i, -1.0));
+        }
+        let (mut row_ptr, mut col_idx, mut values) = (vec![0], Vec::new(), Vec::new());
+        for mut r in rows {
+            r.sort_by_key(|e| e.0);
+            col_idx.extend(r.iter().map(|e| e.0));
+            values.extend(r.iter().map(|e| e.1));
+            row_ptr.push(col_idx.len());
+        }
+        CsrMatrix::try_new(4, 4, row_ptr, col_idx, values).unwrap()
+    }
+
+    #[test]
+    fn a_new_pattern_with_the_same_row_offsets_is_analysed_again() {
+        // Paths 0–1–2–3 and 0–2–1–3: the same row lengths, different columns.
+        let (first, second) = (
+            path([(0, 1), (1, 2), (2, 3)]),
+            path([(0, 2), (1, 2), (1, 3)]),
+        );
+        assert_eq!(first.view().row_ptr(), second.view().row_ptr());
+        for threshold in THRESHOLDS {
+            let mut solver = CholeskySolver::with_threshold(threshold);
+            for (k, a) in [&first, &second, &first].into_iter().enumerate() {
+                let mut x = vec![vec![1.0, 2.0, 3.0, 4.0]];
+                let mut expected = x.clone();
+                solver.solve(a.view(), &mut x).unwrap();
+                LuSolver::new().solve(a.view(), &mut expected).unwrap();
+                assert_close(&x, &expected, 1e-12);
+                assert_eq!(solver.analyses, k + 1, "{threshold:?}");
+                assert!(solver.has_factor_for(a.view()));
+                let other = if k == 1 { &first } else { &second };
+                assert!(!solver.has_factor_for(other.view()));
+            }
+        }
     }
 
     #[test]

@@ -44,11 +44,11 @@
 //! volume (two Newton steps on `c`) before its area is compared.
 
 use crate::boundary::{fixed_vertices, FixBoundary};
-use crate::cholesky::CholeskySolver;
 use crate::energy::{psd_part, Energy};
 use crate::error::{FlowError, StepReport};
 use crate::gram::GramPattern;
 use crate::mcf::diagonal_positions;
+use crate::model_solver::ModelSolver;
 use crate::observe::barycentric_areas;
 use crate::product::SquarePattern;
 use crate::state::FlowState;
@@ -145,7 +145,9 @@ pub struct EnergyFlow {
     spare: Operators,
     gram: Option<GramPattern>,
     square: Option<SquarePattern>,
-    solver: CholeskySolver,
+    solver: ModelSolver,
+    /// Products with the model matrix in the accepted round's solve (1 for a direct solve).
+    iterations: usize,
     redistribution: Option<Redistribution>,
     volume: Option<f64>,
     energy: f64,
@@ -199,7 +201,8 @@ impl EnergyFlow {
             state,
             gram,
             square,
-            solver: CholeskySolver::new(),
+            solver: ModelSolver::new(),
+            iterations: 0,
             redistribution: Some(Redistribution::default()),
             volume,
             energy,
@@ -373,12 +376,12 @@ impl EnergyFlow {
                 rhs
             }
         };
-        let mut s = vec![rhs];
-        let residual = self
+        let (mut s, solve) = self
             .solver
-            .solve(system.view(), &mut s)
+            .solve(system.view(), rhs)
             .map_err(|source| FlowError::Solve { step, source })?;
-        let mut s = s.pop().expect("one right-hand side");
+        let residual = solve.residual;
+        self.iterations = solve.iterations.max(1);
         if let Some(a) = &a {
             s = project_out_scaled(&s, a, areas);
         }
@@ -595,7 +598,7 @@ impl EnergyFlow {
         self.state.time += self.state.tau;
         self.state.step = step;
         self.state.last_residual = 0.0;
-        self.state.last_iterations = 1;
+        self.state.last_iterations = self.iterations;
     }
 }
 

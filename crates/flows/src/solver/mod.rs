@@ -11,7 +11,9 @@
 //! transposed system.
 //!
 //! Files: `lu.rs` (direct), `bicgstab.rs` (iterative, with its deterministic block kernels),
-//! `ilu.rs` (its ILU(k) preconditioner), and here the errors and the front [`Solver`].
+//! `ilu.rs` (its ILU(k) preconditioner), `pcg.rs` (conjugate gradients with a given
+//! preconditioner, for the energy steps' SPD models), and here the errors and the front
+//! [`Solver`].
 //! The BiCGStab is this crate's own rather than `faer::matrix_free::bicgstab`: faer's reports
 //! success from a zero initial guess with a wrong answer (checked on faer 0.24), solves one
 //! column at a time, and has no ILU; ours iterates all right-hand sides as one block and sums in a
@@ -20,11 +22,13 @@
 mod bicgstab;
 mod ilu;
 mod lu;
+mod pcg;
 
 pub use bicgstab::{BiCgStabOptions, BiCgStabSolver};
 pub use ilu::Preconditioner;
 pub(crate) use lu::accept_direct_solutions;
 pub use lu::{LuSolver, DIRECT_RESIDUAL_TOLERANCE};
+pub use pcg::{pcg, PcgStats};
 
 use quadfit_assembly::CsrView;
 use thiserror::Error;

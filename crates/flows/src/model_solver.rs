@@ -1,0 +1,158 @@
+//! The solves of the energy steps' SPD models `(G/τ + B) s = −g` ([`ModelSolver`],
+//! `docs/design.md` 4.7): conjugate gradients preconditioned by the Cholesky factor of an
+//! earlier step's model, refactored only when that factor no longer fits.
+//!
+//! From one step to the next the model matrix `S_k` changes by `O(τ)` (the mesh moves by
+//! `O(τ)`), so `P = L_{k₀} L_{k₀}ᵀ`, the factor of `S_{k₀}`, has `P⁻¹S_k ≈ I` and PCG
+//! ([`crate::solver::pcg`]) converges in a few iterations — each a product with `S_k` and two
+//! triangular solves, against a numeric factorization that costs tens of them. The factor is
+//! renewed (a direct solve, [`CholeskySolver::solve`]) when PCG needs more than
+//! [`REFACTOR_AFTER`] iterations, breaks down, or the pattern changed; the step being solved then
+//! gets the direct solution. The solve's accuracy only shapes the step direction: the energy
+//! step's line search is on the exact energy, and `gᵀs < 0` is checked on the `s` it gets.
+
+use crate::cholesky::CholeskySolver;
+use crate::solver::{pcg, SolveError};
+use quadfit_assembly::CsrView;
+
+/// Relative residual `‖S s − b‖ / ‖b‖` of the PCG solves.
+pub const PCG_TOLERANCE: f64 = 1e-6;
+/// PCG iterations above which the factor is renewed by a direct solve.
+pub const REFACTOR_AFTER: usize = 12;
+
+/// What one [`ModelSolver::solve`] did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModelSolve {
+    /// Relative residual of the solution.
+    pub residual: f64,
+    /// PCG iterations (0 for a direct solve).
+    pub iterations: usize,
+    /// Whether the matrix was factored (a direct solve).
+    pub factored: bool,
+}
+
+/// Solves SPD model systems, reusing one Cholesky factor across steps as a preconditioner
+/// (module docs). Deterministic: the result does not depend on the rayon thread count.
+#[derive(Debug, Default)]
+pub struct ModelSolver {
+    cholesky: CholeskySolver,
+    /// Whether `cholesky` holds a factor usable as a preconditioner.
+    factored: bool,
+    /// Factorizations so far.
+    factorizations: usize,
+}
+
+impl ModelSolver {
+    /// A solver without a factor yet.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Numeric factorizations done so far.
+    pub fn factorizations(&self) -> usize {
+        self.factorizations
+    }
+
+    /// Solves `S s = b` (`S`: `N×N` SPD CSR with both triangles, `b`: `N`): PCG with the kept
+    /// factor when it converges within [`REFACTOR_AFTER`] iterations, a direct Cholesky solve
+    /// (which becomes the kept factor) otherwise. Errors as [`CholeskySolver::solve`]; a PCG
+    /// that breaks down (`pᵀS p ≤ 0`) falls back to the direct solve, which then reports an
+    /// indefinite `S` as [`SolveError::NotPositiveDefinite`] (PCG itself does not certify
+    /// definiteness: the energy steps' models are SPD by construction).
+    pub fn solve(&mut self, s: CsrView, b: Vec<f64>) -> Result<(Vec<f64>, ModelSolve), SolveError> {
+        if self.factored && self.cholesky.has_factor_for(s) {
+            let cholesky = &mut self.cholesky;
+            let preconditioned = pcg(
+                s,
+                &b,
+                |r, z| cholesky.apply_inverse(r, z),
+                PCG_TOLERANCE,
+                REFACTOR_AFTER,
+            );
+            if let Ok((x, stats)) = preconditioned {
+                if stats.converged {
+                    return Ok((
+                        x,
+                        ModelSolve {
+                            residual: stats.residual,
+                            iterations: stats.iterations,
+                            factored: false,
+                        },
+                    ));
+                }
+            }
+        }
+        self.factored = false;
+        let mut x = vec![b];
+        let residual = self.cholesky.solve(s, &mut x)?;
+        self.factored = true;
+        self.factorizations += 1;
+        Ok((
+            x.pop().expect("one column"),
+            ModelSolve {
+                residual,
+                iterations: 0,
+                factored: true,
+            },
+        ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::solver::relative_residual;
+    use quadfit_assembly::CsrMatrix;
+
+    /// `diag(c_i) + graph Laplacian` of a cycle of `c.len()` vertices (SPD).
+    fn cycle(c: &[f64]) -> CsrMatrix {
+        let n = c.len();
+        let (mut rp, mut ci, mut v) = (vec![0], Vec::new(), Vec::new());
+        for (i, ci_) in c.iter().enumerate() {
+            let mut row = [((i + n - 1) % n, -1.0), (i, 2.0 + ci_), ((i + 1) % n, -1.0)];
+            row.sort_by_key(|e| e.0);
+            for (j, x) in row {
+                ci.push(j);
+                v.push(x);
+            }
+            rp.push(ci.len());
+        }
+        CsrMatrix::try_new(n, n, rp, ci, v).unwrap()
+    }
+
+    #[test]
+    fn a_nearby_matrix_is_solved_by_pcg_and_a_distant_one_refactored() {
+        let n: usize = 400;
+        let b: Vec<f64> = (0..n).map(|i| (i as f64 * 0.3).cos()).collect();
+        let base: Vec<f64> = (0..n).map(|i| 0.1 + 0.01 * (i % 7) as f64).collect();
+        let mut solver = ModelSolver::new();
+
+        let (_, first) = solver.solve(cycle(&base).view(), b.clone()).unwrap();
+        assert!(first.factored && solver.factorizations() == 1);
+
+        // O(τ) change of the model: PCG with the kept factor, to the tolerance.
+        let near: Vec<f64> = base.iter().map(|c| c * 1.01).collect();
+        let s = cycle(&near);
+        let (x, second) = solver.solve(s.view(), b.clone()).unwrap();
+        assert!(!second.factored && second.iterations >= 1, "{second:?}");
+        assert!(relative_residual(s.view(), &x, &b) <= 2.0 * PCG_TOLERANCE);
+        assert_eq!(solver.factorizations(), 1);
+
+        // A matrix far from the factor: refactored and solved directly.
+        let far: Vec<f64> = (0..n).map(|i| 10f64.powi((i % 5) as i32 - 2)).collect();
+        let s = cycle(&far);
+        let (x, third) = solver.solve(s.view(), b.clone()).unwrap();
+        assert!(third.factored, "{third:?}");
+        assert_eq!(solver.factorizations(), 2);
+        assert!(relative_residual(s.view(), &x, &b) < 1e-12);
+    }
+
+    #[test]
+    fn an_indefinite_matrix_is_an_error_even_with_a_kept_factor() {
+        let mut solver = ModelSolver::new();
+        let b = vec![1.0; 50];
+        solver.solve(cycle(&[0.5; 50]).view(), b.clone()).unwrap();
+        let err = solver.solve(cycle(&[-3.0; 50]).view(), b).unwrap_err();
+        assert_eq!(err, SolveError::NotPositiveDefinite);
+    }
+}
