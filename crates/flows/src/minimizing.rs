@@ -78,8 +78,9 @@ struct Model {
     /// `g = ∂E_h/∂s` at `s = 0`.
     gradient: Vec<f64>,
     /// The positive semi-definite Hessian model `B` (`½ L A⁻¹ L` for surface diffusion, whose
-    /// metric is folded in; see the module docs).
-    hessian: CsrMatrix,
+    /// metric is folded in; see the module docs); `None`: the Gram matrix assembled in
+    /// `EnergyFlow::gram` (not copied: at 655k vertices it has 12M entries).
+    hessian: Option<CsrMatrix>,
     /// The cotangent `L` of surface diffusion's right-hand side `½ L A⁻¹ g`.
     laplacian: Option<CsrMatrix>,
     /// `a_j = ∂V/∂s_j` where the volume is kept: steps are projected onto `aᵀs = 0`.
@@ -142,10 +143,13 @@ pub struct LineSearch {
 pub struct EnergyFlow {
     objective: Objective,
     state: FlowState,
-    spare: Operators,
+    /// Operators refreshed on each candidate of a curvature energy (`None` for the area ones).
+    spare: Option<Operators>,
     gram: Option<GramPattern>,
     square: Option<SquarePattern>,
     solver: ModelSolver,
+    /// Values of the model matrix `G/τ + B` on the pattern of `B` (reused).
+    system_values: Vec<f64>,
     /// Products with the model matrix in the accepted round's solve (1 for a direct solve).
     iterations: usize,
     redistribution: Option<Redistribution>,
@@ -196,12 +200,13 @@ impl EnergyFlow {
             angle_floor: ANGLE_GUARD * min_angle.min(GUARDED_ANGLE),
             min_angle,
             vertex_faces,
-            spare: state.ops.clone(),
+            spare: matches!(objective, Objective::Curvature(_)).then(|| state.ops.clone()),
             objective,
             state,
             gram,
             square,
             solver: ModelSolver::new(),
+            system_values: Vec::new(),
             iterations: 0,
             redistribution: Some(Redistribution::default()),
             volume,
@@ -358,7 +363,25 @@ impl EnergyFlow {
             Some(a) => project_out(&held_zero(&model.gradient), a, areas),
             None => held_zero(&model.gradient),
         };
-        let system = with_metric(model.hessian.view(), areas, self.state.tau, held);
+        let hessian = match &model.hessian {
+            Some(m) => m.view(),
+            None => self.gram.as_ref().expect("curvature objective").view(),
+        };
+        add_metric(
+            hessian,
+            areas,
+            self.state.tau,
+            held,
+            &mut self.system_values,
+        );
+        let system = CsrView::try_new(
+            hessian.nrows(),
+            hessian.ncols(),
+            hessian.row_ptr(),
+            hessian.col_idx(),
+            &self.system_values,
+        )
+        .expect("the pattern of the Hessian model");
         let rhs = match &model.laplacian {
             None => g.iter().map(|x| -x).collect(),
             Some(l) => {
@@ -378,7 +401,7 @@ impl EnergyFlow {
         };
         let (mut s, solve) = self
             .solver
-            .solve(system.view(), rhs)
+            .solve(system, rhs)
             .map_err(|source| FlowError::Solve { step, source })?;
         let residual = solve.residual;
         self.iterations = solve.iterations.max(1);
@@ -505,7 +528,7 @@ impl EnergyFlow {
                 gram.assemble(pattern, &jac.mean, &jac.gaussian, &weights);
                 Model {
                     gradient,
-                    hessian: gram.view().to_owned(),
+                    hessian: None,
                     laplacian: None,
                     volume_gradient: None,
                 }
@@ -516,14 +539,16 @@ impl EnergyFlow {
                 let neg: Vec<f64> = v.values().iter().map(|x| -x).collect();
                 Model {
                     gradient: project(&area_gradient(mesh), d),
-                    hessian: CsrMatrix::try_new(
-                        v.nrows(),
-                        v.ncols(),
-                        v.row_ptr().to_vec(),
-                        v.col_idx().to_vec(),
-                        neg,
-                    )
-                    .expect("same pattern"),
+                    hessian: Some(
+                        CsrMatrix::try_new(
+                            v.nrows(),
+                            v.ncols(),
+                            v.row_ptr().to_vec(),
+                            v.col_idx().to_vec(),
+                            neg,
+                        )
+                        .expect("same pattern"),
+                    ),
                     laplacian: None,
                     volume_gradient: None,
                 }
@@ -534,7 +559,7 @@ impl EnergyFlow {
                 square.multiply(l.view(), |_, k| 0.5 / areas[k].max(f64::MIN_POSITIVE));
                 Model {
                     gradient: project(&area_gradient(mesh), d),
-                    hessian: square.view().to_owned(),
+                    hessian: Some(square.view().to_owned()),
                     laplacian: Some(l),
                     volume_gradient: self.volume.map(|_| project(&volume_gradient(mesh), d)),
                 }
@@ -563,10 +588,11 @@ impl EnergyFlow {
         }
         let energy = match &self.objective {
             Objective::Curvature(_) => {
-                self.spare
+                let spare = self.spare.as_mut().expect("curvature objective");
+                spare
                     .refresh(&mesh, &self.state.conn)
                     .expect("same vertex count");
-                energy_of(&self.objective, &mesh, &self.spare)
+                energy_of(&self.objective, &mesh, spare)
             }
             _ => mesh.area(),
         };
@@ -590,7 +616,8 @@ impl EnergyFlow {
         self.state.mesh = mesh;
         if matches!(self.objective, Objective::Curvature(_)) {
             // The spare operators were refreshed on `mesh` by its evaluation.
-            std::mem::swap(&mut self.state.ops, &mut self.spare);
+            let spare = self.spare.as_mut().expect("curvature objective");
+            std::mem::swap(&mut self.state.ops, spare);
         } else {
             self.refit();
         }
@@ -695,27 +722,26 @@ fn curvature_gradient(
     g
 }
 
-/// `M + diag(A)/τ` with fixed vertices' rows and columns replaced by the identity.
-fn with_metric(m: CsrView, areas: &[f64], tau: f64, fixed: &[bool]) -> CsrMatrix {
-    let mut values = m.values().to_vec();
-    let n = m.nrows();
-    for i in 0..n {
+/// `out` ← the values of `M + diag(A)/τ` on the pattern of `M`, with fixed vertices' rows and
+/// columns replaced by the identity (`out` reused between calls: no allocation per round).
+fn add_metric(m: CsrView, areas: &[f64], tau: f64, fixed: &[bool], out: &mut Vec<f64>) {
+    out.clear();
+    out.extend_from_slice(m.values());
+    for i in 0..m.nrows() {
         let r = m.row_ptr()[i]..m.row_ptr()[i + 1];
-        for (v, &j) in values[r.clone()].iter_mut().zip(&m.col_idx()[r]) {
+        for (v, &j) in out[r.clone()].iter_mut().zip(&m.col_idx()[r]) {
             if fixed[i] || fixed[j] {
                 *v = 0.0;
             }
         }
     }
     for (i, p) in diagonal_positions(m).into_iter().enumerate() {
-        values[p] += if fixed[i] {
+        out[p] += if fixed[i] {
             1.0
         } else {
             areas[i].max(f64::MIN_POSITIVE) / tau
         };
     }
-    CsrMatrix::try_new(n, n, m.row_ptr().to_vec(), m.col_idx().to_vec(), values)
-        .expect("same pattern")
 }
 
 /// Moves every vertex by a uniform offset `c` along the volume gradient direction so that the
