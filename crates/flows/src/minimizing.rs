@@ -405,6 +405,13 @@ impl EnergyFlow {
             .map_err(|source| FlowError::Solve { step, source })?;
         let residual = solve.residual;
         self.iterations = solve.iterations.max(1);
+        // Held rows are identity rows with a zero right-hand side: exactly zero in a direct
+        // solve, only to the tolerance in PCG, and a held vertex must not move at all.
+        for (sj, &h) in s.iter_mut().zip(held) {
+            if h {
+                *sj = 0.0;
+            }
+        }
         if let Some(a) = &a {
             s = project_out_scaled(&s, a, areas);
         }
@@ -918,6 +925,38 @@ mod tests {
         assert_eq!(flow.mesh(), &mesh);
         assert_eq!(flow.energy(), before);
         assert_eq!(flow.state.step, 0);
+    }
+
+    /// Held vertices get exactly zero displacement also when the model is solved by PCG with an
+    /// earlier step's factor (which solves the identity rows only to its tolerance).
+    #[test]
+    fn held_vertices_do_not_move_when_the_model_is_solved_iteratively() {
+        for objective in [
+            Objective::Curvature(Arc::new(Willmore)),
+            Objective::Area,
+            Objective::AreaAtFixedVolume,
+        ] {
+            let mut flow = EnergyFlow::new(
+                bumpy(),
+                objective,
+                1e-8,
+                FixBoundary::None,
+                &FitOptions::default(),
+            )
+            .unwrap();
+            flow.step().unwrap();
+            let d = flow.directions();
+            let areas = barycentric_areas(&flow.state.mesh);
+            let model = flow.model(&d, &areas);
+            let held: Vec<bool> = (0..areas.len())
+                .map(|i| [3, 40, 101].contains(&i))
+                .collect();
+            let before = flow.solver.factorizations();
+            let (s, _, _) = flow.descent(&model, &areas, &held, 2).unwrap();
+            assert_eq!(flow.solver.factorizations(), before, "solved by PCG");
+            assert!(s.iter().zip(&held).all(|(x, &h)| !h || *x == 0.0));
+            assert!(s.iter().any(|x| *x != 0.0));
+        }
     }
 
     #[test]
