@@ -3,7 +3,8 @@
 //!
 //! ```text
 //! cargo run --release --example compare_quadfit -- generate DIR [--quick]
-//! cargo run --release --example compare_quadfit -- measure DIR/NAME METHOD [--reps K]
+//! cargo run --release --example compare_quadfit -- measure DIR/NAME METHOD [--reps K] [--scheme S]
+//! cargo run --release --example compare_quadfit -- check-exact DIR
 //! ```
 //!
 //! `generate` builds the benchmark meshes with quadfit's own shape generators and writes, per
@@ -18,14 +19,29 @@
 //! | `icosphere5`, `icosphere7`, `icosphere8` | `icosphere(level, 1.0)` | 10 242 / 163 842 / 655 362 |
 //! | `torus_jitter` | `torus_grid(2m, m, 1.0, 0.4)`, `jitter(…, 0.3, seed 1)`, m = 284 | 161 312 |
 //! | `irregular7` | `valence_irregular(icosphere(7, 1.0), sphere, seed 1, defaults)` | 163 842 |
+//! | `ellipsoid_jitter7` | `jitter(ellipsoid_mesh(7, 1, 0.8, 0.6), ellipsoid, 0.3, seed 1)` | 163 842 |
 //!
-//! With `--quick`: `icosphere5`, `torus_jitter_small` (m = 72, 10 368 vertices) and
-//! `irregular5` (from icosphere level 5, 10 242 vertices).
+//! With `--quick`: `icosphere5`, `torus_jitter_small` (m = 72, 10 368 vertices),
+//! `irregular5` (from icosphere level 5, 10 242 vertices) and `ellipsoid_jitter5` (level 5,
+//! 10 242 vertices). The ellipsoid (semi-axes 1, 0.8, 0.6) and the torus (R = 1, r = 0.4) are
+//! those of the convergence study (`src/convergence.rs`). Every entry of `meshes.json` also
+//! names its `family` (the name without its size); the random-point meshes are written by
+//! `bench/compare/meshes.py` (SciPy's convex hull) into the same directory.
+//!
+//! `check-exact DIR` re-evaluates, for every mesh of `DIR/meshes.json` whose surface is
+//! `sphere` (unit), `ellipsoid` (1, 0.8, 0.6) or `torus` (1, 0.4), the exact `H`, `K`, `k1`, `k2`
+//! with quadfit's [`Surface`] implementations at the stored vertices and compares them with
+//! `NAME.exact.npy`; it also checks that the vertices lie on the surface and that the faces are
+//! oriented outward (positive enclosed volume). It fails above `1e-9` (relative), so exact values
+//! written by another program (the random-point meshes) are checked against the same formulas.
 //!
 //! `measure` loads one mesh, runs METHOD once as a warm-up and then `K` times (default 5), and
 //! prints one JSON line with every timed run (seconds), the median, the peak resident memory of
 //! this process (`VmHWM`, Linux) after loading the mesh and at the end, and for the curvature
-//! pass the accuracy against the exact values (max and RMS error of `H`, `|H|`, `K`). Methods:
+//! pass the accuracy against the exact values (max and RMS error of `H`, `|H|`, `K`).
+//! `--scheme paper|adaptive|cubic` (default `adaptive`, the library default) selects the fitting
+//! scheme (`FitOptions::paper()`, `adaptive()`, `cubic()`) of the assembly and curvature methods
+//! and of the quadratic flow steps; the JSON line records it as `scheme`. Methods:
 //!
 //! - `assemble_scalar`: `Operators::assemble_scalar` — Δ and □ (the stencil pass, sorted CSR);
 //! - `assemble`: `Operators::assemble` — Δ, □, ∇ and ◇;
@@ -56,7 +72,8 @@ use quadfit::flows::{
     MeanCurvatureFlow, Observation, SolverKind,
 };
 use quadfit::mesh::shapes::{
-    icosphere, jitter, torus_grid, valence_irregular, IrregularOptions, Sphere, Surface, Torus,
+    ellipsoid_mesh, icosphere, jitter, torus_grid, valence_irregular, Ellipsoid, IrregularOptions,
+    Sphere, Surface, Torus,
 };
 use quadfit::mesh::{Connectivity, TriMesh};
 use quadfit::stencil::{compute_stencils_with, FitOptions, StencilLayout, StencilStorage};
@@ -88,10 +105,19 @@ fn main() -> Result<()> {
                 Some(i) => args.get(i + 1).ok_or("--reps needs a value")?.parse()?,
                 None => 5,
             };
-            measure(Path::new(stem), method, reps)
+            let scheme = match args.iter().position(|a| a == "--scheme") {
+                Some(i) => args.get(i + 1).ok_or("--scheme needs a value")?.as_str(),
+                None => "adaptive",
+            };
+            measure(Path::new(stem), method, reps, scheme)
+        }
+        Some("check-exact") => {
+            let dir = args.get(1).ok_or("check-exact needs DIR")?;
+            check_exact(Path::new(dir))
         }
         _ => Err("usage: compare_quadfit generate DIR [--quick] | \
-                  measure DIR/NAME METHOD [--reps K]"
+                  measure DIR/NAME METHOD [--reps K] [--scheme paper|adaptive|cubic] | \
+                  check-exact DIR"
             .into()),
     }
 }
@@ -102,6 +128,10 @@ fn main() -> Result<()> {
 /// One benchmark mesh with the exact surface it samples.
 struct BenchMesh {
     name: String,
+    family: &'static str,
+    /// `"all"`: every job of `driver.py`; `"accuracy"`: only the curvature and assembly passes
+    /// and the peers' curvature methods (the families added for the accuracy table).
+    jobs: &'static str,
     description: String,
     mesh: TriMesh,
     surface: Box<dyn Surface>,
@@ -117,6 +147,8 @@ fn unit_sphere() -> Sphere {
 fn icosphere_mesh(level: u32) -> BenchMesh {
     BenchMesh {
         name: format!("icosphere{level}"),
+        family: "icosphere",
+        jobs: "all",
         description: format!("icosphere level {level}, radius 1"),
         mesh: icosphere(level, 1.0),
         surface: Box::new(unit_sphere()),
@@ -124,12 +156,11 @@ fn icosphere_mesh(level: u32) -> BenchMesh {
 }
 
 fn torus_mesh(name: &str, m: usize) -> BenchMesh {
-    let torus = Torus {
-        major: 1.0,
-        minor: 0.4,
-    };
+    let torus = study_torus();
     BenchMesh {
         name: name.into(),
+        family: "torus_jitter",
+        jobs: "all",
         description: format!(
             "torus grid {}x{m} (R = 1, r = 0.4), jittered 0.3 of the shortest edge, seed 1",
             2 * m
@@ -143,6 +174,8 @@ fn irregular_mesh(level: u32) -> BenchMesh {
     let sphere = unit_sphere();
     BenchMesh {
         name: format!("irregular{level}"),
+        family: "irregular",
+        jobs: "all",
         description: format!(
             "valence-irregular sphere from icosphere level {level} (default options, seed 1)"
         ),
@@ -156,6 +189,38 @@ fn irregular_mesh(level: u32) -> BenchMesh {
     }
 }
 
+/// The ellipsoid of the convergence study (`src/convergence.rs`).
+fn study_ellipsoid() -> Ellipsoid {
+    Ellipsoid {
+        a: 1.0,
+        b: 0.8,
+        c: 0.6,
+    }
+}
+
+/// The torus of the benchmark and of the convergence study.
+fn study_torus() -> Torus {
+    Torus {
+        major: 1.0,
+        minor: 0.4,
+    }
+}
+
+fn ellipsoid_jitter_mesh(level: u32) -> BenchMesh {
+    let e = study_ellipsoid();
+    BenchMesh {
+        name: format!("ellipsoid_jitter{level}"),
+        family: "ellipsoid_jitter",
+        jobs: "accuracy",
+        description: format!(
+            "icosphere level {level} mapped onto the ellipsoid (1, 0.8, 0.6), jittered 0.3 of the \
+             shortest edge, seed 1"
+        ),
+        mesh: jitter(&ellipsoid_mesh(level, e.a, e.b, e.c), &e, 0.3, 1),
+        surface: Box::new(e),
+    }
+}
+
 fn generate(dir: &Path, quick: bool) -> Result<()> {
     std::fs::create_dir_all(dir)?;
     let meshes: Vec<fn() -> BenchMesh> = if quick {
@@ -163,6 +228,7 @@ fn generate(dir: &Path, quick: bool) -> Result<()> {
             || icosphere_mesh(5),
             || torus_mesh("torus_jitter_small", 72),
             || irregular_mesh(5),
+            || ellipsoid_jitter_mesh(5),
         ]
     } else {
         vec![
@@ -171,6 +237,7 @@ fn generate(dir: &Path, quick: bool) -> Result<()> {
             || icosphere_mesh(8),
             || torus_mesh("torus_jitter", 284),
             || irregular_mesh(7),
+            || ellipsoid_jitter_mesh(7),
         ]
     };
     let mut index = String::from("[\n");
@@ -211,9 +278,11 @@ fn generate(dir: &Path, quick: bool) -> Result<()> {
         let sep = if k + 1 < meshes.len() { "," } else { "" };
         writeln!(
             index,
-            "  {{\"name\": \"{}\", \"surface\": \"{}\", \"vertices\": {n}, \"faces\": {}, \
-             \"description\": \"{}\"}}{sep}",
+            "  {{\"name\": \"{}\", \"family\": \"{}\", \"jobs\": \"{}\", \"surface\": \"{}\", \
+             \"vertices\": {n}, \"faces\": {}, \"description\": \"{}\"}}{sep}",
             b.name,
+            b.family,
+            b.jobs,
             b.surface.name(),
             b.mesh.face_count(),
             b.description
@@ -228,6 +297,93 @@ fn generate(dir: &Path, quick: bool) -> Result<()> {
     index.push_str("]\n");
     std::fs::write(dir.join("meshes.json"), index)?;
     Ok(())
+}
+
+/// The exact surface of a `meshes.json` entry by its `surface` name (the benchmark's fixed
+/// parameters: unit sphere, ellipsoid 1, 0.8, 0.6, torus 1, 0.4).
+fn surface_by_name(name: &str) -> Option<Box<dyn Surface>> {
+    match name {
+        "sphere" => Some(Box::new(unit_sphere())),
+        "ellipsoid" => Some(Box::new(study_ellipsoid())),
+        "torus" => Some(Box::new(study_torus())),
+        _ => None,
+    }
+}
+
+/// The string value of `"key": "value"` in `text` (the flat objects of `meshes.json`).
+fn json_str_field<'a>(text: &'a str, key: &str) -> Option<&'a str> {
+    let pat = format!("\"{key}\"");
+    let rest = &text[text.find(&pat)? + pat.len()..];
+    let rest = rest
+        .trim_start()
+        .strip_prefix(':')?
+        .trim_start()
+        .strip_prefix('"')?;
+    Some(&rest[..rest.find('"')?])
+}
+
+fn check_exact(dir: &Path) -> Result<()> {
+    let index = std::fs::read_to_string(dir.join("meshes.json"))?;
+    let mut failures = Vec::new();
+    // The entries are flat objects: one `{ ... }` each.
+    for entry in index.split('{').skip(1) {
+        let entry = entry.split('}').next().unwrap_or_default();
+        let (Some(name), Some(surface_name)) = (
+            json_str_field(entry, "name"),
+            json_str_field(entry, "surface"),
+        ) else {
+            continue;
+        };
+        let Some(surface) = surface_by_name(surface_name) else {
+            eprintln!("{name}: surface {surface_name:?} not known here, not checked");
+            continue;
+        };
+        let (mesh, exact) = load(&dir.join(name))?;
+        let (mut off_surface, mut worst) = (0.0f64, [0.0f64; 4]);
+        for (&p, e) in mesh.positions().iter().zip(&exact) {
+            let q = surface.project(p);
+            off_surface = off_surface.max((0..3).map(|i| (p[i] - q[i]).abs()).fold(0.0, f64::max));
+            let (k1, k2) = surface.principal_curvatures(p);
+            let want = [
+                surface.mean_curvature(p),
+                surface.gaussian_curvature(p),
+                k1,
+                k2,
+            ];
+            for c in 0..4 {
+                worst[c] = worst[c].max((e[c] - want[c]).abs() / want[c].abs().max(1.0));
+            }
+        }
+        let volume: f64 = mesh
+            .faces()
+            .iter()
+            .map(|f| {
+                let [a, b, c] = f.map(|v| mesh.position(v as usize));
+                (a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
+                    + a[2] * (b[0] * c[1] - b[1] * c[0]))
+                    / 6.0
+            })
+            .sum();
+        let ok = off_surface <= 1e-9 && worst.iter().all(|&w| w <= 1e-9) && volume > 0.0;
+        eprintln!(
+            "{name} ({surface_name}): max distance to the surface {off_surface:.1e}, \
+             max relative difference H {:.1e}, K {:.1e}, k1 {:.1e}, k2 {:.1e}, \
+             enclosed volume {volume:.4}: {}",
+            worst[0],
+            worst[1],
+            worst[2],
+            worst[3],
+            if ok { "ok" } else { "FAILED" }
+        );
+        if !ok {
+            failures.push(name.to_string());
+        }
+    }
+    if failures.is_empty() {
+        Ok(())
+    } else {
+        Err(format!("check-exact failed for {}", failures.join(", ")).into())
+    }
 }
 
 /// `stem` + `.` + `suffix` (`dir/name` → `dir/name.V.npy`).
@@ -483,11 +639,16 @@ fn curvature_storage() -> StencilStorage {
     }
 }
 
-fn measure(stem: &Path, method: &str, reps: usize) -> Result<()> {
+fn measure(stem: &Path, method: &str, reps: usize, scheme: &str) -> Result<()> {
+    let opts = match scheme {
+        "paper" => FitOptions::paper(),
+        "adaptive" => FitOptions::adaptive(),
+        "cubic" => FitOptions::cubic(),
+        other => return Err(format!("unknown scheme {other:?} (paper, adaptive, cubic)").into()),
+    };
     let (mesh, exact) = load(stem)?;
     let rss_loaded = peak_rss_bytes();
     let n = mesh.vertex_count();
-    let opts = FitOptions::default();
     let mut extra = String::new();
     let (warmup, times) = match method {
         "assemble_scalar" | "assemble" | "curvature" | "connectivity" => {
@@ -605,7 +766,7 @@ fn measure(stem: &Path, method: &str, reps: usize) -> Result<()> {
     let threads = rayon_threads();
     println!(
         "{{\"tool\": \"quadfit\", \"mesh\": \"{name}\", \"vertices\": {n}, \"method\": \"{method}\", \
-         \"threads\": {threads}, \"warmup_s\": {}, \"times_s\": [{}], \"median_s\": {}, \
+         \"scheme\": \"{scheme}\", \"threads\": {threads}, \"warmup_s\": {}, \"times_s\": [{}], \"median_s\": {}, \
          \"rss_after_load_bytes\": {}, \"peak_rss_bytes\": {}{extra}}}",
         json_num(warmup),
         times

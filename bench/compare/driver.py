@@ -12,11 +12,16 @@ over all R x K timed runs (default 5 x 1).  The peak resident memory of every jo
 by this driver from os.wait4 (ru_maxrss of the child), the same way for both sides.
 
 quadfit jobs: assemble_scalar (Delta + Box), assemble (Delta, Box, grad, diamond), curvature
-(compute_stencils), the same two passes with RAYON_NUM_THREADS=1, mcf_lu, mcf_bicgstab, and
-willmore_lu (only up to 200k vertices unless --willmore-655k; one 655k step takes ~75 s and
-12 GB).  Peer jobs: cotmatrix, massmatrix, gaussian_curvature, principal_curvature, mcf_cholmod,
-mcf_cg (see peers.py).  A peer job that reports itself skipped (missing package, or
-principal_curvature slower than the limit) is not run again for that mesh or larger ones; a job
+(compute_stencils), the same two passes with RAYON_NUM_THREADS=1, the curvature pass with the
+paper and the cubic scheme and assemble_scalar with the cubic scheme (`--scheme`; the others use
+the default, adaptive), mcf_lu, mcf_bicgstab, and willmore_lu (only up to 200k vertices unless
+--willmore-655k; one 655k step takes ~75 s and 12 GB).  Peer jobs: cotmatrix, massmatrix,
+gaussian_curvature, principal_curvature, mcf_cholmod, mcf_cg (see peers.py).  Meshes whose
+meshes.json entry has "jobs": "accuracy" (the families added for the accuracy table: jittered
+ellipsoid, random-point sphere and ellipsoid) get only the ACCURACY_QUADFIT_JOBS and
+ACCURACY_PEER_JOBS (curvature and assembly passes; no flow steps, no 1-thread rows).  A peer
+job that reports itself skipped (missing package, or principal_curvature slower than the limit)
+is not run again for that mesh or larger ones; a job
 that fails (non-zero exit, e.g. BiCGStab not converging) is not repeated in the later rounds of
 the same mesh (the failures are deterministic).
 """
@@ -32,21 +37,27 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
+# (method, extra environment, fitting scheme; None = the default, adaptive)
 QUADFIT_JOBS = [
-    ("connectivity", {}),
-    ("assemble_scalar", {}),
-    ("assemble", {}),
-    ("curvature", {}),
-    ("assemble_scalar", {"RAYON_NUM_THREADS": "1"}),
-    ("curvature", {"RAYON_NUM_THREADS": "1"}),
-    ("mcf_lu", {}),
-    ("mcf_bicgstab", {}),
-    ("willmore_lu", {}),
-    ("mcf_energy", {}),
-    ("willmore_energy", {}),
+    ("connectivity", {}, None),
+    ("assemble_scalar", {}, None),
+    ("assemble_scalar", {}, "cubic"),
+    ("assemble", {}, None),
+    ("curvature", {}, None),
+    ("curvature", {}, "cubic"),
+    ("curvature", {}, "paper"),
+    ("assemble_scalar", {"RAYON_NUM_THREADS": "1"}, None),
+    ("curvature", {"RAYON_NUM_THREADS": "1"}, None),
+    ("mcf_lu", {}, None),
+    ("mcf_bicgstab", {}, None),
+    ("willmore_lu", {}, None),
+    ("mcf_energy", {}, None),
+    ("willmore_energy", {}, None),
 ]
 PEER_JOBS = ["cotmatrix", "massmatrix", "gaussian_curvature", "principal_curvature",
              "mcf_cholmod", "mcf_cg"]
+ACCURACY_QUADFIT_JOBS = {"connectivity", "assemble_scalar", "curvature"}
+ACCURACY_PEER_JOBS = ["cotmatrix", "gaussian_curvature", "principal_curvature"]
 PEER_TOOL = {"mcf_cholmod": "cholmod", "mcf_cg": "scipy"}
 WILLMORE_DEFAULT_MAX_VERTICES = 200_000
 
@@ -120,18 +131,25 @@ def main():
         for mesh in meshes:
             stem = os.path.join(a.data, mesh["name"])
             n = mesh["vertices"]
-            qjobs = [(m, e) for (m, e) in QUADFIT_JOBS
+            accuracy_only = mesh.get("jobs") == "accuracy"
+            qjobs = [(m, e, s) for (m, e, s) in QUADFIT_JOBS
                      if m != "willmore_lu" or n <= WILLMORE_DEFAULT_MAX_VERTICES or a.willmore_655k]
+            if accuracy_only:
+                qjobs = [(m, e, s) for (m, e, s) in qjobs if m in ACCURACY_QUADFIT_JOBS and not e]
+            peer_jobs = ACCURACY_PEER_JOBS if accuracy_only else PEER_JOBS
             failed = set()  # jobs that failed on this mesh: deterministic, not repeated
             for rnd in range(1, a.rounds + 1):
-                pjobs = [m for m in PEER_JOBS if m not in skipped_peers and m not in failed]
+                pjobs = [m for m in peer_jobs if m not in skipped_peers and m not in failed]
                 for q, p in itertools.zip_longest(
                         [q for q in qjobs if job_id(q) not in failed], pjobs):
                     if q is not None:
-                        method, extra = q
+                        method, extra, scheme = q
                         env = {**base_env, **extra}
                         cmd = [a.quadfit, "measure", stem, method, "--reps", str(a.reps)]
-                        rec = job(record, cmd, env, a.timeout, "quadfit", mesh, method, rnd, extra)
+                        if scheme:
+                            cmd += ["--scheme", scheme]
+                        rec = job(record, cmd, env, a.timeout, "quadfit", mesh, method, rnd, extra,
+                                  scheme)
                         if rec.get("error"):
                             failed.add(job_id(q))
                     if p is not None and p not in skipped_peers:
@@ -151,11 +169,12 @@ def main():
 
 
 def job_id(q):
-    method, extra = q
-    return method + "".join(f" {k}={v}" for k, v in sorted(extra.items()))
+    method, extra, scheme = q
+    return (method + (f" --scheme {scheme}" if scheme else "")
+            + "".join(f" {k}={v}" for k, v in sorted(extra.items())))
 
 
-def job(record, cmd, env, timeout, side, mesh, method, rnd, extra):
+def job(record, cmd, env, timeout, side, mesh, method, rnd, extra, scheme=None):
     rc, stdout, stderr, maxrss, wall = run(cmd, env, timeout)
     lines = [l for l in stdout.splitlines() if l.startswith("{")]
     if rc == 0 and lines:
@@ -165,6 +184,8 @@ def job(record, cmd, env, timeout, side, mesh, method, rnd, extra):
         rec = {"tool": tool, "mesh": mesh["name"],
                "vertices": mesh["vertices"], "method": method, "error": True,
                "returncode": rc, "stderr_tail": stderr[-2000:]}
+        if scheme:
+            rec["scheme"] = scheme
     rec["mesh"] = mesh["name"]
     rec["vertices"] = mesh["vertices"]
     rec["round"] = rnd
@@ -176,6 +197,7 @@ def job(record, cmd, env, timeout, side, mesh, method, rnd, extra):
     status = ("skipped" if rec.get("skipped") else "ERROR" if rec.get("error")
               else f"median {rec.get('median_s', float('nan')):.4g} s")
     threads = f" ({extra['RAYON_NUM_THREADS']} thread)" if "RAYON_NUM_THREADS" in extra else ""
+    threads += f" [{scheme}]" if scheme else ""
     print(f"  r{rnd} {mesh['name']:>20} {rec['tool']:>8} {method}{threads}: {status}, "
           f"max RSS {maxrss / 2**20:.0f} MiB, job {wall:.1f} s", file=sys.stderr, flush=True)
     return rec

@@ -66,9 +66,27 @@ def mem_gib():
         return "?"
 
 
+# Fitting schemes other than the default (adaptive) get their own keys, "METHOD@SCHEME".
+SCHEMES = ("cubic", "paper")
+# Families whose cubic H and K RMS must be <= 0.5 x libigl principal_curvature r2 at the finest
+# level (issue 12); every other family <= 1.0 x.
+HALF_FAMILIES = ("torus_jitter", "ellipsoid_jitter", "random_ellipsoid")
+FAMILY_TEXT = {
+    "icosphere": "icosphere",
+    "torus_jitter": "jittered torus",
+    "irregular": "valence-irregular sphere",
+    "ellipsoid_jitter": "jittered ellipsoid",
+    "random_sphere": "random-point sphere",
+    "random_ellipsoid": "random-point ellipsoid",
+}
+
+
 def key_of(rec):
-    """(tool, method label key) of a record; quadfit single-thread runs get their own key."""
+    """(tool, method label key) of a record; quadfit single-thread runs and schemes other than
+    the default get their own keys."""
     method = rec["method"]
+    if rec["tool"] == "quadfit" and rec.get("scheme") in SCHEMES:
+        method += "@" + rec["scheme"]
     if rec["tool"] == "quadfit" and rec.get("env", {}).get("RAYON_NUM_THREADS") == "1":
         method += "@1t"
     return rec["tool"], method
@@ -76,10 +94,20 @@ def key_of(rec):
 
 def label(tool, method):
     if tool == "quadfit":
-        base = method.replace("@1t", "")
-        text = "quadfit " + QUADFIT_LABELS.get(base, base)
-        return text + (", 1 thread" if method.endswith("@1t") else "")
+        parts = method.split("@")
+        text = "quadfit " + QUADFIT_LABELS.get(parts[0], parts[0])
+        for p in parts[1:]:
+            text += ", 1 thread" if p == "1t" else f", {p} scheme"
+        return text
     return PEER_LABELS.get(method, f"{tool} {method}")
+
+
+def family_of(mesh):
+    """The family of a meshes.json entry (older results have none: derived from the name)."""
+    if mesh.get("family"):
+        return mesh["family"]
+    name = mesh["name"].removesuffix("_small")
+    return name.rstrip("0123456789")
 
 
 class Results:
@@ -105,7 +133,8 @@ class Results:
     def methods(self):
         """(tool, method) keys present, quadfit first, in the label tables' order."""
         present = {(t, m) for (_, t, m) in self.recs}
-        order = [("quadfit", m + s) for m in QUADFIT_LABELS for s in ("", "@1t")]
+        order = [("quadfit", m + s) for m in QUADFIT_LABELS
+                 for s in ("", *(f"@{x}" for x in SCHEMES), "@1t")]
         order += [(t, m) for m in PEER_LABELS for t in ("libigl", "cholmod", "scipy")]
         return [k for k in order if k in present]
 
@@ -288,6 +317,14 @@ def ratio_tables(res):
          [("libigl", "cotmatrix"), ("libigl", "massmatrix")]),
         ("Δ+□ assembly, 1 thread / cotmatrix", [("quadfit", "assemble_scalar@1t")], [("libigl", "cotmatrix")]),
         ("curvature pass / principal_curvature", [("quadfit", "curvature")], [("libigl", "principal_curvature")]),
+        ("cubic curvature pass / adaptive curvature pass", [("quadfit", "curvature@cubic")],
+         [("quadfit", "curvature")]),
+        ("cubic Δ+□ assembly / adaptive Δ+□ assembly", [("quadfit", "assemble_scalar@cubic")],
+         [("quadfit", "assemble_scalar")]),
+        ("(connectivity + cubic curvature pass) / principal_curvature",
+         [("quadfit", "connectivity"), ("quadfit", "curvature@cubic")], [("libigl", "principal_curvature")]),
+        ("cubic curvature pass / principal_curvature", [("quadfit", "curvature@cubic")],
+         [("libigl", "principal_curvature")]),
         ("curvature pass, 1 thread / principal_curvature", [("quadfit", "curvature@1t")],
          [("libigl", "principal_curvature")]),
         ("curvature pass / (cotmatrix + massmatrix + gaussian_curvature)", [("quadfit", "curvature")],
@@ -318,7 +355,9 @@ def accuracy_tables(res):
            "(K = PV1·PV2 needs no flip); |H| is convention-free.", "",
            "| mesh | method | H max | H RMS | abs H max | abs H RMS | K max | K RMS |",
            "|---|---|---:|---:|---:|---:|---:|---:|"]
-    sources = [("quadfit", "curvature", "quadfit curvature pass (fitted H, K)"),
+    sources = [("quadfit", "curvature@paper", "quadfit curvature pass, paper scheme"),
+               ("quadfit", "curvature", "quadfit curvature pass, adaptive scheme (default)"),
+               ("quadfit", "curvature@cubic", "quadfit curvature pass, cubic scheme"),
                ("libigl", "cotmatrix", "cotangent H (M⁻¹LV, Voronoi mass)"),
                ("libigl", "gaussian_curvature", "angle-deficit K / mixed area"),
                ("libigl", "principal_curvature", "libigl principal_curvature radius 2")]
@@ -333,6 +372,20 @@ def accuracy_tables(res):
             g = lambda q, f: fmt_e(acc.get(q, {}).get(f))
             out.append(f"| {m['name']} | {text} | {g('H', 'max')} | {g('H', 'rms')} | {g('absH', 'max')} | "
                        f"{g('absH', 'rms')} | {g('K', 'max')} | {g('K', 'rms')} |")
+    out += ["", "RMS errors of quadfit's schemes relative to libigl principal_curvature radius 2 on the same "
+            "mesh (below 1: quadfit more accurate):", "",
+            "| mesh | H: paper | H: adaptive | H: cubic | K: paper | K: adaptive | K: cubic |",
+            "|---|---:|---:|---:|---:|---:|---:|"]
+    for m in res.meshes:
+        pa = res.first(m["name"], "libigl", "principal_curvature", "accuracy")
+        if not pa:
+            continue
+        cells = []
+        for q in ("H", "K"):
+            for method in ("curvature@paper", "curvature", "curvature@cubic"):
+                qa = res.first(m["name"], "quadfit", method, "accuracy") or {}
+                cells.append(fmt_r(ratio(qa.get(q, {}).get("rms"), pa.get(q, {}).get("rms"))))
+        out.append(f"| {m['name']} | " + " | ".join(cells) + " |")
     return out
 
 
@@ -469,6 +522,95 @@ def targets(res):
     else:
         out.append("4. quadfit time per vertex within 1.5× from 10k to 655k vertices: n/a — only "
                    f"{len(icos)} icosphere size measured")
+    out += cubic_cost_targets(res, icos, verdict)
+    out += cubic_accuracy_targets(res, verdict)
+    return out
+
+
+def cubic_cost_targets(res, icos, verdict):
+    """Issue 12, "Cost": the cubic curvature pass and assemble_scalar at most 3x the adaptive
+    ones at 164k and 655k, and the cubic curvature pass still >= 5x faster than
+    principal_curvature r2 in the same run."""
+    wanted = ("icosphere7", "icosphere8")
+    sized = [m for m in icos if m["name"] in wanted]
+    note = ""
+    if not sized and icos:
+        sized = [max(icos, key=lambda m: m["vertices"])]
+        note = (f" — *evaluated on {sized[0]['name']} ({sized[0]['vertices']:,} vertices), not the 164k and "
+                "655k icospheres: not the target's sizes*")
+    elif len(sized) < len(wanted):
+        note = " — *" + ", ".join(w for w in wanted if w not in {m['name'] for m in sized}) + " not measured*"
+    others = [m for m in res.meshes if m not in sized]
+
+    def numbers(m):
+        name = m["name"]
+        c, cc = med(res, name, "quadfit", "curvature"), med(res, name, "quadfit", "curvature@cubic")
+        a, ac = med(res, name, "quadfit", "assemble_scalar"), med(res, name, "quadfit", "assemble_scalar@cubic")
+        cn = med(res, name, "quadfit", "connectivity")
+        pc = med(res, name, "libigl", "principal_curvature")
+        return {"rc": ratio(cc, c), "ra": ratio(ac, a), "c": c, "cc": cc, "a": a, "ac": ac, "cn": cn, "pc": pc,
+                "speed": ratio(pc, None if None in (cn, cc) else cn + cc), "speed0": ratio(pc, cc)}
+
+    def ok_all(vals, test):
+        return None if not vals or None in vals else all(test(v) for v in vals)
+
+    out = []
+    nums = {m["name"]: numbers(m) for m in res.meshes}
+    ok = ok_all([nums[m["name"]][k] for m in sized for k in ("rc", "ra")], lambda r: r <= 3.0)
+    parts = [f"{m['name']}: curvature pass {fmt_s(nums[m['name']]['cc'])} s vs {fmt_s(nums[m['name']]['c'])} s "
+             f"(ratio {fmt_r(nums[m['name']]['rc'])}), `assemble_scalar` {fmt_s(nums[m['name']]['ac'])} s vs "
+             f"{fmt_s(nums[m['name']]['a'])} s (ratio {fmt_r(nums[m['name']]['ra'])})" for m in sized]
+    info = [f"{m['name']} {fmt_r(nums[m['name']]['rc'])} / {fmt_r(nums[m['name']]['ra'])}" for m in others
+            if nums[m["name"]]["rc"] is not None or nums[m["name"]]["ra"] is not None]
+    out.append("6. cubic scheme at most 3× the adaptive scheme's time, curvature pass and `assemble_scalar` "
+               f"(164k and 655k icospheres): {verdict(ok)} — " + "; ".join(parts or ["not measured"])
+               + (". Other meshes, for information (curvature / assemble_scalar ratio): " + ", ".join(info)
+                  if info else "") + note)
+    ok = ok_all([nums[m["name"]]["speed"] for m in sized], lambda r: r >= 5.0)
+    parts = [f"{m['name']}: {fmt_r(nums[m['name']]['speed'])}× (connectivity + cubic curvature pass "
+             f"{fmt_s(None if None in (nums[m['name']]['cn'], nums[m['name']]['cc']) else nums[m['name']]['cn'] + nums[m['name']]['cc'])} s "
+             f"vs {fmt_s(nums[m['name']]['pc'])} s; without the connectivity {fmt_r(nums[m['name']]['speed0'])}×)"
+             for m in sized]
+    info = [f"{m['name']} {fmt_r(nums[m['name']]['speed'])}×" for m in others if nums[m["name"]]["speed"] is not None]
+    out.append("6b. cubic curvature pass ≥ 5× faster than principal_curvature (radius 2) in the same run "
+               f"(164k and 655k icospheres, connectivity included as in target 2): {verdict(ok)} — "
+               + "; ".join(parts or ["not measured"])
+               + (". Other meshes, for information: " + ", ".join(info) if info else "") + note)
+    return out
+
+
+def cubic_accuracy_targets(res, verdict):
+    """Issue 12, "Against libigl": at the finest level of every family, the cubic scheme's H and K
+    RMS errors <= 0.5 x principal_curvature r2 on the jittered torus, jittered ellipsoid and
+    random-point ellipsoid, <= 1.0 x on every other family."""
+    out = []
+    families = []
+    for m in res.meshes:
+        if family_of(m) not in families:
+            families.append(family_of(m))
+    for k, fam in enumerate(families):
+        bound = 0.5 if fam in HALF_FAMILIES else 1.0
+        have = [m for m in res.meshes if family_of(m) == fam
+                and res.first(m["name"], "quadfit", "curvature@cubic", "accuracy")
+                and res.first(m["name"], "libigl", "principal_curvature", "accuracy")]
+        head = (f"7{chr(ord('a') + k)}. cubic H and K RMS ≤ {bound:g} × principal_curvature r2, "
+                f"{FAMILY_TEXT.get(fam, fam)}, finest level: ")
+        if not have:
+            out.append(head + "n/a — not measured")
+            continue
+        m = max(have, key=lambda m: m["vertices"])
+        qa = res.first(m["name"], "quadfit", "curvature@cubic", "accuracy")
+        pa = res.first(m["name"], "libigl", "principal_curvature", "accuracy")
+        try:
+            rh, rk = qa["H"]["rms"] / pa["H"]["rms"], qa["K"]["rms"] / pa["K"]["rms"]
+            ok = rh <= bound and rk <= bound
+            text = (f"H RMS {qa['H']['rms']:.2e} vs {pa['H']['rms']:.2e} (ratio {rh:.3g}), "
+                    f"K RMS {qa['K']['rms']:.2e} vs {pa['K']['rms']:.2e} (ratio {rk:.3g})")
+        except (KeyError, TypeError, ZeroDivisionError):
+            ok, text = None, "accuracy missing"
+        note = "" if m["vertices"] >= 100_000 else \
+            f" — *evaluated on {m['name']} ({m['vertices']:,} vertices): not the full run's finest level*"
+        out.append(head + f"{verdict(ok)} — {m['name']}: {text}{note}")
     return out
 
 
@@ -481,7 +623,8 @@ def plot(res, path, mode):
         return f"(no plot: matplotlib not available: {e})"
     fig, ax = plt.subplots(figsize=(10, 6))
     colors = plt.get_cmap("tab20").colors
-    markers = {"torus": "x", "irregular": "^"}
+    markers = {"torus": "x", "irregular": "^", "ellipsoid_jitter": "s", "random_sphere": "d",
+               "random_ellipsoid": "D"}
     for i, (tool, method) in enumerate(res.methods()):
         pts = [(m["vertices"], res.median(m["name"], tool, method), m["name"]) for m in res.meshes]
         pts = [(n, t / n * 1e6, name) for n, t, name in pts if t is not None]
@@ -500,7 +643,8 @@ def plot(res, path, mode):
     ax.set_xlabel("vertices")
     ax.set_ylabel("median time per vertex (µs)")
     title = ("quadfit (solid) vs libigl / CHOLMOD / SciPy (dashed)\n"
-             "icospheres (o, joined), jittered torus (x), valence-irregular sphere (^)")
+             "icospheres (o, joined), jittered torus (x), valence-irregular sphere (^), jittered ellipsoid (s), "
+             "random-point sphere (d) and ellipsoid (D)")
     if mode == "quick":
         title = "QUICK RUN (not the headline numbers)\n" + title
     ax.set_title(title, fontsize=9)

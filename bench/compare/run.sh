@@ -5,9 +5,12 @@
 #
 # Default (full) run: icospheres of levels 5, 7, 8 (10 242 / 163 842 / 655 362 vertices), a
 # jittered torus (161 312) and a valence-irregular sphere (163 842); Willmore steps up to 200k
-# vertices (--willmore-655k adds the 655k one: ~75 s and 12 GB per step). Needs the two cores
-# quiet. --quick: only 10k-vertex meshes (icosphere 5, small jittered torus, irregular sphere),
-# about two minutes, to check the pipeline.
+# vertices (--willmore-655k adds the 655k one: ~75 s and 12 GB per step); for the accuracy table
+# only (curvature and assembly passes, no flow steps), a jittered ellipsoid and random-point
+# sphere and ellipsoid (163 842 each). quadfit's curvature pass runs with the paper, adaptive and
+# cubic schemes, assemble_scalar with adaptive and cubic. Needs the two cores quiet. --quick: only
+# 10k-vertex meshes (icosphere 5, small jittered torus, irregular sphere, jittered ellipsoid,
+# random-point sphere and ellipsoid), about two to three minutes, to check the pipeline.
 #
 # Steps: Python venv in bench/compare/.venv with the pinned packages of requirements.txt
 # (scikit-sparse needs libsuitesparse-dev: installed with apt-get when missing and running as
@@ -37,7 +40,7 @@ while [ $# -gt 0 ]; do
     --rounds) ROUNDS="$2"; shift ;;
     --reps) REPS="$2"; shift ;;
     --reference-blas) REFERENCE_BLAS=1 ;;
-    -h|--help) sed -n '2,25p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,26p' "$0"; exit 0 ;;
     *) echo "run.sh: unknown option $1" >&2; exit 2 ;;
   esac
   shift
@@ -105,6 +108,14 @@ rm -rf "$DATA"
 GEN_ARGS=()
 [ "$MODE" = quick ] && GEN_ARGS+=(--quick)
 "$QF" generate "$DATA" "${GEN_ARGS[@]}"
+# The random-point meshes need SciPy (ConvexHull): written by meshes.py into the same directory;
+# check-exact then compares every mesh's stored exact curvatures with quadfit's own surfaces.
+if [ -n "$PY" ] && "$PY" -c "import scipy.spatial" 2>/dev/null; then
+  "$PY" "$HERE/meshes.py" random "$DATA" "${GEN_ARGS[@]}"
+else
+  echo "run.sh: no SciPy in the venv; the random-point meshes are skipped" >&2
+fi
+"$QF" check-exact "$DATA"
 
 # --- measurements ----------------------------------------------------------------------------------
 mkdir -p "$HERE/results"
