@@ -11,7 +11,7 @@
 //! mesh `NAME`, `NAME.V.npy` (`N×3` float64 positions), `NAME.F.npy` (`M×3` int32 faces,
 //! counter-clockwise seen from outside) and `NAME.exact.npy` (`N×4` float64: exact `H`, `K`,
 //! `k1`, `k2` of the smooth surface at every vertex), plus `DIR/meshes.json` listing them.
-//! Conventions are the project's (`DESIGN.md`): outward normals, `H = (k1 + k2)/2`, so the unit
+//! Conventions are the project's (`docs/design.md` §2): outward normals, `H = (k1 + k2)/2`, so the unit
 //! sphere has `H = −1`, `K = 1`. The meshes (all vertices on the exact surface):
 //!
 //! | name | mesh | vertices |

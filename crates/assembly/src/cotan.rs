@@ -17,7 +17,7 @@
 //!
 //! # Conventions
 //!
-//! `DESIGN.md`: faces counter-clockwise seen from outside, outward normals, `Δx = 2Hn`, so a
+//! `docs/design.md` §2: faces counter-clockwise seen from outside, outward normals, `Δx = 2Hn`, so a
 //! sphere of radius `r` has `H = −1/r` and `K = 1/r²`. `L` is negative semi-definite (like
 //! libigl's `cotmatrix`, unlike the positive "stiffness" convention), so `M⁻¹L ≈ Δ`.
 //!
@@ -230,7 +230,7 @@ pub fn mixed_voronoi_areas(mesh: &TriMesh) -> Vec<f64> {
 /// `M = diag(A_i)` of [`mixed_voronoi_areas`] and `n_i` the unit area-weighted vertex normal
 /// `Σ_f (x_b − x_a) × (x_c − x_a)` normalized (outward for counter-clockwise faces).
 ///
-/// Since `M⁻¹ L x ≈ Δx = 2Hn`, this is the `DESIGN.md` convention: a sphere of radius `r` gives
+/// Since `M⁻¹ L x ≈ Δx = 2Hn`, this is the convention of `docs/design.md` §2: a sphere of radius `r` gives
 /// `H ≈ −1/r`. `L x` is accumulated face by face (no matrix is built); cotangents are clamped to
 /// `|cot| ≤` [`COT_CLAMP`] and zero-area faces skipped.
 ///

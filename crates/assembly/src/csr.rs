@@ -1,6 +1,6 @@
 //! Compressed sparse row matrices: the exchange type of the assembly crate.
 //!
-//! Row `i` holds the weights of vertex `i` (DESIGN.md): `(A f)_i = Σ_j A_ij f_j`. Column indices
+//! Row `i` holds the weights of vertex `i` (`docs/design.md` §2): `(A f)_i = Σ_j A_ij f_j`. Column indices
 //! are strictly increasing within each row. [`CsrMatrix`] owns its arrays; [`CsrView`] borrows
 //! them (an [`crate::Operators`] shares one pattern between several value arrays).
 

@@ -8,7 +8,7 @@
 //! I/O ([`matrix_market`]), and the classical cotangent / angle-deficit baselines ([`cotan`]).
 //!
 //! Conventions: row `i` holds the weights of vertex `i`; rows of Δ and □ sum to zero;
-//! `Δ x = 2 H n`, `□ x = 2 K n` (DESIGN.md).
+//! `Δ x = 2 H n`, `□ x = 2 K n` (`docs/design.md` §2).
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 

@@ -2,7 +2,7 @@
 //!
 //! `A_i` are the barycentric vertex areas ([`crate::observe::barycentric_areas`]) and `H_i`,
 //! `K_i` the fitted curvatures (3.7). The L² gradient flow of `∫ f(H, K) dA` moves the surface
-//! with normal velocity `V = −δE/δV` where (DESIGN.md, with `x_t = V n`, outward `n`)
+//! with normal velocity `V = −δE/δV` where (`docs/design.md` §4.2, with `x_t = V n`, outward `n`)
 //!
 //! ```text
 //! δE/δV = ½ Δf_H + □f_K + f_H (2H² − K) + 2HK f_K − 2H f,

@@ -1,5 +1,5 @@
-//! Semi-implicit fourth-order flows: surface diffusion and Willmore flow, in the mixed form of
-//! DESIGN.md with unknowns `x^{k+1}` and `H^{k+1}`:
+//! Semi-implicit fourth-order flows: surface diffusion and Willmore flow, in the mixed form of the
+//! starting design (`docs/design.md` §5) with unknowns `x^{k+1}` and `H^{k+1}`:
 //!
 //! ```text
 //! x^{k+1} + τ (Δ^k H^{k+1}) ñ^k = x^k − τ g^k ñ^k,      H^{k+1} = ½ n^k · Δ^k x^{k+1},

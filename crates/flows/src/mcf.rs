@@ -1,6 +1,6 @@
 //! Semi-implicit mean curvature flow.
 //!
-//! `x_t = Δx = 2Hn` (DESIGN.md), discretized as `(I − τΔ^k) x^{k+1} = x^k` with `Δ^k` the
+//! `x_t = Δx = 2Hn` (`docs/design.md` §2), discretized as `(I − τΔ^k) x^{k+1} = x^k` with `Δ^k` the
 //! quadratic-fitting Laplace–Beltrami matrix assembled on `x^k`: one factorization, three
 //! right-hand sides (the coordinates) per step. A sphere of radius `r0` shrinks as
 //! `r(t)² = r0² − 4t`. Boundary vertices are either free (closed meshes, or open meshes whose

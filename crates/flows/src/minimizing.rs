@@ -828,7 +828,7 @@ mod tests {
         );
     }
 
-    /// The exact discrete gradient against DESIGN.md's first variation
+    /// The exact discrete gradient against the first variation of `docs/design.md` §4.2
     /// `δE/δV = ½ Δf_H + □f_K + f_H (2H² − K) + 2HK f_K − 2H f` (fitted Δ and □) on a fine
     /// ellipsoid, in the weak form: `Σ_j φ_j g_j` against `Σ_i A_i φ_i δE/δV_i` for smooth `φ`;
     /// the largest difference relative to `Σ_i A_i |φ_i δE/δV_i|`. (Pointwise, `g_j / A_j` is

@@ -2,7 +2,7 @@
 //! Euler characteristic.
 //!
 //! For a vertex `i` with incident faces `[i, a, b]` (each rotated so that `i` comes first), the
-//! one-ring `i_1 … i_n` is ordered so that `[i, i_k, i_{k+1}]` is a face (DESIGN.md). An interior
+//! one-ring `i_1 … i_n` is ordered so that `[i, i_k, i_{k+1}]` is a face (`docs/design.md` §2). An interior
 //! vertex has a *closed* fan (`[i, i_n, i_1]` is a face too, n faces); a boundary vertex has an
 //! *open* fan of `n − 1` faces that starts and ends on boundary edges: `i → i_1` and `i_n → i`
 //! are boundary half-edges (edges with a single face).
@@ -170,7 +170,7 @@ impl Connectivity {
     /// Orders the one-rings of every vertex and finds boundary loops and components.
     ///
     /// Fails on the first non-manifold edge, inconsistently oriented edge or non-manifold vertex
-    /// (see [`crate::validate`] for a list of all problems and [`crate::repair`] for re-orienting).
+    /// (see [`crate::validate()`] for a list of all problems and [`crate::repair()`] for re-orienting).
     /// Cost: `O(F log F)`; memory: a few words per half-edge.
     pub fn build(mesh: &TriMesh) -> Result<Self, TopologyError> {
         let faces = mesh.faces();
@@ -355,7 +355,7 @@ fn fan_pairs(n: usize, faces: &[[u32; 3]]) -> (Vec<u32>, Vec<(u32, u32)>) {
 /// CSR offsets, ring neighbours and kinds of all vertices.
 type OrderedRings = (Vec<u32>, Vec<u32>, Vec<VertexKind>);
 
-/// Orders each vertex's fan into the one-ring of DESIGN.md.
+/// Orders each vertex's fan into the one-ring of `docs/design.md` §2.
 ///
 /// Requires manifold, consistently oriented edges (checked before), so that within one vertex
 /// every neighbour appears at most once as the start and once as the end of a fan pair. A closed

@@ -3,11 +3,11 @@
 //! Triangle meshes for quadfit: the [`TriMesh`] type (geometry: `V`, an `N×3` array of `f64`
 //! positions; connectivity: `F`, an `M×3` array of `u32` vertex indices, counter-clockwise seen
 //! from outside), readers and writers for OBJ, PLY, OFF and STL ([`io`]), validation and repair
-//! ([`validate`], [`repair`]), cyclically ordered one-rings and boundary loops ([`Connectivity`]),
+//! ([`validate()`], [`repair()`]), cyclically ordered one-rings and boundary loops ([`Connectivity`]),
 //! and analytic surfaces with exact curvatures plus mesh families for convergence tests
 //! ([`shapes`]).
 //!
-//! Conventions (fixed for the whole workspace, see `DESIGN.md`):
+//! Conventions (fixed for the whole workspace, see `docs/design.md` §2):
 //! faces are counter-clockwise seen from outside, so `(x_b − x_a) × (x_c − x_a)` points outward;
 //! the one-ring `i_1 … i_n` of vertex `i` is ordered so that `[i, i_k, i_{k+1}]` is a face.
 //!

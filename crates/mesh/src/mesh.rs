@@ -5,7 +5,7 @@ use thiserror::Error;
 /// Errors that make an array pair unusable as a triangle mesh.
 ///
 /// These are the checks [`TriMesh::new`] performs; topological problems (non-manifold edges,
-/// orientation) are reported by [`crate::Connectivity::build`] and [`crate::validate`].
+/// orientation) are reported by [`crate::Connectivity::build`] and [`crate::validate()`].
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum MeshError {
     /// A face refers to a vertex that does not exist.
@@ -55,7 +55,7 @@ pub enum MeshError {
 /// Invariants (checked by [`TriMesh::new`], relied on everywhere else):
 /// every face index is `< V.len()`, no face repeats a vertex, every coordinate is finite,
 /// `V.len() <= u32::MAX`. Nothing else is assumed: the mesh may be non-manifold, have isolated
-/// vertices or zero-area faces; [`crate::validate`] lists such problems and
+/// vertices or zero-area faces; [`crate::validate()`] lists such problems and
 /// [`crate::Connectivity::build`] refuses what it cannot order.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TriMesh {

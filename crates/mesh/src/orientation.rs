@@ -4,7 +4,7 @@
 //! opposite directions. A breadth-first walk over the faces assigns each face a flip flag
 //! relative to the first face of its component; a contradiction means the component is not
 //! orientable (a Möbius strip). The remaining global choice per component is made so that a
-//! closed component encloses positive volume (outward normals, DESIGN.md) and an open one keeps
+//! closed component encloses positive volume (outward normals, `docs/design.md` §2) and an open one keeps
 //! the orientation of the majority of its input faces.
 
 use crate::connectivity::{edge_groups, sorted_half_edges};

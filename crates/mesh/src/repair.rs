@@ -48,7 +48,7 @@ impl RepairOptions {
     }
 }
 
-/// What [`repair`] changed.
+/// What [`repair()`] changed.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct RepairReport {
     /// Vertices merged into an earlier vertex at the same position.

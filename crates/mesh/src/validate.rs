@@ -1,9 +1,9 @@
 //! Validation: every problem of a mesh, listed, without stopping at the first one.
 //!
-//! [`validate`] reports what [`crate::Connectivity::build`] would refuse (non-manifold edges and
+//! [`validate()`] reports what [`crate::Connectivity::build`] would refuse (non-manifold edges and
 //! vertices, inconsistent orientation, non-orientable components) and what later stages should
 //! know about (zero-area faces, duplicated faces, isolated vertices, vertices at identical
-//! positions). [`crate::repair`] fixes the fixable ones.
+//! positions). [`crate::repair()`] fixes the fixable ones.
 
 use crate::connectivity::{edge_groups, sorted_half_edges, HalfEdge};
 use crate::orientation::orientation_fix;
@@ -62,7 +62,7 @@ pub enum Problem {
         fans: usize,
     },
     /// Neighbouring faces disagree on orientation, but the components are orientable:
-    /// re-orienting (see [`crate::repair`]) flips `faces_to_flip` faces.
+    /// re-orienting (see [`crate::repair()`]) flips `faces_to_flip` faces.
     InconsistentOrientation {
         /// Number of edges traversed twice in the same direction.
         edges: usize,

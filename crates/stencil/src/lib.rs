@@ -12,7 +12,7 @@
 //!
 //! plus the fitted normal, the mean-curvature normal `½ Δx = H n` and `H` (eq. (3.7)), the
 //! Gaussian-curvature normal `½ □x = K n` and `K`, principal curvatures `k1 ≥ k2` and principal
-//! directions. Sign conventions are those of `DESIGN.md`: outward normals, `H = (k1 + k2)/2`,
+//! directions. Sign conventions are those of `docs/design.md` §2: outward normals, `H = (k1 + k2)/2`,
 //! so a sphere of radius `r` has `H = −1/r`, `K = 1/r²`.
 //!
 //! Entry points: [`fit_vertex`] for one vertex given its points, [`compute_stencils`] for a

@@ -266,7 +266,7 @@ fn planar_ring_is_exact_for_quadratics() {
     assert!(fit.gaussian_curvature.abs() < 1e-12 && fit.mean_curvature.abs() < 1e-12);
 }
 
-/// The sign convention of DESIGN.md: a sphere of radius r with an outward (counter-clockwise)
+/// The sign convention of `docs/design.md` §2: a sphere of radius r with an outward (counter-clockwise)
 /// ring has H = −1/r (to fitting accuracy) and K = 1/r².
 #[test]
 fn sphere_sign_convention() {

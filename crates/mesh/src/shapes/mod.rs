@@ -1,7 +1,7 @@
 //! Analytic surfaces with exact curvatures and mesh families for convergence tests.
 //!
 //! Surfaces ([`Surface`]: projection, outward normal, `H`, `K`, `k1 ≥ k2` and directions, all
-//! closed form, conventions of `DESIGN.md` — a sphere of radius `r` has `H = −1/r`):
+//! closed form, conventions of `docs/design.md` §2 — a sphere of radius `r` has `H = −1/r`):
 //!
 //! | surface          | projection           | curvature signs            |
 //! |------------------|----------------------|----------------------------|

@@ -2,7 +2,7 @@
 
 /// An exact smooth surface used as ground truth for convergence tests.
 ///
-/// Conventions (`DESIGN.md`): `n` is the *outward* unit normal; with a local parametrization
+/// Conventions (`docs/design.md` §2): `n` is the *outward* unit normal; with a local parametrization
 /// `x(u, v)`, `g_ij = <x_i, x_j>` and `b_ij = <n, x_ij>`, so that
 ///
 /// * `H = ½ tr(g⁻¹ b) = (k1 + k2)/2` and `Δx = 2Hn`,
