@@ -224,6 +224,28 @@ impl Connectivity {
         }
     }
 
+    /// A 64-bit FNV-1a hash of the ordered one-rings and vertex kinds: equal for equal
+    /// connectivities, so a structure built on one connectivity can check cheaply (one pass over
+    /// the rings) that it is given the same one again.
+    pub fn fingerprint(&self) -> u64 {
+        const PRIME: u64 = 0x0000_0100_0000_01b3;
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        let mut mix = |x: u64| {
+            h ^= x;
+            h = h.wrapping_mul(PRIME);
+        };
+        for &o in &self.ring_offsets {
+            mix(u64::from(o));
+        }
+        for &v in &self.ring_neighbors {
+            mix(u64::from(v));
+        }
+        for k in &self.kinds {
+            mix(*k as u64);
+        }
+        h
+    }
+
     /// Interior, boundary or isolated, for every vertex.
     pub fn vertex_kinds(&self) -> &[VertexKind] {
         &self.kinds

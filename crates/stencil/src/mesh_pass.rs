@@ -130,6 +130,8 @@ pub struct MeshStencils {
     plans: Vec<Option<FitPlan>>,
     options: FitOptions,
     storage: StencilStorage,
+    /// [`Connectivity::fingerprint`] of the connectivity the plans were made on.
+    connectivity: u64,
 }
 
 /// What the mesh pass stores and in which order.
@@ -164,14 +166,21 @@ pub enum StencilLayout {
     SortedColumns,
 }
 
-/// [`MeshStencils::refresh`] was given a mesh that does not match the stencils.
+/// [`MeshStencils::refresh`] was given a mesh or connectivity that does not match the stencils.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
-#[error("the stencils were computed for {expected} vertices, the mesh has {found}")]
-pub struct RefreshError {
-    /// Vertex count of the stencils.
-    pub expected: usize,
-    /// Vertex count of the mesh given.
-    pub found: usize,
+pub enum RefreshError {
+    /// The mesh has another number of vertices.
+    #[error("the stencils were computed for {expected} vertices, the mesh has {found}")]
+    VertexCount {
+        /// Vertex count of the stencils.
+        expected: usize,
+        /// Vertex count of the mesh given.
+        found: usize,
+    },
+    /// The connectivity is not the one the stencils were computed with
+    /// ([`Connectivity::fingerprint`] differs): its rings would not match the planned stencils.
+    #[error("the connectivity is not the one the stencils were computed with")]
+    Connectivity,
 }
 
 /// One vertex's stencil, borrowed from [`MeshStencils`].
@@ -484,6 +493,7 @@ pub fn compute_stencils_with(
         plans,
         options: *opts,
         storage,
+        connectivity: conn.fingerprint(),
     };
     fill_blocks(mesh, conn, &normals, &mut out);
     out
@@ -500,10 +510,13 @@ impl MeshStencils {
     /// scheme would plan the same neighbourhoods there (always for [`Scheme::Paper`](crate::Scheme::Paper)).
     pub fn refresh(&mut self, mesh: &TriMesh, conn: &Connectivity) -> Result<(), RefreshError> {
         if mesh.vertex_count() != self.vertex_count() {
-            return Err(RefreshError {
+            return Err(RefreshError::VertexCount {
                 expected: self.vertex_count(),
                 found: mesh.vertex_count(),
             });
+        }
+        if conn.fingerprint() != self.connectivity {
+            return Err(RefreshError::Connectivity);
         }
         let normals = cull_normals(mesh, conn, &self.options);
         fill_blocks(mesh, conn, &normals, self);

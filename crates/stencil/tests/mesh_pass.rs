@@ -207,6 +207,43 @@ fn refresh_equals_fresh_computation() {
         .is_err());
 }
 
+/// A connectivity other than the stencils' own, with the same vertex count, is an error (not a
+/// panic or wrong stencils), and the stencils are left as they were.
+#[test]
+fn refresh_with_another_connectivity_is_an_error() {
+    let mesh = irregular_sphere();
+    let conn = Connectivity::build(&mesh).unwrap();
+    let n = mesh.vertex_count() as u32;
+    // The same surface with every vertex relabelled v -> v + 1 (mod n): same vertex count,
+    // other one-rings.
+    let relabelled: Vec<[u32; 3]> = mesh
+        .faces()
+        .iter()
+        .map(|f| f.map(|v| (v + 1) % n))
+        .collect();
+    let other = TriMesh::new(mesh.positions().to_vec(), relabelled).unwrap();
+    let other_conn = Connectivity::build(&other).unwrap();
+    assert_ne!(conn.fingerprint(), other_conn.fingerprint());
+    assert_eq!(
+        conn.fingerprint(),
+        Connectivity::build(&mesh).unwrap().fingerprint()
+    );
+    for opts in [
+        FitOptions::paper(),
+        FitOptions::default(),
+        FitOptions::cubic(),
+    ] {
+        let mut st = compute_stencils(&mesh, &conn, &opts);
+        let before = st.clone();
+        assert_eq!(
+            st.refresh(&other, &other_conn),
+            Err(quadfit_stencil::RefreshError::Connectivity)
+        );
+        assert_eq!(st, before);
+        assert!(st.refresh(&mesh, &conn).is_ok());
+    }
+}
+
 /// The sorted layout holds the same weights, bit for bit, permuted into increasing vertex
 /// order, and refresh keeps it sorted.
 #[test]
