@@ -7,8 +7,13 @@
 //! | `sprs::CsMatView<f64>` | zero copy ([`CsrView::as_sprs`]) |
 //! | `nalgebra_sparse::CsrMatrix<f64>` | one copy ([`CsrView::to_nalgebra`]) |
 //! | from `sprs::CsMat<f64>` | one copy ([`CsrMatrix::from_sprs`]) |
+//!
+//! The sprs and nalgebra-sparse conversions are behind the cargo features `sprs` and
+//! `nalgebra-sparse` (both default); faer's is always there (the flows solve with it).
 
-use crate::{CsrError, CsrMatrix, CsrView};
+use crate::CsrView;
+#[cfg(feature = "sprs")]
+use crate::{CsrError, CsrMatrix};
 use faer::sparse::{SparseRowMatRef, SymbolicSparseRowMatRef};
 
 impl<'a> CsrView<'a> {
@@ -25,6 +30,7 @@ impl<'a> CsrView<'a> {
     }
 
     /// An sprs view of the same arrays (no copy).
+    #[cfg(feature = "sprs")]
     pub fn as_sprs(&self) -> sprs::CsMatView<'a, f64> {
         sprs::CsMatView::new(
             (self.nrows(), self.ncols()),
@@ -35,6 +41,7 @@ impl<'a> CsrView<'a> {
     }
 
     /// A nalgebra-sparse copy.
+    #[cfg(feature = "nalgebra-sparse")]
     pub fn to_nalgebra(&self) -> nalgebra_sparse::CsrMatrix<f64> {
         nalgebra_sparse::CsrMatrix::try_from_csr_data(
             self.nrows(),
@@ -47,6 +54,7 @@ impl<'a> CsrView<'a> {
     }
 }
 
+#[cfg(feature = "sprs")]
 impl CsrMatrix {
     /// A copy of an sprs matrix (CSC input is converted to CSR).
     pub fn from_sprs(m: &sprs::CsMat<f64>) -> Result<Self, CsrError> {

@@ -210,22 +210,28 @@ fn conversions_agree_entry_for_entry() {
     assert_eq!(f.symbolic().row_ptr(), l.row_ptr());
     assert_eq!(f.symbolic().col_idx(), l.col_idx());
     assert_eq!(f.val().as_ptr(), l.values().as_ptr());
-    // sprs: a view of the same memory, and back.
-    let s = l.as_sprs();
-    for i in 0..l.nrows() {
-        let (cols, vals) = l.row(i);
-        for (&j, &v) in cols.iter().zip(vals) {
-            assert_eq!(s.get(i, j).copied(), Some(v));
+    #[cfg(feature = "sprs")]
+    {
+        // sprs: a view of the same memory, and back.
+        let s = l.as_sprs();
+        for i in 0..l.nrows() {
+            let (cols, vals) = l.row(i);
+            for (&j, &v) in cols.iter().zip(vals) {
+                assert_eq!(s.get(i, j).copied(), Some(v));
+            }
         }
+        assert_eq!(CsrMatrix::from_sprs(&s.to_owned()).unwrap(), l.to_owned());
+        let csc = s.to_owned().to_csc();
+        assert_eq!(CsrMatrix::from_sprs(&csc).unwrap(), l.to_owned());
     }
-    assert_eq!(CsrMatrix::from_sprs(&s.to_owned()).unwrap(), l.to_owned());
-    let csc = s.to_owned().to_csc();
-    assert_eq!(CsrMatrix::from_sprs(&csc).unwrap(), l.to_owned());
-    // nalgebra-sparse: a copy with the same triplets.
-    let nl = l.to_nalgebra();
-    assert_eq!(nl.nnz(), l.nnz());
-    for (i, j, &v) in nl.triplet_iter() {
-        assert_eq!(l.get(i, j), v);
+    #[cfg(feature = "nalgebra-sparse")]
+    {
+        // nalgebra-sparse: a copy with the same triplets.
+        let nl = l.to_nalgebra();
+        assert_eq!(nl.nnz(), l.nnz());
+        for (i, j, &v) in nl.triplet_iter() {
+            assert_eq!(l.get(i, j), v);
+        }
     }
 }
 
