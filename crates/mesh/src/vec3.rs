@@ -1,4 +1,8 @@
-//! A minimal 3-vector for geometry kernels inside this crate (no dependency on nalgebra here).
+//! [`Vec3`], the workspace's small 3-vector: public, and used by the geometry kernels of every
+//! crate (face normals and areas, parametrizations, area and volume gradients). Arrays
+//! `[f64; 3]` stay the storage type of positions; `Vec3` converts from and to them for free.
+//! nalgebra is used where dense linear algebra is (the stencil crate's small fits), not here, so
+//! the mesh crate does not depend on it.
 
 use std::ops::{Add, Mul, Neg, Sub};
 
