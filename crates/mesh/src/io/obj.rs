@@ -4,6 +4,13 @@
 //! polygons are fan-triangulated. Positive indices may refer to vertices defined later in the
 //! file (they are checked once the whole file is read); negative indices count back from the
 //! last vertex defined before the face. A line ending in `\` continues on the next line.
+//!
+//! Hand-written, like the PLY, OFF and STL readers, rather than the `obj-rs` crate (`obj`):
+//! every reader here reports a [`Location`] (line, byte offset) in one [`ReadError`] type and
+//! bounds its allocation by the input size, which `tests/data/bad/` and the fuzz targets check.
+//! `obj-rs` 0.7.4's `ObjError` wraps `ParseIntError` / `ParseFloatError` and a
+//! `LoadError { kind, desc }` without a line number, reads `mtl` and texture data this crate
+//! does not need, and would be a second error type to map.
 
 use std::borrow::Cow;
 use std::io::{BufWriter, Write};
