@@ -20,7 +20,7 @@ pub(crate) fn fixed_vertices(
     conn: &Connectivity,
     boundary: FixBoundary,
 ) -> Vec<bool> {
-    let on_boundary = mesh.boundary_vertex_mask();
+    let on_boundary = conn.boundary_vertex_mask();
     match boundary {
         FixBoundary::None => vec![false; mesh.vertex_count()],
         FixBoundary::C0 => on_boundary,

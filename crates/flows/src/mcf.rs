@@ -38,7 +38,7 @@ impl MeanCurvatureFlow {
         let mut state = FlowState::new(mesh, tau, fit)?;
         match boundary {
             FixBoundary::None => {}
-            FixBoundary::C0 => state.fixed = state.mesh.boundary_vertex_mask(),
+            FixBoundary::C0 => state.fixed = state.conn.boundary_vertex_mask(),
             FixBoundary::C1 => {
                 return Err(FlowError::Options(
                     "the semi-implicit mean curvature flow has no C1 boundary".into(),

@@ -246,6 +246,16 @@ impl Connectivity {
         h
     }
 
+    /// `true` for every boundary vertex ([`VertexKind::Boundary`], an open fan): the same mask as
+    /// [`TriMesh::boundary_vertex_mask`](crate::TriMesh::boundary_vertex_mask) on a manifold
+    /// mesh, read from the kinds instead of sorting the edges again.
+    pub fn boundary_vertex_mask(&self) -> Vec<bool> {
+        self.kinds
+            .iter()
+            .map(|k| *k == VertexKind::Boundary)
+            .collect()
+    }
+
     /// Interior, boundary or isolated, for every vertex.
     pub fn vertex_kinds(&self) -> &[VertexKind] {
         &self.kinds

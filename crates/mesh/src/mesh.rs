@@ -217,7 +217,9 @@ impl TriMesh {
     }
 
     /// `true` for every vertex on a boundary edge (an undirected edge used by exactly one face).
-    /// Works on non-manifold meshes too.
+    /// Works on non-manifold meshes too; it sorts all edges, so where a
+    /// [`Connectivity`](crate::Connectivity) exists use its
+    /// [`boundary_vertex_mask`](crate::Connectivity::boundary_vertex_mask).
     pub fn boundary_vertex_mask(&self) -> Vec<bool> {
         let mut on_boundary = vec![false; self.vertex_count()];
         for ((a, b), faces) in self.edges_with_face_counts() {

@@ -121,3 +121,13 @@ fn shared_meshes_that_are_manifold() {
         }
     }
 }
+
+/// The connectivity's boundary mask (from the vertex kinds) equals the mesh's (from the edges).
+#[test]
+fn connectivity_and_mesh_boundary_masks_agree() {
+    let patch = graph_grid(6, &GraphSurface::default());
+    for mesh in [patch, icosphere(1, 1.0)] {
+        let conn = Connectivity::build(&mesh).unwrap();
+        assert_eq!(conn.boundary_vertex_mask(), mesh.boundary_vertex_mask());
+    }
+}
