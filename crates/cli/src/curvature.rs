@@ -117,9 +117,9 @@ pub fn run(args: &CurvatureArgs) -> Result<(), CliError> {
     // `fit_mesh` and `conn`: what is fitted (with --repair possibly extra vertex copies after
     // the first `n`); `ply_mesh`: the repaired faces on the input vertices, for the PLY output.
     let (ply_mesh, fit_mesh, conn) = if args.repair {
-        let r = repair_for_connectivity(&read.mesh).map_err(|message| CliError::Repair {
+        let r = repair_for_connectivity(&read.mesh).map_err(|source| CliError::Repair {
             path: args.mesh.clone(),
-            message,
+            source,
         })?;
         let changes = r.changes.phrases();
         if changes.is_empty() {

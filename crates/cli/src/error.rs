@@ -29,12 +29,12 @@ pub enum CliError {
         hint: String,
     },
     /// `--repair` was asked for but could not make the mesh usable (e.g. a Möbius strip).
-    #[error("{}: --repair failed: {message}", path.display())]
+    #[error("{}: --repair failed: {source}", path.display())]
     Repair {
         /// The input file.
         path: PathBuf,
-        /// Why (one line).
-        message: String,
+        /// Why.
+        source: quadfit_mesh::RepairError,
     },
     /// The command line asks for something impossible (one line says what).
     #[error("{0}")]

@@ -256,9 +256,9 @@ pub fn run(args: &FairArgs) -> Result<(), CliError> {
     }
     let mut mesh = read_mesh(&args.mesh)?.mesh;
     if args.repair {
-        let r = repair_for_connectivity(&mesh).map_err(|message| CliError::Repair {
+        let r = repair_for_connectivity(&mesh).map_err(|source| CliError::Repair {
             path: args.mesh.clone(),
-            message,
+            source,
         })?;
         let changes = r.changes.phrases();
         if !changes.is_empty() {

@@ -116,7 +116,40 @@ struct ConnectivityJson {
     /// `"mesh"` (as read), `"repaired"` (the copy `curvature --repair` uses) or `"none"`.
     topology_from: &'static str,
     /// What the repair changed (when `topology_from` is `"repaired"`).
+    #[serde(serialize_with = "repair_changes_json")]
     repairs: Option<RepairChanges>,
+}
+
+/// Serializes [`RepairChanges`] through [`RepairChangesJson`].
+fn repair_changes_json<S: serde::Serializer>(
+    changes: &Option<RepairChanges>,
+    serializer: S,
+) -> Result<S::Ok, S::Error> {
+    serde::Serialize::serialize(&changes.as_ref().map(RepairChangesJson::from), serializer)
+}
+
+/// [`RepairChanges`] as JSON (the mesh crate has no serde dependency).
+#[derive(Debug, Clone, Serialize)]
+struct RepairChangesJson {
+    degenerate_faces: usize,
+    duplicate_faces: usize,
+    cut_edges: usize,
+    split_vertices: usize,
+    extra_vertices: usize,
+    flipped_faces: usize,
+}
+
+impl From<&RepairChanges> for RepairChangesJson {
+    fn from(c: &RepairChanges) -> Self {
+        Self {
+            degenerate_faces: c.degenerate_faces,
+            duplicate_faces: c.duplicate_faces,
+            cut_edges: c.cut_edges,
+            split_vertices: c.split_vertices,
+            extra_vertices: c.extra_vertices,
+            flipped_faces: c.flipped_faces,
+        }
+    }
 }
 
 /// The reader's report.

@@ -16,7 +16,6 @@ mod format;
 mod info;
 mod interrupt;
 mod load;
-mod manifold;
 mod output;
 
 use std::process::ExitCode;

@@ -26,6 +26,7 @@
 
 pub mod connectivity;
 pub mod io;
+pub mod manifold;
 pub mod mesh;
 pub mod orientation;
 pub mod repair;
@@ -41,7 +42,10 @@ pub use connectivity::{
 };
 pub use mesh::{MeshError, TriMesh};
 pub use orientation::{orientation_fix, NonOrientable, OrientationFix};
-pub use repair::{repair, RepairOptions, RepairReport};
-pub use union_find::UnionFind;
+pub use repair::{
+    repair, repair_for_connectivity, RepairChanges, RepairError, RepairOptions, RepairReport,
+    Repaired,
+};
+pub(crate) use union_find::UnionFind;
 pub use validate::{validate, Problem, ValidationReport};
 pub use vec3::Vec3;

@@ -3,10 +3,15 @@
 //!
 //! Nothing here runs implicitly: the caller chooses the steps with [`RepairOptions`] and gets a
 //! [`RepairReport`] of what changed, plus the map from old to new vertex indices.
+//!
+//! [`repair_for_connectivity`] is the pipeline of `quadfit ... --repair`, which renumbers no
+//! input vertex: drop zero-area and duplicated faces, split non-manifold vertices and edges
+//! ([`crate::manifold`]), re-orient; it reports what changed as [`RepairChanges`].
 
+use crate::manifold::split_non_manifold;
 use crate::orientation::{orientation_fix, NonOrientable};
 use crate::validate::{degenerate_face_area, position_key, sorted_face};
-use crate::TriMesh;
+use crate::{Connectivity, MeshError, TopologyError, TriMesh};
 use std::collections::{HashMap, HashSet};
 
 /// Which repairs to run (in the order of the fields).
@@ -268,4 +273,123 @@ mod tests {
         assert_eq!(r.vertex_map, vec![Some(0), Some(1), Some(2), None]);
         assert_eq!(r.summary_lines().len(), 3);
     }
+}
+
+/// Why [`repair_for_connectivity`] could not make a mesh buildable (the messages are those of
+/// the underlying errors).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RepairError {
+    /// A component cannot be oriented consistently (a Möbius-like band).
+    #[error(transparent)]
+    NonOrientable(#[from] NonOrientable),
+    /// The repaired faces do not form a valid mesh.
+    #[error(transparent)]
+    Mesh(#[from] MeshError),
+    /// The connectivity of the repaired mesh cannot be built.
+    #[error(transparent)]
+    Topology(#[from] TopologyError),
+}
+
+/// What [`repair_for_connectivity`] changed.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct RepairChanges {
+    /// Zero-area faces dropped.
+    pub degenerate_faces: usize,
+    /// Duplicated faces dropped (the first of each set is kept).
+    pub duplicate_faces: usize,
+    /// Edges with three or more faces that were cut.
+    pub cut_edges: usize,
+    /// Input vertices split because their faces form several fans.
+    pub split_vertices: usize,
+    /// Vertex copies appended by the split (after the input's vertices).
+    pub extra_vertices: usize,
+    /// Faces reversed to orient every component consistently (closed ones outward).
+    pub flipped_faces: usize,
+}
+
+impl RepairChanges {
+    /// One phrase per change, e.g. `"2 duplicated faces dropped"`; empty if nothing changed.
+    pub fn phrases(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        let mut add = |n: usize, what: String| {
+            if n > 0 {
+                out.push(what);
+            }
+        };
+        add(
+            self.degenerate_faces,
+            format!("{} zero-area faces dropped", self.degenerate_faces),
+        );
+        add(
+            self.duplicate_faces,
+            format!("{} duplicated faces dropped", self.duplicate_faces),
+        );
+        add(
+            self.cut_edges,
+            format!("{} non-manifold edges cut", self.cut_edges),
+        );
+        add(
+            self.split_vertices,
+            format!(
+                "{} vertices split into manifold fans ({} extra copies)",
+                self.split_vertices, self.extra_vertices
+            ),
+        );
+        add(
+            self.flipped_faces,
+            format!("{} faces re-oriented", self.flipped_faces),
+        );
+        out
+    }
+}
+
+/// A mesh made buildable by [`repair_for_connectivity`].
+#[derive(Debug, Clone)]
+pub struct Repaired {
+    /// The repaired mesh; vertices `0..n` are the input's (same indices), further vertices
+    /// are copies made by splitting non-manifold vertices.
+    pub mesh: TriMesh,
+    /// Its connectivity.
+    pub conn: Connectivity,
+    /// For every vertex of `mesh`, the input vertex it stands for.
+    pub original: Vec<u32>,
+    /// Input vertices that were split (values of their largest fan are reported).
+    pub split_vertices: Vec<u32>,
+    /// What changed.
+    pub changes: RepairChanges,
+}
+
+/// The repairs of `quadfit curvature --repair` (and of `info` and `fair`), none of which renumbers the input's vertices:
+/// drop zero-area and duplicated faces, split non-manifold vertices and edges into manifold
+/// fans (the largest fan keeps the vertex index, see [`crate::manifold`]), re-orient every
+/// component consistently. Fails ([`RepairError`]) when a component is not orientable.
+pub fn repair_for_connectivity(mesh: &TriMesh) -> Result<Repaired, RepairError> {
+    let drops = RepairOptions {
+        weld_duplicates: false,
+        drop_degenerate_faces: true,
+        drop_duplicate_faces: true,
+        reorient: false,
+        drop_isolated_vertices: false,
+    };
+    let (dropped, report) = repair(mesh, drops)?;
+    let split = split_non_manifold(&dropped)?;
+    let fix = orientation_fix(&split.mesh)?;
+    let (positions, mut faces) = split.mesh.into_parts();
+    fix.apply(&mut faces);
+    let fixed = TriMesh::new(positions, faces)?;
+    let conn = Connectivity::build(&fixed)?;
+    Ok(Repaired {
+        mesh: fixed,
+        conn,
+        changes: RepairChanges {
+            degenerate_faces: report.degenerate_faces,
+            duplicate_faces: report.duplicate_faces,
+            cut_edges: split.cut_edges,
+            split_vertices: split.split_vertices.len(),
+            extra_vertices: split.original.len() - mesh.vertex_count(),
+            flipped_faces: fix.flipped_count(),
+        },
+        original: split.original,
+        split_vertices: split.split_vertices,
+    })
 }

@@ -3,15 +3,7 @@
 
 /// Disjoint sets of the integers `0..n`. When two sets merge, the smaller root becomes the root
 /// of both, so roots (and anything ordered by them) do not depend on the order of unions.
-///
-/// ```
-/// use quadfit_mesh::UnionFind;
-/// let mut sets = UnionFind::new(4);
-/// assert!(sets.union(3, 1));
-/// assert!(!sets.union(1, 3));
-/// assert_eq!(sets.find(3), 1);
-/// assert_eq!(sets.find(2), 2);
-/// ```
+/// Crate-private: the repairs that need it (`manifold.rs`) live in this crate.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct UnionFind {
     parent: Vec<u32>,
@@ -43,5 +35,19 @@ impl UnionFind {
         }
         self.parent[ra.max(rb) as usize] = ra.min(rb);
         true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::UnionFind;
+
+    #[test]
+    fn the_smaller_root_wins_and_repeated_unions_report_false() {
+        let mut sets = UnionFind::new(4);
+        assert!(sets.union(3, 1));
+        assert!(!sets.union(1, 3));
+        assert_eq!(sets.find(3), 1);
+        assert_eq!(sets.find(2), 2);
     }
 }

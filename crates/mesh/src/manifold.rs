@@ -10,7 +10,7 @@
 //! a path or a cycle of faces and at most its two end faces can share a cut edge afterwards:
 //! the result has no edge with more than two faces and no vertex with more than one fan.
 
-use quadfit_mesh::{MeshError, TriMesh, UnionFind};
+use crate::{MeshError, TriMesh, UnionFind};
 
 /// The result of [`split_non_manifold`].
 #[derive(Debug, Clone)]
@@ -98,7 +98,7 @@ pub fn split_non_manifold(mesh: &TriMesh) -> Result<Split, MeshError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use quadfit_mesh::Connectivity;
+    use crate::Connectivity;
 
     #[test]
     fn two_tetrahedra_sharing_a_vertex_are_split() {
