@@ -10,7 +10,7 @@
 //!
 //! With `QUADFIT_BENCH_LARGE=1` it also samples Willmore at 164k (energy, LU) and 655k (energy)
 //! and semi-implicit MCF LU at 655k. One-off timings with peak memory:
-//! `examples/flow_step_timing.rs`.
+//! `bench/timing/flow_step_timing.rs`.
 //!
 //! Each sample runs one step of a flow that keeps going, so later samples see a slightly
 //! smaller sphere; the per-step work is the same.
