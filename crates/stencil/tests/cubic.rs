@@ -27,31 +27,8 @@ fn irregular_sphere() -> TriMesh {
     valence_irregular(&icosphere(4, 1.0), &s, 7, &IrregularOptions::default())
 }
 
-fn bits(x: &[f64]) -> Vec<u64> {
-    x.iter().map(|v| v.to_bits()).collect()
-}
-
-fn assert_same(a: &MeshStencils, b: &MeshStencils) {
-    assert_eq!(a.offsets(), b.offsets());
-    assert_eq!(a.indices(), b.indices());
-    assert_eq!(bits(a.laplace_weights()), bits(b.laplace_weights()));
-    assert_eq!(bits(a.gh_weights()), bits(b.gh_weights()));
-    for c in 0..3 {
-        assert_eq!(bits(a.grad_weights(c)), bits(b.grad_weights(c)));
-        assert_eq!(bits(a.diamond_weights(c)), bits(b.diamond_weights(c)));
-    }
-    assert_eq!(bits(&a.mean_curvatures()), bits(&b.mean_curvatures()));
-    assert_eq!(
-        bits(&a.gaussian_curvatures()),
-        bits(&b.gaussian_curvatures())
-    );
-    let normals = |s: &MeshStencils| s.normals().into_iter().flatten().collect::<Vec<_>>();
-    assert_eq!(bits(&normals(a)), bits(&normals(b)));
-    assert_eq!(
-        a.vertices().iter().map(|v| v.status).collect::<Vec<_>>(),
-        b.vertices().iter().map(|v| v.status).collect::<Vec<_>>()
-    );
-}
+mod common;
+use common::{assert_same, bits};
 
 /// `Σ_k w_k x_k` of one weight array of vertex `v`.
 fn apply(mesh: &TriMesh, ids: &[u32], w: &[f64]) -> [f64; 3] {

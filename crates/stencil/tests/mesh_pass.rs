@@ -26,28 +26,15 @@ fn stencils_with_threads(mesh: &TriMesh, threads: usize) -> MeshStencils {
         .install(|| compute_stencils(mesh, &conn, &FitOptions::default()))
 }
 
-fn bits(x: &[f64]) -> Vec<u64> {
-    x.iter().map(|v| v.to_bits()).collect()
-}
+mod common;
+use common::{assert_same, bits};
 
 #[test]
 fn bit_identical_for_one_and_four_threads() {
     let mesh = irregular_sphere();
     let a = stencils_with_threads(&mesh, 1);
     let b = stencils_with_threads(&mesh, 4);
-    assert_eq!(a.offsets(), b.offsets());
-    assert_eq!(a.indices(), b.indices());
-    assert_eq!(bits(a.laplace_weights()), bits(b.laplace_weights()));
-    assert_eq!(bits(a.gh_weights()), bits(b.gh_weights()));
-    for c in 0..3 {
-        assert_eq!(bits(a.grad_weights(c)), bits(b.grad_weights(c)));
-        assert_eq!(bits(a.diamond_weights(c)), bits(b.diamond_weights(c)));
-    }
-    assert_eq!(bits(&a.mean_curvatures()), bits(&b.mean_curvatures()));
-    assert_eq!(
-        bits(&a.gaussian_curvatures()),
-        bits(&b.gaussian_curvatures())
-    );
+    assert_same(&a, &b);
 }
 
 #[test]
