@@ -159,8 +159,6 @@ pub struct EnergyFlow {
     vertex_faces: VertexFaces,
     angle_floor: f64,
     min_angle: f64,
-    /// The fit of the observed curvatures of the area objectives, planned afresh every step.
-    fit: FitOptions,
 }
 
 impl EnergyFlow {
@@ -184,6 +182,11 @@ impl EnergyFlow {
         }
         let mut state = FlowState::new(mesh, tau, fit)?;
         state.fixed = fixed_vertices(&state.mesh, &state.conn, boundary);
+        // The area does not depend on the fit, which only gives the observed H: planned afresh
+        // on every state, as `quadfit curvature` would (docs/design.md 4.4).
+        if !matches!(objective, Objective::Curvature(_)) {
+            state.replan = Some(*fit);
+        }
         let closed = state.conn.boundary_loops().is_empty();
         let volume = (matches!(objective, Objective::AreaAtFixedVolume)
             && closed
@@ -212,7 +215,6 @@ impl EnergyFlow {
             volume,
             energy,
             last: LineSearch::default(),
-            fit: *fit,
         })
     }
 
@@ -241,9 +243,6 @@ impl EnergyFlow {
     }
     /// Recomputes the energy after the state was changed from outside (restore, rescaling).
     pub(crate) fn sync_energy(&mut self) {
-        if !matches!(self.objective, Objective::Curvature(_)) {
-            self.refit();
-        }
         self.energy = energy_of(&self.objective, &self.state.mesh, &self.state.ops);
         self.min_angle = min_angle_degrees(&self.state.mesh);
     }
@@ -610,13 +609,6 @@ impl EnergyFlow {
         }
     }
 
-    /// The area objectives' operators, fitted afresh on the current positions: the area does not
-    /// depend on the fit, which only gives the observed `H`, so it is planned as
-    /// `quadfit curvature` would plan it (`docs/design.md` 4.4).
-    fn refit(&mut self) {
-        self.state.ops = Operators::assemble_scalar(&self.state.mesh, &self.state.conn, &self.fit);
-    }
-
     /// Makes `mesh` (the last candidate evaluated) the current state.
     fn accept(&mut self, mesh: TriMesh, energy: f64, step: usize) {
         self.min_angle = min_angle_degrees(&mesh);
@@ -626,7 +618,7 @@ impl EnergyFlow {
             let spare = self.spare.as_mut().expect("curvature objective");
             std::mem::swap(&mut self.state.ops, spare);
         } else {
-            self.refit();
+            self.state.update_operators();
         }
         self.energy = energy;
         self.state.time += self.state.tau;

@@ -19,6 +19,10 @@ pub(crate) struct FlowState {
     pub step: usize,
     pub last_residual: f64,
     pub last_iterations: usize,
+    /// How `ops` follow new positions: `None` refreshes them on the plans of step 0 (the
+    /// pattern the solvers and the curvature energies rely on); `Some(fit)` fits them afresh
+    /// (the area objectives, whose `ops` only give the observed `H`; `docs/design.md` 4.4).
+    pub replan: Option<FitOptions>,
 }
 
 /// A copy of the movable part of a state, to undo a step (adaptive time stepping).
@@ -48,6 +52,7 @@ impl FlowState {
             step: 0,
             last_residual: 0.0,
             last_iterations: 0,
+            replan: None,
         })
     }
 
@@ -84,7 +89,8 @@ impl FlowState {
         })
     }
 
-    /// Moves the vertices (same connectivity) and refreshes the operators.
+    /// Moves the vertices (same connectivity) and updates the operators
+    /// ([`FlowState::update_operators`]).
     pub fn set_positions(
         &mut self,
         positions: Vec<[f64; 3]>,
@@ -93,11 +99,20 @@ impl FlowState {
         let mut mesh = self.mesh.clone();
         mesh.set_positions(positions)
             .map_err(|source| FlowError::Mesh { step, source })?;
-        self.ops
-            .refresh(&mesh, &self.conn)
-            .expect("same mesh, same vertex count");
         self.mesh = mesh;
+        self.update_operators();
         Ok(())
+    }
+
+    /// Brings `ops` to the current positions, as [`FlowState::replan`] says.
+    pub fn update_operators(&mut self) {
+        match &self.replan {
+            None => self
+                .ops
+                .refresh(&self.mesh, &self.conn)
+                .expect("same mesh, same connectivity"),
+            Some(fit) => self.ops = Operators::assemble_scalar(&self.mesh, &self.conn, fit),
+        }
     }
 
     /// The current positions and clock.
