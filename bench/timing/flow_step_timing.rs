@@ -4,9 +4,10 @@
 //! ```text
 //! /usr/bin/time -v cargo run --release --example flow_step_timing -- LEVEL mcf|willmore|sd energy|lu|bicgstab [STEPS]
 //! ```
-//! prints the set-up time and the time of each step at τ = 1e-3 on the unit icosphere of the
-//! given level: `energy` is the default energy step (`docs/design.md` 4.1), `lu` and `bicgstab`
-//! the semi-implicit schemes with that solver (with its iterations and residual).
+//! prints the set-up time and the time of each step (and, apart, of observing its result) at
+//! τ = 1e-3 on the unit icosphere of the given level: `energy` is the default energy step
+//! (`docs/design.md` 4.1), `lu` and `bicgstab` the semi-implicit schemes with that solver (with
+//! its iterations and residual).
 
 use quadfit::flows::{Flow, FlowKind, FlowOptions, SolverKind, Stepping};
 use quadfit::mesh::shapes::icosphere;
@@ -43,9 +44,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for _ in 0..steps {
         let t = Instant::now();
         flow.step()?;
+        let seconds = t.elapsed().as_secs_f64();
+        let t = Instant::now();
         let o = flow.observe();
         println!(
-            "step {}: {:.3} s, {} iterations, residual {:.1e}, energy {:.6e}, α {}",
+            "step {}: {seconds:.3} s (observe {:.3} s), {} iterations, residual {:.1e}, \
+             energy {:.6e}, α {}",
             o.step,
             t.elapsed().as_secs_f64(),
             o.solver_iterations,

@@ -308,17 +308,28 @@ pub fn run(args: &FairArgs) -> Result<(), CliError> {
             break;
         }
         match flow.step() {
-            Ok(_) => {
-                let o = flow.observe();
-                bar.set_message(format!(
-                    "E = {:.6}, W = {:.6}, area = {:.6}",
-                    o.energy, o.willmore_energy, o.area
-                ));
+            Ok(report) => {
+                // The observers need a fresh fit of the curvature (for mcf and surface
+                // diffusion the step itself needs none): taken per step only for the log.
+                if args.log.is_some() {
+                    let o = flow.observe();
+                    bar.set_message(format!(
+                        "E = {:.6}, W = {:.6}, area = {:.6}",
+                        o.energy, o.willmore_energy, o.area
+                    ));
+                    log.push(o);
+                } else {
+                    bar.set_message(format!(
+                        "E = {:.6}, area = {:.6}",
+                        flow.energy(),
+                        flow.mesh().area()
+                    ));
+                }
                 bar.inc(1);
-                log.push(o);
                 if let (Some(k), Some(dir)) = (args.every, &args.frames) {
-                    if o.step % k == 0 {
-                        write_mesh(&dir.join(format!("frame_{:05}.ply", o.step)), flow.mesh())?;
+                    if report.step % k == 0 {
+                        let path = dir.join(format!("frame_{:05}.ply", report.step));
+                        write_mesh(&path, flow.mesh())?;
                     }
                 }
             }
@@ -333,7 +344,10 @@ pub fn run(args: &FairArgs) -> Result<(), CliError> {
     if let Some(path) = &args.log {
         write_log(path, &log)?;
     }
-    let last = log.last().copied().unwrap_or_else(|| flow.observe());
+    let last = match log.last() {
+        Some(o) if o.step == flow.step_index() => *o,
+        _ => flow.observe(),
+    };
     if interrupted {
         return Err(CliError::Interrupted {
             path: args.mesh.clone(),

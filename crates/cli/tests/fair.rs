@@ -312,3 +312,40 @@ fn helfrich_and_total_curvature_flows() {
         );
     }
 }
+
+/// Without `--log` the per-step observers are skipped (no fit per step for mcf); the result and
+/// the summary, whose end state is observed once, are those of a logged run.
+#[test]
+fn a_run_without_a_log_matches_a_logged_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "sphere.ply", &icosphere(3, 1.0));
+    let run = |name: &str, log: bool| {
+        let out = dir.path().join(name);
+        let log_path = dir.path().join(format!("{name}.csv"));
+        let mut args = vec![
+            "fair",
+            s(&input),
+            "-o",
+            s(&out),
+            "--flow",
+            "mcf",
+            "--steps",
+            "4",
+            "--dt",
+            "0.01",
+        ];
+        if log {
+            args.extend(["--log", s(&log_path)]);
+        }
+        let o = quadfit(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let summary = String::from_utf8(o.stdout).unwrap();
+        let summary = summary.split("; wrote").next().unwrap().to_string();
+        (std::fs::read(&out).unwrap(), summary)
+    };
+    let (logged_mesh, logged_summary) = run("logged.ply", true);
+    let (plain_mesh, plain_summary) = run("plain.ply", false);
+    assert_eq!(logged_mesh, plain_mesh);
+    assert_eq!(logged_summary, plain_summary);
+    assert!(plain_summary.contains(" W "), "{plain_summary}");
+}

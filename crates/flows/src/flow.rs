@@ -264,6 +264,10 @@ impl Flow {
     pub fn tau(&self) -> f64 {
         self.state().tau
     }
+    /// The number of the last completed step (`0` before the first).
+    pub fn step_index(&self) -> usize {
+        self.state().step
+    }
     /// Flow time.
     pub fn time(&self) -> f64 {
         self.state().time
@@ -276,7 +280,9 @@ impl Flow {
     pub fn fixed_vertices(&self) -> &[bool] {
         &self.state().fixed
     }
-    /// Observers of the current state, with the flow's energy.
+    /// Observers of the current state, with the flow's energy. For the area flows (mcf and
+    /// surface diffusion, energy stepping) the first call after a step fits the curvature
+    /// afresh, about the cost of a curvature pass: the step itself needs no fit.
     pub fn observe(&self) -> Observation {
         let mut o = self.state().observe();
         o.energy = self.energy();

@@ -67,7 +67,7 @@ impl FourthOrderFlow {
     ) -> Result<Self, FlowError> {
         let mut state = FlowState::new(mesh, tau, fit)?;
         state.fixed = fixed_vertices(&state.mesh, &state.conn, boundary);
-        let square = SquarePattern::new(state.ops.laplace());
+        let square = SquarePattern::new(state.ops().laplace());
         let diagonal = diagonal_positions(square.view());
         let matrix = vec![0.0; square.col_idx.len()];
         Ok(Self {
@@ -117,7 +117,7 @@ impl FourthOrderFlow {
         let step = self.state.step + 1;
         let tau = self.state.tau;
         let n_vertices = self.state.mesh.vertex_count();
-        let info = self.state.ops.stencils().vertices();
+        let info = self.state.ops().stencils().vertices();
         let normal: Vec<[f64; 3]> = info.iter().map(|v| v.normal).collect();
         let moving: Vec<[f64; 3]> = normal
             .iter()
@@ -145,7 +145,7 @@ impl FourthOrderFlow {
                     .collect()
             })
             .collect();
-        let delta = self.state.ops.laplace();
+        let delta = self.state.ops().laplace();
         let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
         self.square
             .multiply(delta, |i, k| dot(normal[i], moving[k]));

@@ -45,8 +45,8 @@ impl MeanCurvatureFlow {
                 ))
             }
         }
-        let diagonal = diagonal_positions(state.ops.laplace());
-        let nnz = state.ops.laplace().nnz();
+        let diagonal = diagonal_positions(state.ops().laplace());
+        let nnz = state.ops().laplace().nnz();
         let n_unknowns = state.mesh.vertex_count();
         Ok(Self {
             state,
@@ -73,7 +73,7 @@ impl MeanCurvatureFlow {
     }
     /// The operators on the current positions.
     pub fn operators(&self) -> &Operators {
-        &self.state.ops
+        self.state.ops()
     }
     /// Flow time.
     pub fn time(&self) -> f64 {
@@ -96,7 +96,7 @@ impl MeanCurvatureFlow {
 
     /// Writes `A = I − τΔ` into `self.matrix`, identity rows for fixed vertices.
     fn build_matrix(&mut self) {
-        let l = self.state.ops.laplace();
+        let l = self.state.ops().laplace();
         let row_ptr = l.row_ptr();
         let tau = self.state.tau;
         for (i, (&fixed, &d)) in self.state.fixed.iter().zip(&self.diagonal).enumerate() {
@@ -117,7 +117,7 @@ impl MeanCurvatureFlow {
     pub fn step(&mut self) -> Result<StepReport, FlowError> {
         let step = self.state.step + 1;
         self.build_matrix();
-        let l = self.state.ops.laplace();
+        let l = self.state.ops().laplace();
         let n = self.state.mesh.vertex_count();
         let a = CsrView::try_new(n, n, l.row_ptr(), l.col_idx(), &self.matrix)
             .expect("A has the pattern of Δ");

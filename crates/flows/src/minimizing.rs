@@ -53,7 +53,8 @@ use crate::observe::barycentric_areas;
 use crate::product::SquarePattern;
 use crate::state::FlowState;
 use crate::surface::{
-    area_gradient, area_weighted_normals, face_normals, min_angle_degrees, volume_gradient,
+    area_gradient, area_weighted_normals, area_weighted_normals_at, face_normals,
+    min_angle_degrees, smallest_angle_cosine, volume_gradient,
 };
 use crate::tangential::{smooth_tangentially, Redistribution, SmoothingFrame, VertexFaces};
 use quadfit_assembly::cotan::cotangent_laplacian;
@@ -99,12 +100,14 @@ const ACTIVE_SET_ROUNDS: usize = 8;
 /// Halvings per line search before a round gives up (the last round uses `MAX_HALVINGS`).
 const ROUND_HALVINGS: usize = 12;
 
-/// Faces of `mesh` inverted with respect to `reference` or with an angle below `floor` degrees.
+/// Faces of `mesh` inverted with respect to `reference` or with an angle below `floor` degrees
+/// (compared through cosines: an angle below the floor has a cosine above the floor's).
 fn violating_faces(mesh: &TriMesh, reference: &[Vec3], floor: f64) -> Vec<usize> {
+    let floor_cosine = floor.to_radians().cos();
     (0..mesh.face_count())
         .filter(|&f| {
             Vec3::from(mesh.face_area_vector(f)).dot(reference[f]) <= 0.0
-                || crate::surface::face_min_angle_degrees(mesh, f) < floor
+                || smallest_angle_cosine(mesh.face_positions(f).map(Vec3::from)) > floor_cosine
         })
         .collect()
 }
@@ -193,17 +196,17 @@ impl EnergyFlow {
             && !state.fixed.iter().any(|&f| f))
         .then(|| state.mesh.signed_volume());
         let gram = matches!(objective, Objective::Curvature(_))
-            .then(|| GramPattern::new(state.ops.laplace()));
+            .then(|| GramPattern::new(state.ops().laplace()));
         let square = matches!(objective, Objective::AreaAtFixedVolume)
             .then(|| SquarePattern::new(cotangent_laplacian(&state.mesh).view()));
-        let energy = energy_of(&objective, &state.mesh, &state.ops);
+        let energy = energy_of(&objective, &state.mesh, || state.ops());
         let vertex_faces = VertexFaces::new(state.mesh.vertex_count(), state.mesh.faces());
         let min_angle = min_angle_degrees(&state.mesh);
         Ok(Self {
             angle_floor: ANGLE_GUARD * min_angle.min(GUARDED_ANGLE),
             min_angle,
             vertex_faces,
-            spare: matches!(objective, Objective::Curvature(_)).then(|| state.ops.clone()),
+            spare: matches!(objective, Objective::Curvature(_)).then(|| state.ops().clone()),
             objective,
             state,
             gram,
@@ -243,7 +246,7 @@ impl EnergyFlow {
     }
     /// Recomputes the energy after the state was changed from outside (restore, rescaling).
     pub(crate) fn sync_energy(&mut self) {
-        self.energy = energy_of(&self.objective, &self.state.mesh, &self.state.ops);
+        self.energy = energy_of(&self.objective, &self.state.mesh, || self.state.ops());
         self.min_angle = min_angle_degrees(&self.state.mesh);
     }
 
@@ -252,7 +255,7 @@ impl EnergyFlow {
     /// objectives (module docs).
     fn directions(&self) -> Vec<[f64; 3]> {
         let normals: Vec<[f64; 3]> = match self.objective {
-            Objective::Curvature(_) => self.state.ops.stencils().normals(),
+            Objective::Curvature(_) => self.state.ops().stencils().normals(),
             _ => area_weighted_normals(&self.state.mesh),
         };
         normals
@@ -493,10 +496,10 @@ impl EnergyFlow {
     ) -> Vec<[f64; 3]> {
         let moving: Vec<bool> = self.state.fixed.iter().map(|f| !f).collect();
         for _ in 0..r.sweeps {
-            let Ok(displaced) = TriMesh::new(y.clone(), self.state.mesh.faces().to_vec()) else {
+            if y.iter().flatten().any(|c| !c.is_finite()) {
                 return y;
-            };
-            let normals = area_weighted_normals(&displaced);
+            }
+            let normals = area_weighted_normals_at(&y, self.state.mesh.faces());
             let frame = SmoothingFrame {
                 faces: self.state.mesh.faces(),
                 conn: &self.state.conn,
@@ -516,14 +519,14 @@ impl EnergyFlow {
         let mesh = &self.state.mesh;
         match &self.objective {
             Objective::Curvature(f) => {
-                let st = self.state.ops.stencils();
+                let st = self.state.ops().stencils();
                 let jac = st.curvature_jacobian(mesh, &self.state.conn, d);
                 let hk: Vec<(f64, f64)> = st
                     .vertices()
                     .iter()
                     .map(|v| (v.mean_curvature, v.gaussian_curvature))
                     .collect();
-                let pattern = self.state.ops.laplace();
+                let pattern = self.state.ops().laplace();
                 let gradient = curvature_gradient(f.as_ref(), mesh, &hk, areas, pattern, &jac, d);
                 let weights: Vec<[f64; 3]> = hk
                     .iter()
@@ -598,7 +601,7 @@ impl EnergyFlow {
                 spare
                     .refresh(&mesh, &self.state.conn)
                     .expect("same vertex count");
-                energy_of(&self.objective, &mesh, spare)
+                energy_of(&self.objective, &mesh, || &*spare)
             }
             _ => mesh.area(),
         };
@@ -616,7 +619,7 @@ impl EnergyFlow {
         if matches!(self.objective, Objective::Curvature(_)) {
             // The spare operators were refreshed on `mesh` by its evaluation.
             let spare = self.spare.as_mut().expect("curvature objective");
-            std::mem::swap(&mut self.state.ops, spare);
+            std::mem::swap(self.state.ops_mut(), spare);
         } else {
             self.state.update_operators();
         }
@@ -628,12 +631,17 @@ impl EnergyFlow {
     }
 }
 
-/// `E_h` of `mesh` with curvatures from `ops` (module docs).
-pub(crate) fn energy_of(objective: &Objective, mesh: &TriMesh, ops: &Operators) -> f64 {
+/// `E_h` of `mesh` with curvatures from `ops` (module docs); `ops` is called only for the
+/// curvature energies (the area needs no fit).
+pub(crate) fn energy_of<'a>(
+    objective: &Objective,
+    mesh: &TriMesh,
+    ops: impl FnOnce() -> &'a Operators,
+) -> f64 {
     match objective {
         Objective::Curvature(f) => barycentric_areas(mesh)
             .iter()
-            .zip(ops.stencils().vertices())
+            .zip(ops().stencils().vertices())
             .map(|(a, v)| a * f.density(v.mean_curvature, v.gaussian_curvature))
             .sum(),
         _ => mesh.area(),
@@ -840,7 +848,7 @@ mod tests {
         let d = flow.directions();
         let areas = barycentric_areas(&flow.state.mesh);
         let g = flow.model(&d, &areas).gradient;
-        let ops = &flow.state.ops;
+        let ops = &flow.state.ops();
         let v = ops.stencils().vertices();
         let fh: Vec<f64> = v
             .iter()
@@ -891,6 +899,25 @@ mod tests {
             let rel = weak_gradient_vs_first_variation(f.clone());
             eprintln!("{}: weak-form relative difference {rel:.4}", f.name());
             assert!(rel < tolerance, "{}: {rel}", f.name());
+        }
+    }
+
+    /// The area flows fit the curvature only when it is observed, and then as a fresh fit of
+    /// the current positions would.
+    #[test]
+    fn area_flows_fit_the_curvature_only_when_observed() {
+        for objective in [Objective::Area, Objective::AreaAtFixedVolume] {
+            let fit = FitOptions::default();
+            let mut flow =
+                EnergyFlow::new(bumpy(), objective, 1e-3, FixBoundary::None, &fit).unwrap();
+            flow.step().unwrap();
+            assert!(!flow.state.operators_are_fitted());
+            let observed = flow.state.observe();
+            assert!(flow.state.operators_are_fitted());
+            let fresh = Operators::assemble_scalar(&flow.state.mesh, &flow.state.conn, &fit);
+            let h = fresh.stencils().mean_curvatures();
+            let max_abs_h = h.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            assert_eq!(observed.max_abs_h.to_bits(), max_abs_h.to_bits());
         }
     }
 

@@ -6,13 +6,16 @@ use crate::observe::{observation, Observation};
 use quadfit_assembly::Operators;
 use quadfit_mesh::{Connectivity, TriMesh};
 use quadfit_stencil::FitOptions;
+use std::sync::OnceLock;
 
-/// Mesh, operators and clock of a flow; the operators always match the current positions.
+/// Mesh, operators and clock of a flow; the operators ([`FlowState::ops`]) always match the
+/// current positions.
 #[derive(Debug, Clone)]
 pub(crate) struct FlowState {
     pub mesh: TriMesh,
     pub conn: Connectivity,
-    pub ops: Operators,
+    /// Δ, □ on the current positions; empty until asked for when `replan` fits them afresh.
+    ops: OnceLock<Operators>,
     pub fixed: Vec<bool>,
     pub tau: f64,
     pub time: f64,
@@ -21,7 +24,8 @@ pub(crate) struct FlowState {
     pub last_iterations: usize,
     /// How `ops` follow new positions: `None` refreshes them on the plans of step 0 (the
     /// pattern the solvers and the curvature energies rely on); `Some(fit)` fits them afresh
-    /// (the area objectives, whose `ops` only give the observed `H`; `docs/design.md` 4.4).
+    /// when they are next asked for (the area objectives, whose `ops` only give the observed
+    /// `H`, so a step nobody observes costs no fit; `docs/design.md` 4.4).
     pub replan: Option<FitOptions>,
 }
 
@@ -40,7 +44,7 @@ impl FlowState {
             return Err(FlowError::TimeStep(tau));
         }
         let conn = Connectivity::build(&mesh)?;
-        let ops = Operators::assemble_scalar(&mesh, &conn, fit);
+        let ops = OnceLock::from(Operators::assemble_scalar(&mesh, &conn, fit));
         let fixed = vec![false; mesh.vertex_count()];
         Ok(Self {
             mesh,
@@ -104,14 +108,41 @@ impl FlowState {
         Ok(())
     }
 
-    /// Brings `ops` to the current positions, as [`FlowState::replan`] says.
+    /// Δ and □ on the current positions (fitted now if [`FlowState::replan`] left them to be).
+    pub fn ops(&self) -> &Operators {
+        self.ops.get_or_init(|| {
+            let fit = self
+                .replan
+                .as_ref()
+                .expect("only fresh fits are left to be done");
+            Operators::assemble_scalar(&self.mesh, &self.conn, fit)
+        })
+    }
+
+    /// Whether `ops` are present (not left to be fitted when next asked for).
+    #[cfg(test)]
+    pub fn operators_are_fitted(&self) -> bool {
+        self.ops.get().is_some()
+    }
+
+    /// [`FlowState::ops`], mutably.
+    pub fn ops_mut(&mut self) -> &mut Operators {
+        self.ops();
+        self.ops.get_mut().expect("just initialised")
+    }
+
+    /// Brings `ops` to the current positions, as [`FlowState::replan`] says: refreshed now on
+    /// the frozen plans, or dropped, to be fitted afresh when next asked for.
     pub fn update_operators(&mut self) {
-        match &self.replan {
-            None => self
-                .ops
-                .refresh(&self.mesh, &self.conn)
-                .expect("same mesh, same connectivity"),
-            Some(fit) => self.ops = Operators::assemble_scalar(&self.mesh, &self.conn, fit),
+        if self.replan.is_some() {
+            self.ops = OnceLock::new();
+        } else {
+            let (mesh, conn) = (&self.mesh, &self.conn);
+            self.ops
+                .get_mut()
+                .expect("frozen plans are always present")
+                .refresh(mesh, conn)
+                .expect("same mesh, same connectivity");
         }
     }
 
@@ -139,7 +170,7 @@ impl FlowState {
             self.time,
             &self.mesh,
             &self.conn,
-            &self.ops,
+            self.ops(),
             self.last_residual,
         );
         o.solver_iterations = self.last_iterations;

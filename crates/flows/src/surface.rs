@@ -36,9 +36,15 @@ pub fn area_gradient(mesh: &TriMesh) -> Vec<Vec3> {
 
 /// `∂V/∂x_j` of the signed enclosed volume for every vertex.
 pub(crate) fn volume_gradient(mesh: &TriMesh) -> Vec<Vec3> {
-    let mut g = vec![Vec3::default(); mesh.vertex_count()];
-    for face in mesh.faces() {
-        let p = face.map(|v| Vec3::from(mesh.position(v as usize)));
+    volume_gradient_at(mesh.positions(), mesh.faces())
+}
+
+/// [`volume_gradient`] of the mesh with these positions and faces (`N` and `M` entries; every
+/// index `< N`).
+fn volume_gradient_at(positions: &[[f64; 3]], faces: &[[u32; 3]]) -> Vec<Vec3> {
+    let mut g = vec![Vec3::default(); positions.len()];
+    for face in faces {
+        let p = face.map(|v| Vec3::from(positions[v as usize]));
         for k in 0..3 {
             let v = face[k] as usize;
             g[v] = g[v] + p[(k + 1) % 3].cross(p[(k + 2) % 3]) * (1.0 / 6.0);
@@ -49,7 +55,15 @@ pub(crate) fn volume_gradient(mesh: &TriMesh) -> Vec<Vec3> {
 
 /// Unit area-weighted vertex normals `∇_jV/|∇_jV|` (zero where the volume gradient vanishes).
 pub(crate) fn area_weighted_normals(mesh: &TriMesh) -> Vec<[f64; 3]> {
-    volume_gradient(mesh)
+    area_weighted_normals_at(mesh.positions(), mesh.faces())
+}
+
+/// [`area_weighted_normals`] of the mesh with these positions and faces.
+pub(crate) fn area_weighted_normals_at(
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+) -> Vec<[f64; 3]> {
+    volume_gradient_at(positions, faces)
         .into_iter()
         .map(|g| g.normalized().map_or([0.0; 3], Into::into))
         .collect()
@@ -62,20 +76,33 @@ pub(crate) fn face_normals(mesh: &TriMesh) -> Vec<Vec3> {
         .collect()
 }
 
+/// Cosine of the smallest interior angle of the triangle `p`: the largest corner cosine
+/// `u·v / (|u| |v|)`, `u, v` the two edges at the corner. `1` (angle 0) when an edge has zero
+/// length. Comparing these cosines orders faces by their smallest angle without an `atan2`
+/// per corner (`docs/design.md` 4.5).
+pub(crate) fn smallest_angle_cosine(p: [Vec3; 3]) -> f64 {
+    let mut largest = -1.0f64;
+    for k in 0..3 {
+        let (u, v) = (p[(k + 1) % 3] - p[k], p[(k + 2) % 3] - p[k]);
+        let cosine = u.dot(v) / (u.dot(u) * v.dot(v)).sqrt();
+        if !cosine.is_finite() {
+            return 1.0;
+        }
+        largest = largest.max(cosine);
+    }
+    largest.min(1.0)
+}
+
+/// The angle (degrees) whose cosine is `c ∈ [−1, 1]`.
+fn degrees_from_cosine(c: f64) -> f64 {
+    c.clamp(-1.0, 1.0).acos().to_degrees()
+}
+
 /// The smallest interior angle of face `f`, in degrees (`0` for a degenerate face).
 pub fn face_min_angle_degrees(mesh: &TriMesh, f: usize) -> f64 {
-    let p = mesh.face_positions(f).map(Vec3::from);
-    (0..3)
-        .map(|k| {
-            let (u, v) = (p[(k + 1) % 3] - p[k], p[(k + 2) % 3] - p[k]);
-            let a = u.cross(v).norm().atan2(u.dot(v)).to_degrees();
-            if a.is_finite() {
-                a
-            } else {
-                0.0
-            }
-        })
-        .fold(180.0, f64::min)
+    degrees_from_cosine(smallest_angle_cosine(
+        mesh.face_positions(f).map(Vec3::from),
+    ))
 }
 
 /// The smallest interior angle of any face, in degrees (`0` for a degenerate face or a mesh
@@ -84,9 +111,10 @@ pub fn min_angle_degrees(mesh: &TriMesh) -> f64 {
     if mesh.face_count() == 0 {
         return 0.0;
     }
-    (0..mesh.face_count())
-        .map(|f| face_min_angle_degrees(mesh, f))
-        .fold(180.0, f64::min)
+    let largest = (0..mesh.face_count())
+        .map(|f| smallest_angle_cosine(mesh.face_positions(f).map(Vec3::from)))
+        .fold(-1.0, f64::max);
+    degrees_from_cosine(largest)
 }
 
 #[cfg(test)]
@@ -116,5 +144,38 @@ mod tests {
         }
         let angle = min_angle_degrees(&mesh);
         assert!(angle > 40.0 && angle < 60.0, "{angle}");
+    }
+
+    /// The smallest interior angle by `atan2(|u × v|, u · v)` at each corner.
+    fn smallest_angle_by_atan2(p: [Vec3; 3]) -> f64 {
+        (0..3)
+            .map(|k| {
+                let (u, v) = (p[(k + 1) % 3] - p[k], p[(k + 2) % 3] - p[k]);
+                u.cross(v).norm().atan2(u.dot(v))
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    #[test]
+    fn smallest_angle_cosines_give_the_smallest_angles() {
+        let mut seed = 7u64;
+        let mut next = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for _ in 0..2000 {
+            let p = [(); 3].map(|_| Vec3([next(), next(), next()]));
+            let exact = smallest_angle_by_atan2(p);
+            let from_cosine = smallest_angle_cosine(p).acos();
+            assert!((exact - from_cosine).abs() < 1e-9, "{exact} {from_cosine}");
+        }
+        // A sliver of angle 1e-4 rad, a collinear face and a face with a zero-length edge.
+        let (o, x) = (Vec3([0.0, 0.0, 0.0]), Vec3([1.0, 0.0, 0.0]));
+        let sliver = smallest_angle_cosine([o, x, Vec3([1.0, 1e-4, 0.0])]).acos();
+        assert!((sliver - 1e-4f64.atan()).abs() < 1e-11, "{sliver}");
+        assert_eq!(smallest_angle_cosine([o, x, Vec3([2.0, 0.0, 0.0])]), 1.0);
+        assert_eq!(smallest_angle_cosine([o, o, x]), 1.0);
     }
 }

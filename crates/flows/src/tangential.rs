@@ -17,6 +17,7 @@
 //! The energy step accepts it only when it keeps most of the step's energy decrease
 //! ([`crate::minimizing`]), so the energy guarantee holds with it.
 
+use crate::surface::smallest_angle_cosine;
 use quadfit_mesh::{Connectivity, Vec3};
 
 /// Options of the tangential redistribution.
@@ -77,6 +78,8 @@ pub(crate) fn smooth_tangentially(
         reference,
     } = *frame;
     let mut moved = 0;
+    // Unit normals of the faces around the current vertex before its move (reused).
+    let mut turned: Vec<Option<Vec3>> = Vec::new();
     for i in 0..positions.len() {
         let ring = conn.one_ring(i);
         let n = normals[i];
@@ -93,16 +96,18 @@ pub(crate) fn smooth_tangentially(
         let d: [f64; 3] = std::array::from_fn(|k| c[k] - positions[i][k]);
         let dn = d[0] * n[0] + d[1] * n[1] + d[2] * n[2];
         let old = positions[i];
-        let before = vertex_faces.min_angle(positions, faces, i);
+        let before = vertex_faces.smallest_angle_cosine(positions, faces, i);
         let unit_normal = |positions: &[[f64; 3]], f: usize| {
             let p = faces[f].map(|v| Vec3::from(positions[v as usize]));
             (p[1] - p[0]).cross(p[2] - p[0]).normalized()
         };
-        let turned: Vec<Option<Vec3>> = vertex_faces
-            .faces(i)
-            .iter()
-            .map(|&f| unit_normal(positions, f))
-            .collect();
+        turned.clear();
+        turned.extend(
+            vertex_faces
+                .faces(i)
+                .iter()
+                .map(|&f| unit_normal(positions, f)),
+        );
         positions[i] = std::array::from_fn(|k| old[k] + relaxation * (d[k] - dn * n[k]));
         let keeps_orientation = vertex_faces.faces(i).iter().zip(&turned).all(|(&f, was)| {
             let p = faces[f].map(|v| Vec3::from(positions[v as usize]));
@@ -115,7 +120,8 @@ pub(crate) fn smooth_tangentially(
                     _ => false,
                 }
         });
-        if keeps_orientation && vertex_faces.min_angle(positions, faces, i) >= before {
+        // A smaller largest cosine is a larger smallest angle.
+        if keeps_orientation && vertex_faces.smallest_angle_cosine(positions, faces, i) <= before {
             moved += 1;
         } else {
             positions[i] = old;
@@ -162,19 +168,12 @@ impl VertexFaces {
         &self.faces[self.offsets[v]..self.offsets[v + 1]]
     }
 
-    /// The smallest angle (radians) of the faces around `v`.
-    fn min_angle(&self, positions: &[[f64; 3]], faces: &[[u32; 3]], v: usize) -> f64 {
+    /// Cosine of the smallest angle of the faces around `v`
+    /// ([`crate::surface::smallest_angle_cosine`]).
+    fn smallest_angle_cosine(&self, positions: &[[f64; 3]], faces: &[[u32; 3]], v: usize) -> f64 {
         self.faces(v)
             .iter()
-            .map(|&f| {
-                let p = faces[f].map(|u| Vec3::from(positions[u as usize]));
-                (0..3)
-                    .map(|k| {
-                        let (a, b) = (p[(k + 1) % 3] - p[k], p[(k + 2) % 3] - p[k]);
-                        a.cross(b).norm().atan2(a.dot(b))
-                    })
-                    .fold(f64::INFINITY, f64::min)
-            })
-            .fold(f64::INFINITY, f64::min)
+            .map(|&f| smallest_angle_cosine(faces[f].map(|u| Vec3::from(positions[u as usize]))))
+            .fold(-1.0, f64::max)
     }
 }
