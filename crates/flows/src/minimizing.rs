@@ -543,20 +543,16 @@ impl EnergyFlow {
                 }
             }
             Objective::Area => {
-                let l = cotangent_laplacian(mesh);
-                let v = l.view();
-                let neg: Vec<f64> = v.values().iter().map(|x| -x).collect();
+                let (rows, cols, row_ptr, col_idx, mut values) =
+                    cotangent_laplacian(mesh).into_parts();
+                for x in &mut values {
+                    *x = -*x;
+                }
                 Model {
                     gradient: project(&area_gradient(mesh), d),
                     hessian: Some(
-                        CsrMatrix::try_new(
-                            v.nrows(),
-                            v.ncols(),
-                            v.row_ptr().to_vec(),
-                            v.col_idx().to_vec(),
-                            neg,
-                        )
-                        .expect("same pattern"),
+                        CsrMatrix::try_new(rows, cols, row_ptr, col_idx, values)
+                            .expect("same pattern"),
                     ),
                     laplacian: None,
                     volume_gradient: None,

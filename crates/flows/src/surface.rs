@@ -76,21 +76,28 @@ pub(crate) fn face_normals(mesh: &TriMesh) -> Vec<Vec3> {
         .collect()
 }
 
-/// Cosine of the smallest interior angle of the triangle `p`: the largest corner cosine
-/// `u·v / (|u| |v|)`, `u, v` the two edges at the corner. `1` (angle 0) when an edge has zero
-/// length. Comparing these cosines orders faces by their smallest angle without an `atan2`
-/// per corner (`docs/design.md` 4.5).
+/// Cosine of the smallest interior angle of the triangle `p`, the angle opposite its shortest
+/// edge: `u·v / (|u| |v|)` with `u, v` the two longer edges from that corner. `1` (angle 0)
+/// when an edge has zero length. Comparing these cosines orders faces by their smallest angle
+/// without an `atan2` per corner (`docs/design.md` 4.5).
 pub(crate) fn smallest_angle_cosine(p: [Vec3; 3]) -> f64 {
-    let mut largest = -1.0f64;
-    for k in 0..3 {
-        let (u, v) = (p[(k + 1) % 3] - p[k], p[(k + 2) % 3] - p[k]);
-        let cosine = u.dot(v) / (u.dot(u) * v.dot(v)).sqrt();
-        if !cosine.is_finite() {
-            return 1.0;
-        }
-        largest = largest.max(cosine);
+    // e[k] is the edge opposite corner k.
+    let e = [p[2] - p[1], p[0] - p[2], p[1] - p[0]];
+    let l = e.map(|x| x.dot(x));
+    let k = if l[0] <= l[1] && l[0] <= l[2] {
+        0
+    } else if l[1] <= l[2] {
+        1
+    } else {
+        2
+    };
+    let (u, v) = (e[(k + 2) % 3], e[(k + 1) % 3]);
+    let cosine = -u.dot(v) / (l[(k + 2) % 3] * l[(k + 1) % 3]).sqrt();
+    if cosine.is_finite() {
+        cosine.clamp(-1.0, 1.0)
+    } else {
+        1.0
     }
-    largest.min(1.0)
 }
 
 /// The angle (degrees) whose cosine is `c ∈ [−1, 1]`.
