@@ -40,7 +40,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use quadfit_mesh::io::ReadReport;
-use quadfit_mesh::shapes::vertex_valences;
+use quadfit_mesh::shapes::valences_from_edges;
 use quadfit_mesh::validate::validate;
 use quadfit_mesh::{vertex_components, Connectivity, Problem, TriMesh, Vec3};
 use serde::Serialize;
@@ -276,7 +276,10 @@ fn analyze(path: &Path, mesh: &TriMesh, read_report: &ReadReport) -> InfoReport 
     }
     let referenced = used.iter().filter(|&&u| u).count();
     let mut valence_histogram = BTreeMap::new();
-    for (v, k) in vertex_valences(mesh).into_iter().enumerate() {
+    for (v, k) in valences_from_edges(mesh.vertex_count(), &edges)
+        .into_iter()
+        .enumerate()
+    {
         if used[v] {
             *valence_histogram.entry(k).or_insert(0) += 1;
         }
@@ -313,7 +316,7 @@ fn analyze(path: &Path, mesh: &TriMesh, read_report: &ReadReport) -> InfoReport 
             repairs: None,
         },
         valence_histogram,
-        edge_length: Stats::of(mesh.edge_lengths()),
+        edge_length: Stats::of(edges.iter().map(|&((a, b), _)| mesh.distance(a, b))),
         angle_degrees: Stats::of(face_angles(mesh)),
         area: mesh.area(),
         bounding_box,

@@ -1,5 +1,6 @@
 //! The triangle mesh type: positions `V` (`N×3`, `f64`) and faces `F` (`M×3`, `u32`).
 
+use rayon::slice::ParallelSliceMut;
 use thiserror::Error;
 
 /// Errors that make an array pair unusable as a triangle mesh.
@@ -209,7 +210,9 @@ impl TriMesh {
             .flat_map(|&[a, b, c]| [(a, b), (b, c), (c, a)])
             .map(|(a, b)| (a.min(b), a.max(b)))
             .collect();
-        sides.sort_unstable();
+        // Equal pairs are indistinguishable, so the parallel sort's result does not depend on
+        // the thread count.
+        sides.par_sort_unstable();
         sides
             .chunk_by(|x, y| x == y)
             .map(|run| (run[0], run.len()))
@@ -234,14 +237,16 @@ impl TriMesh {
     /// Lengths of all unique undirected edges, in the order of
     /// [`TriMesh::edges_with_face_counts`].
     pub fn edge_lengths(&self) -> Vec<f64> {
-        use crate::Vec3;
         self.edges_with_face_counts()
             .into_iter()
-            .map(|((a, b), _)| {
-                (Vec3::from(self.positions[a as usize]) - Vec3::from(self.positions[b as usize]))
-                    .norm()
-            })
+            .map(|((a, b), _)| self.distance(a, b))
             .collect()
+    }
+
+    /// The distance between vertices `a` and `b`.
+    pub fn distance(&self, a: u32, b: u32) -> f64 {
+        use crate::Vec3;
+        (Vec3::from(self.positions[a as usize]) - Vec3::from(self.positions[b as usize])).norm()
     }
 }
 

@@ -17,6 +17,12 @@ impl UnionFind {
         }
     }
 
+    /// Makes this `n` singleton sets again, keeping the allocation.
+    pub fn reset(&mut self, n: usize) {
+        self.parent.clear();
+        self.parent.extend(0..n as u32);
+    }
+
     /// The root of `x`'s set (halving the path on the way).
     pub fn find(&mut self, mut x: u32) -> u32 {
         while self.parent[x as usize] != x {

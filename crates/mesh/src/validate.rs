@@ -8,7 +8,7 @@
 use crate::connectivity::{edge_groups, sorted_half_edges, HalfEdge};
 use crate::orientation::orientation_fix;
 use crate::{TriMesh, UnionFind, Vec3};
-use std::collections::HashMap;
+use rayon::slice::ParallelSliceMut;
 use std::fmt;
 
 /// Relative area below which a face counts as degenerate: `2·area ≤ ε · (longest edge)²`,
@@ -202,16 +202,30 @@ pub(crate) fn position_key(p: [f64; 3]) -> [u64; 3] {
 }
 
 fn coincident_vertices(mesh: &TriMesh, out: &mut Vec<Problem>) {
-    let mut first: HashMap<[u64; 3], u32> = HashMap::with_capacity(mesh.vertex_count());
-    for (v, &p) in mesh.positions().iter().enumerate() {
-        let same_as = *first.entry(position_key(p)).or_insert(v as u32);
-        if same_as != v as u32 {
-            out.push(Problem::CoincidentVertex {
-                vertex: v as u32,
-                same_as,
-            });
-        }
-    }
+    let keys: Vec<[u64; 3]> = mesh.positions().iter().map(|&p| position_key(p)).collect();
+    out.extend(
+        later_duplicates(&keys)
+            .into_iter()
+            .map(|(vertex, same_as)| Problem::CoincidentVertex { vertex, same_as }),
+    );
+}
+
+/// Every `(i, j)` with `keys[i] == keys[j]`, `j` the first index of that key and `i > j`, in
+/// increasing `i`. By sorting `(key, index)` pairs (`O(n log n)`, no hashing; the pairs are
+/// distinct, so the parallel sort's result does not depend on the thread count).
+fn later_duplicates<K: Ord + Copy + Send>(keys: &[K]) -> Vec<(u32, u32)> {
+    let mut order: Vec<(K, u32)> = keys
+        .iter()
+        .enumerate()
+        .map(|(i, &k)| (k, i as u32))
+        .collect();
+    order.par_sort_unstable();
+    let mut pairs: Vec<(u32, u32)> = order
+        .chunk_by(|a, b| a.0 == b.0)
+        .flat_map(|run| run[1..].iter().map(move |&(_, i)| (i, run[0].1)))
+        .collect();
+    pairs.sort_unstable();
+    pairs
 }
 
 /// Area of face `f` if it is degenerate by [`ZERO_AREA_RELATIVE`].
@@ -239,16 +253,12 @@ pub(crate) fn sorted_face(f: [u32; 3]) -> [u32; 3] {
 }
 
 fn duplicate_faces(mesh: &TriMesh, out: &mut Vec<Problem>) {
-    let mut first: HashMap<[u32; 3], u32> = HashMap::with_capacity(mesh.face_count());
-    for (f, &face) in mesh.faces().iter().enumerate() {
-        let same_as = *first.entry(sorted_face(face)).or_insert(f as u32);
-        if same_as != f as u32 {
-            out.push(Problem::DuplicateFace {
-                face: f as u32,
-                same_as,
-            });
-        }
-    }
+    let keys: Vec<[u32; 3]> = mesh.faces().iter().map(|&f| sorted_face(f)).collect();
+    out.extend(
+        later_duplicates(&keys)
+            .into_iter()
+            .map(|(face, same_as)| Problem::DuplicateFace { face, same_as }),
+    );
 }
 
 /// Non-manifold edges into `out`; returns the number of manifold edges traversed twice in one
@@ -273,14 +283,27 @@ fn edge_problems(half_edges: &[HalfEdge], out: &mut Vec<Problem>) -> usize {
 /// face `[v, a, b]`) has more than one connected component. Independent of orientation.
 fn non_manifold_vertices(mesh: &TriMesh, out: &mut Vec<Problem>) {
     let n = mesh.vertex_count();
-    let mut incident: Vec<Vec<(u32, u32)>> = vec![Vec::new(); n];
-    for &[a, b, c] in mesh.faces() {
-        incident[a as usize].push((b, c));
-        incident[b as usize].push((c, a));
-        incident[c as usize].push((a, b));
+    // The link edges of every vertex, as CSR (`start[v]..start[v + 1]` into `links`).
+    let mut start = vec![0usize; n + 1];
+    for f in mesh.faces() {
+        for &v in f {
+            start[v as usize + 1] += 1;
+        }
     }
-    for (v, links) in incident.iter().enumerate() {
-        let fans = link_components(links);
+    for v in 0..n {
+        start[v + 1] += start[v];
+    }
+    let mut next = start.clone();
+    let mut links = vec![(0u32, 0u32); start[n]];
+    for &[a, b, c] in mesh.faces() {
+        for (v, link) in [(a, (b, c)), (b, (c, a)), (c, (a, b))] {
+            links[next[v as usize]] = link;
+            next[v as usize] += 1;
+        }
+    }
+    let mut scratch = LinkScratch::default();
+    for v in 0..n {
+        let fans = scratch.components(&links[start[v]..start[v + 1]]);
         if fans > 1 {
             out.push(Problem::NonManifoldVertex {
                 vertex: v as u32,
@@ -290,18 +313,30 @@ fn non_manifold_vertices(mesh: &TriMesh, out: &mut Vec<Problem>) {
     }
 }
 
-/// Number of connected components of a small graph given by its edges.
-fn link_components(edges: &[(u32, u32)]) -> usize {
-    let mut nodes: Vec<u32> = edges.iter().flat_map(|&(a, b)| [a, b]).collect();
-    nodes.sort_unstable();
-    nodes.dedup();
-    let idx = |x: u32| nodes.binary_search(&x).unwrap_or(0) as u32;
-    let mut sets = UnionFind::new(nodes.len());
-    let merges = edges
-        .iter()
-        .filter(|&&(a, b)| sets.union(idx(a), idx(b)))
-        .count();
-    nodes.len() - merges
+/// Buffers for [`LinkScratch::components`], reused from vertex to vertex.
+#[derive(Default)]
+struct LinkScratch {
+    nodes: Vec<u32>,
+    sets: Option<UnionFind>,
+}
+
+impl LinkScratch {
+    /// Number of connected components of a small graph given by its edges.
+    fn components(&mut self, edges: &[(u32, u32)]) -> usize {
+        let nodes = &mut self.nodes;
+        nodes.clear();
+        nodes.extend(edges.iter().flat_map(|&(a, b)| [a, b]));
+        nodes.sort_unstable();
+        nodes.dedup();
+        let sets = self.sets.get_or_insert_with(|| UnionFind::new(0));
+        sets.reset(nodes.len());
+        let idx = |x: u32| nodes.binary_search(&x).unwrap_or(0) as u32;
+        let merges = edges
+            .iter()
+            .filter(|&&(a, b)| sets.union(idx(a), idx(b)))
+            .count();
+        nodes.len() - merges
+    }
 }
 
 #[cfg(test)]
@@ -312,6 +347,13 @@ mod tests {
 
     fn tetrahedron() -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
         (TETRAHEDRON_POSITIONS.to_vec(), TETRAHEDRON_FACES.to_vec())
+    }
+
+    #[test]
+    fn later_duplicates_pair_each_repeat_with_the_first_occurrence() {
+        let keys = [5, 3, 5, 9, 3, 5, 1];
+        assert_eq!(later_duplicates(&keys), vec![(2, 0), (4, 1), (5, 0)]);
+        assert!(later_duplicates::<u8>(&[]).is_empty());
     }
 
     #[test]

@@ -50,7 +50,7 @@ pub use icosphere::icosphere;
 pub use jitter::jitter;
 pub use rng::SplitMix64;
 pub use sphere::Sphere;
-pub use stats::{edge_length_stats, vertex_valences};
+pub use stats::{edge_length_stats, valences_from_edges, vertex_valences};
 pub use surface::Surface;
 pub use torus::Torus;
 pub use torus_grid::torus_grid;

@@ -12,8 +12,14 @@ use crate::TriMesh;
 /// assert!(v.iter().all(|&k| k == 5 || k == 6));
 /// ```
 pub fn vertex_valences(mesh: &TriMesh) -> Vec<usize> {
-    let mut valence = vec![0; mesh.vertex_count()];
-    for ((a, b), _) in mesh.edges_with_face_counts() {
+    valences_from_edges(mesh.vertex_count(), &mesh.edges_with_face_counts())
+}
+
+/// [`vertex_valences`] of `n` vertices from the edges [`TriMesh::edges_with_face_counts`]
+/// returns (for a caller that needs those edges anyway).
+pub fn valences_from_edges(n: usize, edges: &[((u32, u32), usize)]) -> Vec<usize> {
+    let mut valence = vec![0; n];
+    for &((a, b), _) in edges {
         valence[a as usize] += 1;
         valence[b as usize] += 1;
     }
