@@ -71,6 +71,7 @@ use quadfit::flows::{
     FixBoundary, Flow, FlowError, FlowKind, FlowOptions, FourthOrderFlow, FourthOrderKind,
     MeanCurvatureFlow, Observation, SolverKind,
 };
+use quadfit::mesh::io::{write_path, VertexAttributes};
 use quadfit::mesh::shapes::{
     ellipsoid_mesh, icosphere, jitter, torus_grid, valence_irregular, Ellipsoid, IrregularOptions,
     Sphere, Surface, Torus,
@@ -83,6 +84,7 @@ use std::fmt::Write as _;
 use std::hint::black_box;
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
 use std::time::Instant;
 
 type Result<T> = std::result::Result<T, Box<dyn Error>>;
@@ -109,7 +111,11 @@ fn main() -> Result<()> {
                 Some(i) => args.get(i + 1).ok_or("--scheme needs a value")?.as_str(),
                 None => "adaptive",
             };
-            measure(Path::new(stem), method, reps, scheme)
+            if method.starts_with("cli_") {
+                measure_cli(Path::new(stem), method, reps)
+            } else {
+                measure(Path::new(stem), method, reps, scheme)
+            }
         }
         Some("check-exact") => {
             let dir = args.get(1).ok_or("check-exact needs DIR")?;
@@ -275,6 +281,8 @@ fn generate(dir: &Path, quick: bool) -> Result<()> {
             [b.mesh.face_count(), 3],
         )?;
         write_npy_f64(&with_suffix(&stem, "exact.npy"), &exact, [n, 4])?;
+        // The input of the whole-process CLI jobs (binary PLY, as a user would have it).
+        write_path(with_suffix(&stem, "ply"), &b.mesh, &VertexAttributes::new())?;
         let sep = if k + 1 < meshes.len() { "," } else { "" };
         writeln!(
             index,
@@ -639,6 +647,70 @@ fn curvature_storage() -> StencilStorage {
     }
 }
 
+/// The whole `quadfit` command as a user runs it, on `DIR/NAME.ply` (written by `generate`),
+/// timed from spawn to exit (read, connectivity, fit, write), output into `DIR`:
+/// `cli_curvature` is `quadfit curvature NAME.ply -o OUT.ply`, `cli_curvature_csv` the same with
+/// `-o OUT.csv --format csv`, `cli_info` is `quadfit info NAME.ply` (stdout discarded). The
+/// binary is `$QUADFIT_CLI`, else `quadfit` beside this example's directory
+/// (`target/release/quadfit`). The driver's peak RSS of this job includes the child's.
+fn measure_cli(stem: &Path, method: &str, reps: usize) -> Result<()> {
+    let cli = match std::env::var_os("QUADFIT_CLI") {
+        Some(p) => PathBuf::from(p),
+        None => std::env::current_exe()?
+            .parent()
+            .and_then(Path::parent)
+            .ok_or("no directory above the example")?
+            .join("quadfit"),
+    };
+    let input = with_suffix(stem, "ply");
+    let output = match method {
+        "cli_curvature" => Some(with_suffix(stem, "cli-out.ply")),
+        "cli_curvature_csv" => Some(with_suffix(stem, "cli-out.csv")),
+        "cli_info" => None,
+        other => return Err(format!("unknown method {other:?}").into()),
+    };
+    let mut args: Vec<std::ffi::OsString> = Vec::new();
+    match &output {
+        Some(out) => {
+            args.extend(["curvature".into(), input.clone().into(), "-o".into()]);
+            args.push(out.clone().into());
+            if method == "cli_curvature_csv" {
+                args.extend(["--format".into(), "csv".into()]);
+            }
+        }
+        None => args.extend(["info".into(), input.clone().into()]),
+    }
+    let (warmup, times) = time_runs(reps, || {
+        let t = Instant::now();
+        let status = Command::new(&cli)
+            .args(&args)
+            .stdout(Stdio::null())
+            .status()?;
+        let seconds = t.elapsed().as_secs_f64();
+        if !status.success() {
+            return Err(format!("{} {args:?}: {status}", cli.display()).into());
+        }
+        Ok(seconds)
+    })?;
+    if let Some(out) = &output {
+        std::fs::remove_file(out)?;
+    }
+    let n = ply_vertex_count(&input)?;
+    print_record(stem, n, method, "adaptive", warmup, &times, None, "")
+}
+
+/// The vertex count in a PLY header.
+fn ply_vertex_count(path: &Path) -> Result<usize> {
+    let mut head = vec![0u8; 4096];
+    let len = std::fs::File::open(path)?.read(&mut head)?;
+    let text = String::from_utf8_lossy(&head[..len]);
+    let count = text
+        .lines()
+        .find_map(|l| l.strip_prefix("element vertex "))
+        .ok_or_else(|| format!("{}: no vertex element", path.display()))?;
+    Ok(count.trim().parse()?)
+}
+
 fn measure(stem: &Path, method: &str, reps: usize, scheme: &str) -> Result<()> {
     let opts = match scheme {
         "paper" => FitOptions::paper(),
@@ -759,6 +831,21 @@ fn measure(stem: &Path, method: &str, reps: usize, scheme: &str) -> Result<()> {
         }
         other => return Err(format!("unknown method {other:?}").into()),
     };
+    print_record(stem, n, method, scheme, warmup, &times, rss_loaded, &extra)
+}
+
+/// Prints one measurement as the JSON line the driver reads.
+#[allow(clippy::too_many_arguments)]
+fn print_record(
+    stem: &Path,
+    n: usize,
+    method: &str,
+    scheme: &str,
+    warmup: f64,
+    times: &[f64],
+    rss_loaded: Option<u64>,
+    extra: &str,
+) -> Result<()> {
     let name = stem
         .file_name()
         .map(|s| s.to_string_lossy().into_owned())
@@ -774,7 +861,7 @@ fn measure(stem: &Path, method: &str, reps: usize, scheme: &str) -> Result<()> {
             .map(|&t| json_num(t))
             .collect::<Vec<_>>()
             .join(", "),
-        json_num(median(&times)),
+        json_num(median(times)),
         json_opt(rss_loaded),
         json_opt(peak_rss_bytes()),
     );

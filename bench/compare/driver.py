@@ -15,7 +15,9 @@ quadfit jobs: assemble_scalar (Delta + Box), assemble (Delta, Box, grad, diamond
 (compute_stencils), the same two passes with RAYON_NUM_THREADS=1, the curvature pass with the
 paper and the cubic scheme and assemble_scalar with the cubic scheme (`--scheme`; the others use
 the default, adaptive), mcf_lu, mcf_bicgstab, and willmore_lu (only up to 200k vertices unless
---willmore-655k; one 655k step takes ~75 s and 12 GB).  Peer jobs: cotmatrix, massmatrix,
+--willmore-655k; one 655k step takes ~75 s and 12 GB), mcf_energy and willmore_energy, and the
+whole `quadfit` command as a user runs it on the mesh's PLY: cli_curvature (PLY out),
+cli_curvature_csv and cli_info (compare_quadfit.rs, `measure_cli`).  Peer jobs: cotmatrix, massmatrix,
 gaussian_curvature, principal_curvature, mcf_cholmod, mcf_cg (see peers.py).  Meshes whose
 meshes.json entry has "jobs": "accuracy" (the families added for the accuracy table: jittered
 ellipsoid, random-point sphere and ellipsoid) get only the ACCURACY_QUADFIT_JOBS and
@@ -53,6 +55,9 @@ QUADFIT_JOBS = [
     ("willmore_lu", {}, None),
     ("mcf_energy", {}, None),
     ("willmore_energy", {}, None),
+    ("cli_curvature", {}, None),
+    ("cli_curvature_csv", {}, None),
+    ("cli_info", {}, None),
 ]
 PEER_JOBS = ["cotmatrix", "massmatrix", "gaussian_curvature", "principal_curvature",
              "mcf_cholmod", "mcf_cg"]

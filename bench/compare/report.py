@@ -28,6 +28,9 @@ QUADFIT_LABELS = {
     "willmore_lu": "Willmore step, LU",
     "mcf_energy": "MCF energy step (default)",
     "willmore_energy": "Willmore energy step (default)",
+    "cli_curvature": "`curvature M.ply -o C.ply`, whole process",
+    "cli_curvature_csv": "`curvature M.ply -o C.csv --format csv`, whole process",
+    "cli_info": "`info M.ply`, whole process",
 }
 PEER_LABELS = {
     "cotmatrix": "libigl cotmatrix",
@@ -524,7 +527,34 @@ def targets(res):
                    f"{len(icos)} icosphere size measured")
     out += cubic_cost_targets(res, icos, verdict)
     out += cubic_accuracy_targets(res, verdict)
+    out += command_targets(res, big, verdict, where)
     return out
+
+
+def command_targets(res, big, verdict, where):
+    """Issue 14, items 1 and 3: the whole `quadfit curvature` process at 655k <= 0.5x libigl
+    cotmatrix in process, CSV output adding <= 0.15 s, and `quadfit info` <= the curvature
+    command on the same mesh."""
+    if not big:
+        return []
+    c = med(res, big["name"], "quadfit", "cli_curvature")
+    csv = med(res, big["name"], "quadfit", "cli_curvature_csv")
+    info = med(res, big["name"], "quadfit", "cli_info")
+    cot = med(res, big["name"], "libigl", "cotmatrix")
+    peak = res.peak_rss(big["name"], "quadfit", "cli_curvature")
+    r = ratio(c, cot)
+    extra = None if None in (c, csv) else csv - c
+    per_vertex = "n/a" if not peak else f"{peak / big['vertices']:.0f} B/vertex"
+    return [
+        f"14-1. `quadfit curvature` whole process (read binary PLY, connectivity, fit, write PLY) "
+        f"≤ 0.5 × libigl cotmatrix in process (655k): {verdict(None if r is None else r <= 0.5)} — "
+        f"{fmt_s(c)} s vs {fmt_s(cot)} s (ratio {fmt_r(r)}; peak RSS {per_vertex}); CSV output adds "
+        f"{fmt_s(extra)} s (target ≤ 0.15 s: "
+        f"{verdict(None if extra is None else extra <= 0.15)}){where(big, 'icosphere8')}",
+        f"14-3. `quadfit info` ≤ `quadfit curvature` on the same mesh (655k): "
+        f"{verdict(None if None in (info, c) else info <= c)} — {fmt_s(info)} s vs {fmt_s(c)} s"
+        f"{where(big, 'icosphere8')}",
+    ]
 
 
 def cubic_cost_targets(res, icos, verdict):

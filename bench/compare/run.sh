@@ -99,7 +99,7 @@ fi
 
 # --- quadfit -------------------------------------------------------------------------------------
 log "building the quadfit example (release)"
-(cd "$ROOT" && cargo build --release --example compare_quadfit)
+(cd "$ROOT" && cargo build --release --example compare_quadfit -p quadfit && cargo build --release -p quadfit-cli)
 QF="$ROOT/target/release/examples/compare_quadfit"
 
 DATA="$HERE/data/$MODE"
