@@ -18,6 +18,7 @@ use clap::ValueEnum;
 use quadfit_mesh::io::{write_ply, PlyEncoding, VertexAttributes};
 use quadfit_mesh::{Connectivity, TriMesh};
 use quadfit_stencil::{compute_stencils, FitOptions, VertexCurvature, VertexStatus};
+use rayon::prelude::*;
 
 use crate::error::CliError;
 use crate::format::{first_few, num};
@@ -297,18 +298,114 @@ fn attributes(values: &[VertexCurvature]) -> VertexAttributes {
         .with_vector("normal", values.iter().map(|v| v.normal).collect())
 }
 
-/// Writes the CSV (`{}` formatting: shortest representation that round-trips exactly).
+/// Rows of the CSV formatted per block, in parallel; blocks are written in order.
+const CSV_BLOCK_ROWS: usize = 8192;
+
+/// Writes the CSV: every value in the shortest decimal form that parses back to the same bits
+/// (zmij; `NaN`, `inf` and `-inf` as Rust's `{}` writes them). Blocks of rows are formatted in
+/// parallel, a few at a time, and written in order, so the output does not depend on the
+/// thread count and at most a few blocks are held in memory.
 fn write_csv(w: impl Write, values: &[VertexCurvature]) -> std::io::Result<()> {
     let mut w = BufWriter::new(w);
     writeln!(w, "{CSV_HEADER}")?;
-    for v in values {
-        let [k1, k2] = v.principal_curvatures;
-        let [nx, ny, nz] = v.normal;
-        writeln!(
-            w,
-            "{},{},{},{},{},{},{}",
-            v.mean_curvature, v.gaussian_curvature, k1, k2, nx, ny, nz
-        )?;
+    let batch = CSV_BLOCK_ROWS * 4 * rayon::current_num_threads();
+    for rows in values.chunks(batch) {
+        let blocks: Vec<Vec<u8>> = rows.par_chunks(CSV_BLOCK_ROWS).map(csv_block).collect();
+        for b in blocks {
+            w.write_all(&b)?;
+        }
     }
     w.flush()
+}
+
+/// The CSV lines of `rows` (`H,K,k1,k2,nx,ny,nz`).
+fn csv_block(rows: &[VertexCurvature]) -> Vec<u8> {
+    let mut out = Vec::with_capacity(rows.len() * 7 * 24);
+    let mut buffer = zmij::Buffer::new();
+    for v in rows {
+        let [k1, k2] = v.principal_curvatures;
+        let [nx, ny, nz] = v.normal;
+        for (k, x) in [v.mean_curvature, v.gaussian_curvature, k1, k2, nx, ny, nz]
+            .into_iter()
+            .enumerate()
+        {
+            if k > 0 {
+                out.push(b',');
+            }
+            out.extend_from_slice(buffer.format(x).as_bytes());
+        }
+        out.push(b'\n');
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Over several blocks and batches, every value (negative zero, subnormals, extremes and
+    /// non-finite ones included) parses back to its own bits, rows in order.
+    #[test]
+    fn csv_values_round_trip_bit_for_bit_across_blocks() {
+        let special = [
+            -0.0,
+            5e-324,
+            f64::MIN_POSITIVE,
+            f64::MAX,
+            -1e-7,
+            1.0 / 3.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        let n = 2 * CSV_BLOCK_ROWS * 4 + 17;
+        let values: Vec<VertexCurvature> = (0..n)
+            .map(|i| {
+                let x = |k: usize| {
+                    let t = (i * 7 + k) as f64;
+                    if (i + k) % 97 == 0 {
+                        special[(i + k) % special.len()]
+                    } else {
+                        (t * 0.618_033_988_749_895).sin() * 10f64.powi((i % 9) as i32 - 4)
+                    }
+                };
+                VertexCurvature {
+                    normal: [x(4), x(5), x(6)],
+                    mean_curvature: x(0),
+                    gaussian_curvature: x(1),
+                    principal_curvatures: [x(2), x(3)],
+                    principal_directions: [[0.0; 3]; 2],
+                    status: VertexStatus::Isolated,
+                }
+            })
+            .collect();
+        let mut out = Vec::new();
+        write_csv(&mut out, &values).unwrap();
+        let text = String::from_utf8(out).unwrap();
+        let mut lines = text.lines();
+        assert_eq!(lines.next(), Some(CSV_HEADER));
+        let mut rows = 0;
+        for (line, v) in lines.zip(&values) {
+            let [k1, k2] = v.principal_curvatures;
+            let [nx, ny, nz] = v.normal;
+            let want = [v.mean_curvature, v.gaussian_curvature, k1, k2, nx, ny, nz];
+            let got: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+            assert_eq!(got.len(), 7, "{line}");
+            for (g, w) in got.iter().zip(want) {
+                assert_eq!(g.to_bits(), w.to_bits(), "{line}");
+            }
+            rows += 1;
+        }
+        assert_eq!(rows, n);
+        // NaN is written as Rust's `{}` writes it.
+        let mut nan = values[0];
+        nan.mean_curvature = f64::NAN;
+        let mut out = Vec::new();
+        write_csv(&mut out, &[nan]).unwrap();
+        assert!(String::from_utf8(out)
+            .unwrap()
+            .lines()
+            .nth(1)
+            .unwrap()
+            .starts_with("NaN,"));
+    }
 }

@@ -123,10 +123,13 @@ fn icosphere_ply() {
     let (_, rows) = read_csv(&csv);
     let data_start = end + "end_header\n".len();
     let stride = 10 * 8; // x y z H K k1 k2 nx ny nz, doubles
-    for (i, row) in rows.iter().enumerate().take(20) {
-        let at = data_start + i * stride + 3 * 8;
-        let h = f64::from_le_bytes(bytes[at..at + 8].try_into().unwrap());
-        assert_eq!(h.to_bits(), row[0].to_bits());
+    assert_eq!(rows.len(), mesh.vertex_count());
+    for (i, row) in rows.iter().enumerate() {
+        for (k, value) in row.iter().enumerate() {
+            let at = data_start + i * stride + (3 + k) * 8;
+            let ply = f64::from_le_bytes(bytes[at..at + 8].try_into().unwrap());
+            assert_eq!(ply.to_bits(), value.to_bits(), "vertex {i}, column {k}");
+        }
     }
 }
 
