@@ -179,7 +179,7 @@ pub fn run(args: &CurvatureArgs) -> Result<(), CliError> {
         if v.status.is_rank_deficient() {
             summary.rank_deficient.push(i);
         }
-        if sanitize(v) {
+        if v.zero_non_finite() {
             summary.non_finite.push(i);
         }
     }
@@ -204,21 +204,6 @@ pub fn run(args: &CurvatureArgs) -> Result<(), CliError> {
         writeln!(out, "{line}").map_err(CliError::Stdout)?;
     }
     out.flush().map_err(CliError::Stdout)
-}
-
-/// Replaces non-finite values (never expected) by zeros; true if any were found.
-fn sanitize(v: &mut VertexCurvature) -> bool {
-    let finite = v.mean_curvature.is_finite()
-        && v.gaussian_curvature.is_finite()
-        && v.principal_curvatures.iter().all(|x| x.is_finite())
-        && v.normal.iter().all(|x| x.is_finite());
-    if !finite {
-        v.mean_curvature = 0.0;
-        v.gaussian_curvature = 0.0;
-        v.principal_curvatures = [0.0; 2];
-        v.normal = v.normal.map(|x| if x.is_finite() { x } else { 0.0 });
-    }
-    !finite
 }
 
 /// `[min, max]` of `f` over the fitted vertices.

@@ -5,8 +5,8 @@
 use std::path::Path;
 
 use quadfit_mesh::io::{read_path, ReadMesh};
+pub use quadfit_mesh::repair_for_connectivity;
 use quadfit_mesh::TriMesh;
-pub use quadfit_mesh::{repair_for_connectivity, RepairChanges};
 
 use crate::error::CliError;
 

@@ -25,6 +25,7 @@
 #![warn(missing_docs)]
 
 pub mod connectivity;
+pub mod info;
 pub mod io;
 pub mod manifold;
 pub mod mesh;

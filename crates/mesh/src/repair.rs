@@ -292,6 +292,7 @@ pub enum RepairError {
 
 /// What [`repair_for_connectivity`] changed.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct RepairChanges {
     /// Zero-area faces dropped.
     pub degenerate_faces: usize,

@@ -93,6 +93,31 @@ pub struct VertexCurvature {
 }
 
 impl VertexCurvature {
+    /// Replaces non-finite values (never expected: the fits are finite whatever the input) by
+    /// zeros, curvatures all together; true if any were found. What the CLI's and the Python
+    /// package's outputs apply, so that they never hold NaN.
+    pub fn zero_non_finite(&mut self) -> bool {
+        let finite = self.mean_curvature.is_finite()
+            && self.gaussian_curvature.is_finite()
+            && self.principal_curvatures.iter().all(|x| x.is_finite())
+            && self.normal.iter().all(|x| x.is_finite());
+        if !finite {
+            self.mean_curvature = 0.0;
+            self.gaussian_curvature = 0.0;
+            self.principal_curvatures = [0.0; 2];
+            self.normal = self.normal.map(|x| if x.is_finite() { x } else { 0.0 });
+        }
+        let directions_finite = self
+            .principal_directions
+            .iter()
+            .flatten()
+            .all(|x| x.is_finite());
+        if !directions_finite {
+            self.principal_directions = [[0.0; 3]; 2];
+        }
+        !finite || !directions_finite
+    }
+
     fn unfitted(normal: [f64; 3], status: VertexStatus) -> Self {
         Self {
             normal,

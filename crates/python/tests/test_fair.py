@@ -1,0 +1,122 @@
+"""`fair`: the log, a callback that stops the flow early, energies that only go down, the
+options reaching the flow, and FlowFailed carrying the last good state."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import quadfit
+from conftest import grid, icosphere
+
+LOG_KEYS = ["step", "time", "area", "volume", "willmore_energy", "max_abs_h", "solver_iterations",
+            "residual", "energy", "min_angle", "step_length", "redistributed"]
+
+
+@pytest.fixture(scope="module")
+def spot():
+    from conftest import DATA
+
+    return quadfit.read_mesh(DATA / "spot.obj")
+
+
+def test_callback_returning_false_stops_the_flow(spot):
+    V, F = spot
+    seen = []
+
+    def callback(step, positions, observation):
+        seen.append((step, positions.copy(), dict(observation)))
+        return step < 3
+
+    V2, log = quadfit.fair(V, F, flow="willmore", steps=10, dt=1e-6, relative_dt=True,
+                           callback=callback)
+    assert [s for s, _, _ in seen] == [1, 2, 3]
+    np.testing.assert_array_equal(log["step"], [0, 1, 2, 3])
+    np.testing.assert_array_equal(V2, seen[-1][1])
+    assert V2.shape == V.shape and V2.dtype == np.float64 and not np.array_equal(V2, V)
+    for k, (_, _, observation) in enumerate(seen, start=1):
+        assert list(observation) == LOG_KEYS
+        for key, value in observation.items():
+            assert log[key][k] == value, key
+    # The input is not modified.
+    np.testing.assert_array_equal(V, spot[0])
+
+
+def test_callback_returning_none_or_true_runs_every_step(spot):
+    V, F = spot
+    calls = []
+    _, log = quadfit.fair(V, F, steps=4, dt=1e-3, relative_dt=True,
+                          callback=lambda s, v, o: calls.append(s))
+    assert calls == [1, 2, 3, 4] and len(log["step"]) == 5
+    _, log = quadfit.fair(V, F, steps=2, dt=1e-3, relative_dt=True, callback=lambda s, v, o: True)
+    assert len(log["step"]) == 3
+
+
+def test_an_exception_in_the_callback_propagates(spot):
+    V, F = spot
+
+    def callback(step, positions, observation):
+        raise KeyError("from the callback")
+
+    with pytest.raises(KeyError, match="from the callback"):
+        quadfit.fair(V, F, steps=3, dt=1e-3, callback=callback)
+
+
+@pytest.mark.parametrize("flow", ["mcf", "surface-diffusion", "willmore", "helfrich", "total-curvature"])
+def test_energy_steps_never_raise_the_energy(spot, flow):
+    V, F = spot
+    dt = 1e-3 if flow == "mcf" else 1e-6
+    c = -1.0 if flow == "helfrich" else None
+    V2, log = quadfit.fair(V, F, flow=flow, steps=4, dt=dt, relative_dt=True,
+                           spontaneous_curvature=c)
+    assert list(log) == LOG_KEYS
+    assert all(len(v) == 5 for v in log.values())
+    assert log["step"].dtype == np.int64 and log["redistributed"].dtype == np.bool_
+    assert (np.diff(log["energy"]) <= 0).all() and log["energy"][-1] < log["energy"][0]
+    assert (np.diff(log["time"]) > 0).all()
+    assert all(np.isfinite(v).all() for v in log.values())
+    assert np.isfinite(V2).all()
+    if flow == "surface-diffusion":
+        np.testing.assert_allclose(log["volume"], log["volume"][0], rtol=1e-9)
+
+
+def test_relative_dt_scales_with_the_area():
+    V, F = icosphere(3)
+    _, log1 = quadfit.fair(V, F, steps=1, dt=1e-3, relative_dt=True)
+    _, log2 = quadfit.fair(2 * V, F, steps=1, dt=1e-3, relative_dt=True)
+    assert log2["time"][1] == pytest.approx(4 * log1["time"][1], rel=1e-9)
+    _, log3 = quadfit.fair(2 * V, F, steps=1, dt=1e-3)
+    assert log3["time"][1] == pytest.approx(1e-3)
+
+
+def test_preserve_and_fixed_boundary():
+    V, F = icosphere(3)
+    _, log = quadfit.fair(V, F, steps=3, dt=1e-3, preserve="volume")
+    np.testing.assert_allclose(log["volume"], log["volume"][0], rtol=1e-9)
+    Vg, Fg = grid(10)
+    V2, log = quadfit.fair(Vg, Fg, steps=3, dt=1e-3, fix_boundary="c0")
+    assert "volume" not in log  # open mesh: no volume
+    boundary = quadfit.curvature(Vg, Fg).boundary
+    np.testing.assert_array_equal(V2[boundary], Vg[boundary])
+    assert not np.array_equal(V2[~boundary], Vg[~boundary])
+
+
+def test_zero_steps_and_redistribution_off(spot):
+    V, F = spot
+    V2, log = quadfit.fair(V, F, steps=0, dt=1e-3)
+    np.testing.assert_array_equal(V2, V)
+    assert len(log["step"]) == 1
+    _, log = quadfit.fair(V, F, steps=2, dt=1e-3, relative_dt=True, redistribution=False)
+    assert not log["redistributed"].any()
+
+
+def test_a_failing_step_raises_flow_failed_with_the_last_good_state(spot):
+    """A semi-implicit Willmore step at a huge τ diverges or is rejected."""
+    V, F = spot
+    with pytest.raises(quadfit.FlowFailed, match="step 1") as raised:
+        quadfit.fair(V, F, flow="willmore", stepping="semi-implicit", steps=3, dt=10.0,
+                     relative_dt=True, energy_tolerance=0.0)
+    e = raised.value
+    assert isinstance(e, RuntimeError)
+    np.testing.assert_array_equal(e.V, V)
+    np.testing.assert_array_equal(e.log["step"], [0])
