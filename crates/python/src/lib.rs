@@ -4,10 +4,10 @@
 //! functions take and return plain arrays and strings, and are not meant to be called
 //! directly (their signatures are in `python/quadfit/_quadfit.pyi`). Every function
 //!
-//! * checks its array arguments ([`input`]): `ValueError`/`TypeError` naming the argument;
+//! * checks its array arguments (`input.rs`): `ValueError`/`TypeError` naming the argument;
 //! * copies the input once into the library's types, with the GIL held (another Python thread
 //!   could otherwise write the array while it is read), then computes with the GIL released;
-//! * runs the computation under `catch_unwind` ([`guard`]): a Rust panic becomes a
+//! * runs the computation under `catch_unwind` (`guard.rs`): a Rust panic becomes a
 //!   `RuntimeError`, never an abort nor a `pyo3_runtime.PanicException`;
 //! * hands results to numpy without a copy where the library's arrays can be moved
 //!   ([`numpy::PyArray1::from_vec`]).

@@ -6,6 +6,8 @@ from typing import Any, Dict, Optional, Tuple, Union
 import numpy as np
 import numpy.typing as npt
 
+__all__ = ["_panic_for_test", "curvature", "fair", "info", "operator", "read_mesh"]
+
 _F64 = npt.NDArray[np.float64]
 _CsrParts = Tuple[_F64, npt.NDArray[Any], npt.NDArray[Any], Tuple[int, int]]
 
