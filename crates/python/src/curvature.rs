@@ -5,6 +5,7 @@ use pyo3::prelude::*;
 use quadfit_stencil::{
     compute_stencils_with, FitOptions, StencilLayout, StencilStorage, VertexCurvature, VertexStatus,
 };
+use rayon::prelude::*;
 
 use crate::arrays::rows3;
 use crate::guard::detached;
@@ -35,35 +36,54 @@ struct Columns {
     boundary: Vec<bool>,
 }
 
+/// Vertices per parallel work item of [`Columns::of`].
+const BLOCK: usize = 4096;
+
 impl Columns {
-    /// The columns of `values` (non-finite values zeroed as the CLI does) and `boundary`.
+    /// The columns of `values` (non-finite values zeroed as the CLI does) and `boundary`, in
+    /// parallel blocks (the fresh pages of the ten arrays are touched by both cores).
     fn of(values: &[VertexCurvature], boundary: Vec<bool>) -> Self {
         let n = values.len();
         let mut c = Columns {
-            h: Vec::with_capacity(n),
-            k: Vec::with_capacity(n),
-            k1: Vec::with_capacity(n),
-            k2: Vec::with_capacity(n),
-            normals: Vec::with_capacity(n),
-            d1: Vec::with_capacity(n),
-            d2: Vec::with_capacity(n),
-            status: Vec::with_capacity(n),
-            rank_deficient: Vec::with_capacity(n),
+            h: vec![0.0; n],
+            k: vec![0.0; n],
+            k1: vec![0.0; n],
+            k2: vec![0.0; n],
+            normals: vec![[0.0; 3]; n],
+            d1: vec![[0.0; 3]; n],
+            d2: vec![[0.0; 3]; n],
+            status: vec![0; n],
+            rank_deficient: vec![false; n],
             boundary,
         };
-        for v in values {
-            let mut v = *v;
-            v.zero_non_finite();
-            c.h.push(v.mean_curvature);
-            c.k.push(v.gaussian_curvature);
-            c.k1.push(v.principal_curvatures[0]);
-            c.k2.push(v.principal_curvatures[1]);
-            c.normals.push(v.normal);
-            c.d1.push(v.principal_directions[0]);
-            c.d2.push(v.principal_directions[1]);
-            c.status.push(status_code(&v.status));
-            c.rank_deficient.push(v.status.is_rank_deficient());
-        }
+        (
+            values.par_chunks(BLOCK),
+            c.h.par_chunks_mut(BLOCK),
+            c.k.par_chunks_mut(BLOCK),
+            c.k1.par_chunks_mut(BLOCK),
+            c.k2.par_chunks_mut(BLOCK),
+            c.normals.par_chunks_mut(BLOCK),
+            c.d1.par_chunks_mut(BLOCK),
+            c.d2.par_chunks_mut(BLOCK),
+            c.status.par_chunks_mut(BLOCK),
+            c.rank_deficient.par_chunks_mut(BLOCK),
+        )
+            .into_par_iter()
+            .for_each(
+                |(vs, h, k, k1, k2, normals, d1, d2, status, rank_deficient)| {
+                    for (j, v) in vs.iter().enumerate() {
+                        let mut v = *v;
+                        v.zero_non_finite();
+                        h[j] = v.mean_curvature;
+                        k[j] = v.gaussian_curvature;
+                        [k1[j], k2[j]] = v.principal_curvatures;
+                        normals[j] = v.normal;
+                        [d1[j], d2[j]] = v.principal_directions;
+                        status[j] = status_code(&v.status);
+                        rank_deficient[j] = v.status.is_rank_deficient();
+                    }
+                },
+            );
         c
     }
 }

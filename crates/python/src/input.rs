@@ -27,10 +27,12 @@ fn py_shape(shape: &[usize]) -> String {
     }
 }
 
-/// `obj` as a 2-d numpy array with 3 columns, or the error naming `name` and `what` it must be.
+/// `obj` as a 2-d numpy array with 3 columns, or the error naming the argument `name` (whose
+/// row count is called `rows` in the message, `N` or `M`) and `what` dtype it must have.
 fn n_by_3<'py>(
     obj: &Bound<'py, PyAny>,
     name: &str,
+    rows: &str,
     what: &str,
 ) -> PyResult<Bound<'py, PyUntypedArray>> {
     let array = obj.cast::<PyUntypedArray>().map_err(|_| {
@@ -39,45 +41,64 @@ fn n_by_3<'py>(
             .name()
             .map_or_else(|_| "?".to_string(), |n| n.to_string());
         PyTypeError::new_err(format!(
-            "{name} must be a numpy.ndarray of {what} with shape ({}, 3); got {ty}",
-            if name == "V" { "N" } else { "M" }
+            "{name} must be a numpy.ndarray of {what} with shape ({rows}, 3); got {ty}"
         ))
     })?;
     if array.ndim() != 2 || array.shape()[1] != 3 {
         return Err(PyValueError::new_err(format!(
-            "{name} must have shape ({}, 3); got shape {}",
-            if name == "V" { "N" } else { "M" },
+            "{name} must have shape ({rows}, 3); got shape {}",
             py_shape(array.shape())
         )));
     }
     Ok(array.clone())
 }
 
-/// The rows of a 2-d array with 3 columns, converted by `f`, in any memory order (a C-ordered
-/// array is read as one slice; `as_slice` alone would also accept Fortran order, whose slice
-/// is column after column).
-fn rows<T: Element + Copy, U>(a: &PyReadonlyArray2<'_, T>, f: impl Fn(T) -> U) -> Vec<[U; 3]> {
+/// `f(i, row_i)` for every row of a 2-d array with 3 columns, in any memory order, collected;
+/// the first error stops. A C-ordered array is read as one slice (`as_slice` alone would also
+/// accept Fortran order, whose slice is column after column).
+fn try_rows<T: Element + Copy, U>(
+    a: &PyReadonlyArray2<'_, T>,
+    mut f: impl FnMut(usize, [T; 3]) -> PyResult<U>,
+) -> PyResult<Vec<U>> {
+    let mut out = Vec::with_capacity(a.as_array().nrows());
     match a.as_slice().ok().filter(|_| a.is_c_contiguous()) {
-        Some(flat) => flat
-            .chunks_exact(3)
-            .map(|r| [f(r[0]), f(r[1]), f(r[2])])
-            .collect(),
-        None => a
-            .as_array()
-            .rows()
-            .into_iter()
-            .map(|r| [f(r[0]), f(r[1]), f(r[2])])
-            .collect(),
+        Some(flat) => {
+            for (i, r) in flat.chunks_exact(3).enumerate() {
+                out.push(f(i, [r[0], r[1], r[2]])?);
+            }
+        }
+        None => {
+            for (i, r) in a.as_array().rows().into_iter().enumerate() {
+                out.push(f(i, [r[0], r[1], r[2]])?);
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Row `i` of `V` in float64, or the error naming its first non-finite coordinate.
+fn finite_row<T: Copy + Into<f64>>(i: usize, row: [T; 3]) -> PyResult<[f64; 3]> {
+    let p = row.map(Into::into);
+    match p.iter().position(|x| !x.is_finite()) {
+        None => Ok(p),
+        Some(c) => Err(PyValueError::new_err(format!(
+            "V[{i}, {c}] is {}: every coordinate must be finite",
+            if p[c].is_nan() {
+                "nan".to_string()
+            } else {
+                p[c].to_string()
+            }
+        ))),
     }
 }
 
 /// The positions of `V` (float64 or float32), checked finite and at least [`MIN_VERTICES`].
 pub fn positions(v: &Bound<'_, PyAny>) -> PyResult<Vec<[f64; 3]>> {
-    let array = n_by_3(v, "V", "float64 or float32")?;
+    let array = n_by_3(v, "V", "N", "float64 or float32")?;
     let p = if let Ok(a) = array.cast::<PyArray2<f64>>() {
-        rows(&a.readonly(), |x| x)
+        try_rows(&a.readonly(), finite_row)?
     } else if let Ok(a) = array.cast::<PyArray2<f32>>() {
-        rows(&a.readonly(), f64::from)
+        try_rows(&a.readonly(), finite_row)?
     } else {
         return Err(PyTypeError::new_err(format!(
             "V must have dtype float64 or float32 (native byte order); got {}",
@@ -90,51 +111,35 @@ pub fn positions(v: &Bound<'_, PyAny>) -> PyResult<Vec<[f64; 3]>> {
             p.len()
         )));
     }
-    for (i, row) in p.iter().enumerate() {
-        if let Some(c) = row.iter().position(|x| !x.is_finite()) {
-            return Err(PyValueError::new_err(format!(
-                "V[{i}, {c}] is {}: every coordinate must be finite",
-                if row[c].is_nan() {
-                    "nan".to_string()
-                } else {
-                    row[c].to_string()
-                }
-            )));
-        }
-    }
     Ok(p)
 }
 
 /// The faces of `F` (any integer dtype) as indices below `vertex_count`.
 fn faces_of<T>(a: &Bound<'_, PyArray2<T>>, vertex_count: usize) -> PyResult<Vec<[u32; 3]>>
 where
-    T: Element + Copy + Into<i128>,
+    T: Element + Copy + Into<i128> + TryInto<u32>,
 {
-    let raw = rows(&a.readonly(), |x| x.into());
-    let mut faces = Vec::with_capacity(raw.len());
-    for (m, row) in raw.iter().enumerate() {
-        let mut face = [0u32; 3];
-        for (c, &x) in row.iter().enumerate() {
-            if x < 0 {
-                return Err(PyValueError::new_err(format!(
-                    "F[{m}, {c}] = {x} is negative: faces hold vertex indices 0 … N−1"
-                )));
+    let index = |m: usize, c: usize, x: T| -> PyResult<u32> {
+        match x.try_into() {
+            Ok(i) if (i as usize) < vertex_count => Ok(i),
+            _ => {
+                let x: i128 = x.into();
+                Err(PyValueError::new_err(if x < 0 {
+                    format!("F[{m}, {c}] = {x} is negative: faces hold vertex indices 0 … N−1")
+                } else {
+                    format!("F[{m}, {c}] = {x} is out of range: V has {vertex_count} vertices")
+                }))
             }
-            if x >= vertex_count as i128 {
-                return Err(PyValueError::new_err(format!(
-                    "F[{m}, {c}] = {x} is out of range: V has {vertex_count} vertices"
-                )));
-            }
-            face[c] = x as u32;
         }
-        faces.push(face);
-    }
-    Ok(faces)
+    };
+    try_rows(&a.readonly(), |m, [x, y, z]| {
+        Ok([index(m, 0, x)?, index(m, 1, y)?, index(m, 2, z)?])
+    })
 }
 
 /// The faces of `F`, any integer dtype, every index in `0..vertex_count`.
 pub fn faces(f: &Bound<'_, PyAny>, vertex_count: usize) -> PyResult<Vec<[u32; 3]>> {
-    let array = n_by_3(f, "F", "an integer dtype")?;
+    let array = n_by_3(f, "F", "M", "an integer dtype")?;
     macro_rules! try_dtypes {
         ($($t:ty),*) => {
             $(if let Ok(a) = array.cast::<PyArray2<$t>>() {

@@ -120,3 +120,23 @@ def test_a_failing_step_raises_flow_failed_with_the_last_good_state(spot):
     assert isinstance(e, RuntimeError)
     np.testing.assert_array_equal(e.V, V)
     np.testing.assert_array_equal(e.log["step"], [0])
+
+
+def test_ctrl_c_stops_the_flow_between_steps():
+    """SIGINT while the flow runs (no callback) raises KeyboardInterrupt after the current
+    step instead of running all the steps."""
+    import signal
+    import threading
+    import time
+
+    V, F = icosphere(2)
+    main = threading.get_ident()
+    timer = threading.Timer(0.3, lambda: signal.pthread_kill(main, signal.SIGINT))
+    start = time.perf_counter()
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            quadfit.fair(V, F, steps=1_000_000, dt=1e-6)
+    finally:
+        timer.cancel()
+    assert time.perf_counter() - start < 30
