@@ -124,19 +124,23 @@ def test_a_failing_step_raises_flow_failed_with_the_last_good_state(spot):
 
 def test_ctrl_c_stops_the_flow_between_steps():
     """SIGINT while the flow runs (no callback) raises KeyboardInterrupt after the current
-    step instead of running all the steps."""
+    step instead of running all the steps. Python's own SIGINT handler is installed for the
+    test: a process started in the background by a non-interactive shell (as CI may be)
+    inherits SIGINT ignored."""
     import signal
     import threading
     import time
 
     V, F = icosphere(2)
     main = threading.get_ident()
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(0.3, lambda: signal.pthread_kill(main, signal.SIGINT))
     start = time.perf_counter()
     timer.start()
     try:
         with pytest.raises(KeyboardInterrupt):
-            quadfit.fair(V, F, steps=1_000_000, dt=1e-6)
+            quadfit.fair(V, F, steps=20_000, dt=1e-6)
     finally:
         timer.cancel()
-    assert time.perf_counter() - start < 30
+        signal.signal(signal.SIGINT, previous)
+    assert time.perf_counter() - start < 10

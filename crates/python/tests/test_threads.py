@@ -35,22 +35,31 @@ def test_two_threads_compute_curvature_at_once():
 
 
 def test_the_gil_is_released_during_the_computation():
-    """While one thread computes, another runs Python code: with the GIL held for the whole
-    call it could not run at all."""
-    V, F = icosphere(6)  # 41k vertices, tens of milliseconds
-    started, done = threading.Event(), threading.Event()
-    ticks = 0
+    """While one thread is inside one call, another runs Python code: ticks of the main
+    thread fall in the middle half of the call (with the GIL held for the call, none could,
+    whatever the switch interval)."""
+    import time
+
+    V, F = icosphere(6)  # 41k vertices: tens of milliseconds, many switch intervals
+    quadfit.laplace_beltrami(V, F)  # warm up the thread pool
+    window = []
+    done = threading.Event()
 
     def compute():
-        started.set()
-        for _ in range(5):
-            quadfit.laplace_beltrami(V, F)
+        t0 = time.perf_counter()
+        quadfit.laplace_beltrami(V, F)
+        t1 = time.perf_counter()
+        window.extend([t0, t1])
         done.set()
 
+    ticks = []
     t = threading.Thread(target=compute)
     t.start()
-    started.wait()
     while not done.is_set():
-        ticks += 1
+        ticks.append(time.perf_counter())
     t.join()
-    assert ticks > 1000
+    t0, t1 = window
+    assert t1 - t0 > 0.02, "the call is too short to tell"
+    lo, hi = t0 + 0.25 * (t1 - t0), t0 + 0.75 * (t1 - t0)
+    inside = sum(lo <= x <= hi for x in ticks)
+    assert inside > 100, f"{inside} ticks in the middle of a {t1 - t0:.3f} s call"
