@@ -54,7 +54,7 @@ use crate::product::SquarePattern;
 use crate::state::FlowState;
 use crate::surface::{
     area_gradient, area_weighted_normals, area_weighted_normals_at, face_normals,
-    min_angle_degrees, smallest_angle_cosine, volume_gradient,
+    face_smallest_angle_cosine, min_angle_degrees, volume_gradient,
 };
 use crate::tangential::{smooth_tangentially, Redistribution, SmoothingFrame, VertexFaces};
 use quadfit_assembly::cotan::cotangent_laplacian;
@@ -107,7 +107,7 @@ fn violating_faces(mesh: &TriMesh, reference: &[Vec3], floor: f64) -> Vec<usize>
     (0..mesh.face_count())
         .filter(|&f| {
             Vec3::from(mesh.face_area_vector(f)).dot(reference[f]) <= 0.0
-                || smallest_angle_cosine(mesh.face_positions(f).map(Vec3::from)) > floor_cosine
+                || face_smallest_angle_cosine(mesh, f) > floor_cosine
         })
         .collect()
 }

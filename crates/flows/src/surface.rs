@@ -100,6 +100,11 @@ pub(crate) fn smallest_angle_cosine(p: [Vec3; 3]) -> f64 {
     }
 }
 
+/// [`smallest_angle_cosine`] of face `f`.
+pub(crate) fn face_smallest_angle_cosine(mesh: &TriMesh, f: usize) -> f64 {
+    smallest_angle_cosine(mesh.face_positions(f).map(Vec3::from))
+}
+
 /// The angle (degrees) whose cosine is `c ∈ [−1, 1]`.
 fn degrees_from_cosine(c: f64) -> f64 {
     c.clamp(-1.0, 1.0).acos().to_degrees()
@@ -107,9 +112,7 @@ fn degrees_from_cosine(c: f64) -> f64 {
 
 /// The smallest interior angle of face `f`, in degrees (`0` for a degenerate face).
 pub fn face_min_angle_degrees(mesh: &TriMesh, f: usize) -> f64 {
-    degrees_from_cosine(smallest_angle_cosine(
-        mesh.face_positions(f).map(Vec3::from),
-    ))
+    degrees_from_cosine(face_smallest_angle_cosine(mesh, f))
 }
 
 /// The smallest interior angle of any face, in degrees (`0` for a degenerate face or a mesh
@@ -119,7 +122,7 @@ pub fn min_angle_degrees(mesh: &TriMesh) -> f64 {
         return 0.0;
     }
     let largest = (0..mesh.face_count())
-        .map(|f| smallest_angle_cosine(mesh.face_positions(f).map(Vec3::from)))
+        .map(|f| face_smallest_angle_cosine(mesh, f))
         .fold(-1.0, f64::max);
     degrees_from_cosine(largest)
 }

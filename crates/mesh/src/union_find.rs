@@ -4,7 +4,7 @@
 /// Disjoint sets of the integers `0..n`. When two sets merge, the smaller root becomes the root
 /// of both, so roots (and anything ordered by them) do not depend on the order of unions.
 /// Crate-private: the repairs that need it (`manifold.rs`) live in this crate.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct UnionFind {
     parent: Vec<u32>,
 }

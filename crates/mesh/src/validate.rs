@@ -317,7 +317,7 @@ fn non_manifold_vertices(mesh: &TriMesh, out: &mut Vec<Problem>) {
 #[derive(Default)]
 struct LinkScratch {
     nodes: Vec<u32>,
-    sets: Option<UnionFind>,
+    sets: UnionFind,
 }
 
 impl LinkScratch {
@@ -328,7 +328,7 @@ impl LinkScratch {
         nodes.extend(edges.iter().flat_map(|&(a, b)| [a, b]));
         nodes.sort_unstable();
         nodes.dedup();
-        let sets = self.sets.get_or_insert_with(|| UnionFind::new(0));
+        let sets = &mut self.sets;
         sets.reset(nodes.len());
         let idx = |x: u32| nodes.binary_search(&x).unwrap_or(0) as u32;
         let merges = edges
