@@ -30,7 +30,8 @@ use crate::output::{refuse_input_overwrite, write_atomically, SchemeArg};
 pub enum FlowArg {
     /// Mean curvature flow `x_t = Δx` (decreases the area).
     Mcf,
-    /// Surface diffusion `x_t = −(ΔH) n` (decreases the area, keeps the volume).
+    /// Surface diffusion `x_t = −(ΔH) n` (decreases the area, keeps the volume of every closed
+    /// component and of every open one whose boundary is fixed).
     SurfaceDiffusion,
     /// Willmore flow `x_t = −[ΔH + 2H(H² − K)] n` (decreases ∫H² dA).
     Willmore,

@@ -28,6 +28,7 @@ mod error;
 mod flow;
 mod fourth_order;
 pub mod gram;
+mod kept_volume;
 mod mcf;
 pub mod minimizing;
 pub mod model_solver;

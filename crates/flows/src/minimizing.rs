@@ -39,14 +39,16 @@
 //! fitted curvatures (`quadfit_stencil::MeshStencils::curvature_jacobian`), `L` the cotangent
 //! Laplacian (only as a positive semi-definite model and metric: the energy and its gradient are
 //! exact). For surface diffusion the step solves `(A/τ + ½ L A⁻¹ L) s* = ½ L A⁻¹ g`, projected in
-//! the `diag(A)` metric onto the exact linearised volume constraint `Σ_j (∂V/∂s_j) s_j = 0`; on
-//! closed meshes without fixed vertices every candidate is then moved by `c ∇V` to the initial
-//! volume (two Newton steps on `c`) before its area is compared.
+//! the `diag(A)` metric onto the exact linearised volume constraints `Σ_{j ∈ c} (∂V_c/∂s_j) s_j = 0`
+//! of every component `c` that is closed or has its whole boundary fixed
+//! ([`crate::kept_volume`]); every candidate's free vertices are then moved by `c ∇V_c` to the
+//! component's initial volume (two Newton steps per component) before its area is compared.
 
 use crate::boundary::{fixed_vertices, FixBoundary};
 use crate::energy::{psd_part, Energy};
 use crate::error::{FlowError, StepReport};
 use crate::gram::GramPattern;
+use crate::kept_volume::KeptVolumes;
 use crate::mcf::diagonal_positions;
 use crate::model_solver::ModelSolver;
 use crate::observe::barycentric_areas;
@@ -190,7 +192,8 @@ pub struct EnergyFlow {
     /// PCG starts from it (docs/design.md 4.7).
     last_solution: Option<Vec<f64>>,
     redistribution: Option<Redistribution>,
-    volume: Option<f64>,
+    /// The component volumes surface diffusion keeps (`None` otherwise or where none is kept).
+    volumes: Option<KeptVolumes>,
     energy: f64,
     last: LineSearch,
     vertex_faces: VertexFaces,
@@ -230,11 +233,9 @@ impl EnergyFlow {
         if !matches!(objective, Objective::Curvature(_)) {
             state.replan = Some(*fit);
         }
-        let closed = state.conn.boundary_loops().is_empty();
-        let volume = (matches!(objective, Objective::AreaAtFixedVolume)
-            && closed
-            && !state.fixed.iter().any(|&f| f))
-        .then(|| state.mesh.signed_volume());
+        let volumes = matches!(objective, Objective::AreaAtFixedVolume)
+            .then(|| KeptVolumes::new(&state.mesh, &state.conn, &state.fixed))
+            .flatten();
         let gram = matches!(objective, Objective::Curvature(_))
             .then(|| GramPattern::new(state.ops().laplace()));
         let cotan = (!matches!(objective, Objective::Curvature(_)))
@@ -277,7 +278,7 @@ impl EnergyFlow {
             iterations: 0,
             last_solution: None,
             redistribution: Some(Redistribution::default()),
-            volume,
+            volumes,
             energy,
             last: LineSearch::default(),
         })
@@ -431,9 +432,11 @@ impl EnergyFlow {
         };
         let a = model.volume_gradient.as_deref().map(held_zero);
         // The gradient along the constraint aᵀs = 0 (all of g without one).
-        let g = match &a {
-            Some(a) => project_out(&held_zero(&model.gradient), a, areas),
-            None => held_zero(&model.gradient),
+        let g = match (&a, &self.volumes) {
+            (Some(a), Some(kept)) => {
+                kept.project_out_gradient(&held_zero(&model.gradient), a, areas)
+            }
+            _ => held_zero(&model.gradient),
         };
         let (hessian, sign) = match model.hessian {
             Hessian::Gram => (self.gram.as_ref().expect("curvature objective").view(), 1.0),
@@ -491,8 +494,8 @@ impl EnergyFlow {
                 *sj = 0.0;
             }
         }
-        if let Some(a) = &a {
-            s = project_out_scaled(&s, a, areas);
+        if let (Some(a), Some(kept)) = (&a, &self.volumes) {
+            s = kept.project_out_step(&s, a, areas);
         }
         let mut slope: f64 = g.iter().zip(&s).map(|(a, b)| a * b).sum();
         if slope.is_nan() || slope >= 0.0 {
@@ -642,7 +645,10 @@ impl EnergyFlow {
                     gradient: project(&area_gradient(mesh), d),
                     hessian: Hessian::Square,
                     h_minus_one: true,
-                    volume_gradient: self.volume.map(|_| project(&volume_gradient(mesh), d)),
+                    volume_gradient: self
+                        .volumes
+                        .as_ref()
+                        .map(|k| k.restrict(&project(&volume_gradient(mesh), d))),
                 }
             }
         }
@@ -657,8 +663,9 @@ impl EnergyFlow {
         mut positions: Vec<[f64; 3]>,
         reference: &[Vec3],
     ) -> Result<(TriMesh, f64), Vec<usize>> {
-        if let Some(v0) = self.volume {
-            restore_volume(&mut positions, self.state.mesh.faces(), v0).ok_or_else(Vec::new)?;
+        if let Some(kept) = &self.volumes {
+            kept.restore(&mut positions, self.state.mesh.faces())
+                .ok_or_else(Vec::new)?;
         }
         let mut mesh = self.state.mesh.clone();
         mesh.set_positions(positions).map_err(|_| Vec::new())?;
@@ -748,37 +755,6 @@ fn angle_defects(mesh: &TriMesh) -> Vec<f64> {
     d
 }
 
-/// `xᵀA⁻¹y` with `A = diag(areas)`.
-fn inverse_area_dot(x: &[f64], y: &[f64], areas: &[f64]) -> f64 {
-    (0..x.len())
-        .map(|k| x[k] * y[k] * (1.0 / areas[k].max(f64::MIN_POSITIVE)))
-        .sum()
-}
-
-/// `g − (gᵀA⁻¹a / aᵀA⁻¹a) a`: the part of a gradient along the constraint `aᵀs = 0` (its
-/// steepest descent `−A⁻¹(·)` then satisfies the constraint).
-fn project_out(g: &[f64], a: &[f64], areas: &[f64]) -> Vec<f64> {
-    let (ga, aa) = (inverse_area_dot(g, a, areas), inverse_area_dot(a, a, areas));
-    if aa > 0.0 {
-        g.iter().zip(a).map(|(x, y)| x - ga / aa * y).collect()
-    } else {
-        g.to_vec()
-    }
-}
-
-/// `s − (aᵀs / aᵀA⁻¹a) A⁻¹a`: the diag(A)-orthogonal projection of a step onto `aᵀs = 0`.
-fn project_out_scaled(s: &[f64], a: &[f64], areas: &[f64]) -> Vec<f64> {
-    let sa: f64 = s.iter().zip(a).map(|(x, y)| x * y).sum();
-    let aa = inverse_area_dot(a, a, areas);
-    if aa > 0.0 {
-        (0..s.len())
-            .map(|k| s[k] - sa / aa * a[k] * (1.0 / areas[k].max(f64::MIN_POSITIVE)))
-            .collect()
-    } else {
-        s.to_vec()
-    }
-}
-
 /// `x_j + α s_j d_j`.
 fn displaced(base: &[[f64; 3]], s: &[f64], d: &[[f64; 3]], alpha: f64) -> Vec<[f64; 3]> {
     base.iter()
@@ -851,27 +827,6 @@ fn add_metric(m: CsrView, sign: f64, areas: &[f64], tau: f64, fixed: &[bool], ou
     }
 }
 
-/// Moves every vertex by a uniform offset `c` along the volume gradient direction so that the
-/// signed volume is `v0` again (two Newton steps); `None` if that is impossible.
-fn restore_volume(positions: &mut [[f64; 3]], faces: &[[u32; 3]], v0: f64) -> Option<()> {
-    for _ in 0..2 {
-        let mesh = TriMesh::new(positions.to_vec(), faces.to_vec()).ok()?;
-        let gv = volume_gradient(&mesh);
-        let norm2: f64 = gv.iter().map(|g| g.dot(*g)).sum();
-        if norm2.is_nan() || norm2 <= 0.0 {
-            return None;
-        }
-        // V(x + c ∇V) ≈ V + c |∇V|².
-        let c = (v0 - mesh.signed_volume()) / norm2;
-        for (p, g) in positions.iter_mut().zip(&gv) {
-            for (x, gk) in p.iter_mut().zip(g.0) {
-                *x += c * gk;
-            }
-        }
-    }
-    Some(())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -916,7 +871,7 @@ mod tests {
         let eps = 1e-6;
         let reference = face_normals(&flow.state.mesh);
         let mut at = |t: f64| {
-            flow.volume = None;
+            flow.volumes = None;
             flow.evaluate(displaced(&base, &s, &d, t), &reference)
                 .map(|r| r.1)
                 .unwrap()

@@ -164,6 +164,107 @@ fn surface_diffusion_keeps_the_volume_and_lowers_the_area() {
     );
 }
 
+/// The part of `mesh` with `z > z0` (faces whose corners all lie above), vertices kept.
+fn cap(mesh: &TriMesh, z0: f64) -> TriMesh {
+    let p = mesh.positions();
+    let faces = mesh
+        .faces()
+        .iter()
+        .copied()
+        .filter(|f| f.iter().all(|&v| p[v as usize][2] > z0))
+        .collect();
+    TriMesh::new(p.to_vec(), faces).unwrap()
+}
+
+/// `Σ_f x_a · (x_b × x_c) / 6` over the faces `keep` selects, with the origin at `o`.
+fn cone_volume(mesh: &TriMesh, o: [f64; 3], keep: impl Fn(&[u32; 3]) -> bool) -> f64 {
+    let p = |v: u32| {
+        let x = mesh.positions()[v as usize];
+        [x[0] - o[0], x[1] - o[1], x[2] - o[2]]
+    };
+    mesh.faces()
+        .iter()
+        .filter(|f| keep(f))
+        .map(|f| {
+            let [a, b, c] = f.map(p);
+            let bc = [
+                b[1] * c[2] - b[2] * c[1],
+                b[2] * c[0] - b[0] * c[2],
+                b[0] * c[1] - b[1] * c[0],
+            ];
+            (a[0] * bc[0] + a[1] * bc[1] + a[2] * bc[2]) / 6.0
+        })
+        .sum()
+}
+
+#[test]
+fn surface_diffusion_keeps_the_volume_an_open_mesh_sweeps_against_its_held_boundary() {
+    // A bumpy cap (boundary at z = 0.3) held at its boundary: no material crosses it, so the
+    // volume between the surface and any fixed point is kept, whatever the point.
+    let mesh = cap(&bumpy(&icosphere(3, 1.0), 0.15), 0.3);
+    let origins = [[0.0; 3], [2.0, -1.0, 0.5]];
+    let all = |_: &[u32; 3]| true;
+    let before = origins.map(|o| cone_volume(&mesh, o, all));
+    let options = |kind| {
+        let mut o = FlowOptions::new(kind, 2e-3);
+        o.fix_boundary = quadfit_flows::FixBoundary::C0;
+        o
+    };
+    let mut sd = Flow::new(mesh.clone(), options(FlowKind::SurfaceDiffusion)).unwrap();
+    let areas = run(&mut sd, 10);
+    assert!(areas[10] < areas[0], "area {} -> {}", areas[0], areas[10]);
+    for (o, v0) in origins.iter().zip(before) {
+        let v = cone_volume(sd.mesh(), *o, all);
+        assert!(
+            (v - v0).abs() <= 1e-9 * v0.abs(),
+            "origin {o:?}: {v0} -> {v}"
+        );
+    }
+    // Mean curvature flow, the same area without the constraint, does change it: the check
+    // above is not vacuous.
+    let mut mcf = Flow::new(mesh, options(FlowKind::MeanCurvature)).unwrap();
+    run(&mut mcf, 10);
+    let v = cone_volume(mcf.mesh(), [0.0; 3], all);
+    assert!(
+        (v - before[0]).abs() > 1e-3 * before[0].abs(),
+        "{} -> {v}",
+        before[0]
+    );
+}
+
+#[test]
+fn surface_diffusion_keeps_every_component_s_own_volume() {
+    // A small and a large ellipsoid in one mesh: each keeps its own volume (no material moves
+    // from one to the other), not just their total.
+    let small = ellipsoid_mesh(2, 0.5, 0.4, 0.3);
+    let large = ellipsoid_mesh(2, 1.0, 0.8, 0.6);
+    let n = small.vertex_count() as u32;
+    let mut positions: Vec<[f64; 3]> = small
+        .positions()
+        .iter()
+        .map(|p| [p[0] + 3.0, p[1], p[2]])
+        .collect();
+    positions.extend_from_slice(large.positions());
+    let mut faces = small.faces().to_vec();
+    faces.extend(large.faces().iter().map(|f| f.map(|v| v + n)));
+    let mesh = TriMesh::new(positions, faces).unwrap();
+    let first = |f: &[u32; 3]| f[0] < n;
+    let second = |f: &[u32; 3]| f[0] >= n;
+    let v0 = [
+        cone_volume(&mesh, [0.0; 3], first),
+        cone_volume(&mesh, [0.0; 3], second),
+    ];
+    let mut flow = Flow::new(mesh, FlowOptions::new(FlowKind::SurfaceDiffusion, 1e-2)).unwrap();
+    run(&mut flow, 10);
+    let v = [
+        cone_volume(flow.mesh(), [0.0; 3], first),
+        cone_volume(flow.mesh(), [0.0; 3], second),
+    ];
+    for (v, v0) in v.iter().zip(v0) {
+        assert!((v - v0).abs() <= 1e-9 * v0, "{v0} -> {v}");
+    }
+}
+
 #[test]
 fn mean_curvature_energy_steps_follow_the_sphere_radius_law() {
     let r0: f64 = 1.0;

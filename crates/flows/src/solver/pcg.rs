@@ -91,32 +91,38 @@ pub fn pcg_from(
         ));
     }
     let (mut s, mut r) = start(a, b, initial);
+    let relative_residual = |r: &[f64]| dot(r, r).sqrt() / b_norm;
+    let converged = |iterations: usize, residual: f64| PcgStats {
+        iterations,
+        residual,
+        converged: true,
+    };
+    let residual = relative_residual(&r);
+    if residual <= tolerance {
+        return Ok((s, converged(0, residual)));
+    }
     let mut z = vec![0.0; n];
     precondition(&r, &mut z);
     let mut p = z.clone();
     let mut rz = dot(&r, &z);
     for k in 0..max_iterations {
-        let residual = dot(&r, &r).sqrt() / b_norm;
-        let stats = PcgStats {
-            iterations: k,
-            residual,
-            converged: true,
-        };
-        if residual <= tolerance {
-            return Ok((s, stats));
-        }
         let ap = a.mul_vec(&p);
         let pap = dot(&p, &ap);
         if !(pap > 0.0 && rz > 0.0) {
             return Err(SolveError::NotConverged {
                 iterations: k,
-                residual,
+                residual: relative_residual(&r),
             });
         }
         let alpha = rz / pap;
         for i in 0..n {
             s[i] += alpha * p[i];
             r[i] -= alpha * ap[i];
+        }
+        // Checked before preconditioning: a converged iterate needs no further `z`.
+        let residual = relative_residual(&r);
+        if residual <= tolerance {
+            return Ok((s, converged(k + 1, residual)));
         }
         precondition(&r, &mut z);
         let rz_next = dot(&r, &z);
