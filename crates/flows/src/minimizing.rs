@@ -56,13 +56,15 @@ use crate::product::SquarePattern;
 use crate::state::FlowState;
 use crate::surface::{
     area_gradient, area_vector_and_smallest_angle_cosine, area_weighted_normals,
-    area_weighted_normals_at, face_normals, min_angle_degrees, volume_gradient,
+    area_weighted_normals_at, degrees_from_cosine, face_normals, min_angle_degrees,
+    volume_gradient,
 };
 use crate::tangential::{smooth_tangentially, Redistribution, SmoothingFrame, VertexFaces};
 use quadfit_assembly::cotan::CotanLaplacian;
 use quadfit_assembly::{CsrView, Operators};
 use quadfit_mesh::{TriMesh, Vec3};
 use quadfit_stencil::FitOptions;
+use rayon::prelude::*;
 use std::sync::Arc;
 
 /// What an energy flow decreases, and in which metric (module docs).
@@ -102,9 +104,21 @@ struct Model {
     volume_gradient: Option<Vec<f64>>,
 }
 
-/// What a line search found: the candidate, or the faces that blocked any of its trials.
+/// A candidate that passed the constraints, with what its evaluation found.
+struct Evaluated {
+    mesh: TriMesh,
+    /// `E_h` of `mesh`.
+    energy: f64,
+    /// Its smallest face angle (degrees).
+    min_angle: f64,
+    /// Surface diffusion: its angle defects.
+    defects: Option<Vec<f64>>,
+}
+
+/// What a line search found: the candidate and its step length, or the faces that blocked any
+/// of its trials.
 struct Search {
-    outcome: Result<(TriMesh, f64, f64), Vec<usize>>,
+    outcome: Result<(Evaluated, f64), Vec<usize>>,
     evaluations: usize,
     redistributed: bool,
 }
@@ -114,24 +128,61 @@ const ACTIVE_SET_ROUNDS: usize = 8;
 /// Halvings per line search before a round gives up (the last round uses `MAX_HALVINGS`).
 const ROUND_HALVINGS: usize = 12;
 
+/// What [`scan_faces`] finds on a candidate.
+struct FaceScan {
+    /// Faces inverted with respect to the reference or with an angle below the floor.
+    violating: Vec<usize>,
+    /// `Σ_f |f|`, bit for bit [`TriMesh::area`].
+    area: f64,
+    /// The smallest face angle (degrees), bit for bit [`min_angle_degrees`].
+    min_angle: f64,
+}
+
+/// Faces per rayon task of [`scan_faces`].
+const SCAN_CHUNK: usize = 8192;
+
 /// One pass over the faces of a candidate `mesh`: the faces inverted with respect to
 /// `reference` or with an angle below `floor` degrees (compared through cosines: an angle below
-/// the floor has a cosine above the floor's), and the area `Σ_f |f|` (bit for bit
-/// [`TriMesh::area`]).
-fn scan_faces(mesh: &TriMesh, reference: &[Vec3], floor: f64) -> (Vec<usize>, f64) {
+/// the floor has a cosine above the floor's), the area and the smallest angle. The faces are
+/// evaluated in parallel chunks; the area is summed in face order afterwards, so the result does
+/// not depend on the thread count.
+fn scan_faces(mesh: &TriMesh, reference: &[Vec3], floor: f64) -> FaceScan {
     let floor_cosine = floor.to_radians().cos();
-    let mut violating = Vec::new();
+    let mut halves = vec![0.0; reference.len()];
+    let chunks: Vec<(Vec<usize>, f64)> = halves
+        .par_chunks_mut(SCAN_CHUNK)
+        .enumerate()
+        .map(|(c, out)| {
+            let mut violating = Vec::new();
+            let mut largest_cosine = -1.0f64;
+            for (k, slot) in out.iter_mut().enumerate() {
+                let f = c * SCAN_CHUNK + k;
+                let corners = mesh.face_positions(f).map(Vec3::from);
+                let (double, cosine) = area_vector_and_smallest_angle_cosine(corners);
+                let half = double * 0.5;
+                if half.dot(reference[f]) <= 0.0 || cosine > floor_cosine {
+                    violating.push(f);
+                }
+                largest_cosine = largest_cosine.max(cosine);
+                *slot = half.norm();
+            }
+            (violating, largest_cosine)
+        })
+        .collect();
     let mut area = 0.0;
-    for (f, &r) in reference.iter().enumerate() {
-        let corners = mesh.face_positions(f).map(Vec3::from);
-        let (double, cosine) = area_vector_and_smallest_angle_cosine(corners);
-        let half = double * 0.5;
-        if half.dot(r) <= 0.0 || cosine > floor_cosine {
-            violating.push(f);
-        }
-        area += half.norm();
+    for h in &halves {
+        area += h;
     }
-    (violating, area)
+    let largest_cosine = chunks.iter().map(|c| c.1).fold(-1.0, f64::max);
+    FaceScan {
+        violating: chunks.into_iter().flat_map(|c| c.0).collect(),
+        area,
+        min_angle: if reference.is_empty() {
+            0.0
+        } else {
+            degrees_from_cosine(largest_cosine)
+        },
+    }
 }
 
 /// A failed line search whose predicted decrease `|gᵀs*|` is below this fraction of `E_h`
@@ -350,7 +401,7 @@ impl EnergyFlow {
             if slope.is_nan() || slope.abs() <= 1e-15 * before.abs().max(f64::MIN_POSITIVE) {
                 // Stationary; after holding vertices that only means no admissible descent.
                 if round == 0 {
-                    accepted = Some((self.state.mesh.clone(), before, 0.0));
+                    accepted = Some(None);
                 }
                 break;
             }
@@ -365,7 +416,7 @@ impl EnergyFlow {
             redistributed = search.redistributed;
             match search.outcome {
                 Ok(found) => {
-                    accepted = Some(found);
+                    accepted = Some(Some(found));
                     break;
                 }
                 // A constraint (orientation, angle floor) blocks these vertices: hold them for
@@ -381,13 +432,14 @@ impl EnergyFlow {
                 // is at the rounding level of E_h the state is stationary.
                 Err(violating) => {
                     if violating.is_empty() && slope.abs() <= STATIONARY * before.abs() {
-                        accepted = Some((self.state.mesh.clone(), before, 0.0));
+                        accepted = Some(None);
                     }
                     break;
                 }
             }
         }
-        let (mesh, energy, alpha) = accepted.ok_or_else(|| FlowError::Stalled {
+        // `Some(None)`: stationary, the state stays.
+        let accepted = accepted.ok_or_else(|| FlowError::Stalled {
             step,
             reason: format!(
                 "no step length down to 2^-{MAX_HALVINGS} lowers the energy ({before:e}) without \
@@ -400,7 +452,15 @@ impl EnergyFlow {
                 self.angle_floor.min(self.min_angle)
             ),
         })?;
-        self.accept(mesh, energy, step);
+        let (energy, alpha) = match accepted {
+            Some((candidate, alpha)) => {
+                let energy = candidate.energy;
+                self.accept(candidate);
+                (energy, alpha)
+            }
+            None => (before, 0.0),
+        };
+        self.advance_clock(step);
         self.last = LineSearch {
             alpha,
             energy_before: before,
@@ -542,9 +602,9 @@ impl EnergyFlow {
             {
                 evaluations += 1;
                 match self.evaluate(candidate, reference) {
-                    Ok((m, e)) if e <= before + ARMIJO * alpha * slope => {
+                    Ok(c) if c.energy <= before + ARMIJO * alpha * slope => {
                         return Search {
-                            outcome: Ok((m, e, alpha)),
+                            outcome: Ok((c, alpha)),
                             evaluations,
                             redistributed,
                         }
@@ -662,7 +722,7 @@ impl EnergyFlow {
         &mut self,
         mut positions: Vec<[f64; 3]>,
         reference: &[Vec3],
-    ) -> Result<(TriMesh, f64), Vec<usize>> {
+    ) -> Result<Evaluated, Vec<usize>> {
         if let Some(kept) = &self.volumes {
             kept.restore(&mut positions, self.state.mesh.faces())
                 .ok_or_else(Vec::new)?;
@@ -670,13 +730,18 @@ impl EnergyFlow {
         let mut mesh = self.state.mesh.clone();
         mesh.set_positions(positions).map_err(|_| Vec::new())?;
         let floor = self.angle_floor.min(self.min_angle);
-        let (mut violating, area) = scan_faces(&mesh, reference, floor);
+        let FaceScan {
+            mut violating,
+            area,
+            min_angle,
+        } = scan_faces(&mesh, reference, floor);
+        let mut defects = None;
         if let (Some(caps), Some(current)) = (&self.defect_caps, &self.current_defects) {
-            let now = angle_defects(&mesh);
+            let now = defects.insert(angle_defects(&mesh));
             for (i, cap) in caps.iter().enumerate() {
                 let d = now[i].abs();
                 if d > *cap && d > current[i].abs() + DEFECT_TOLERANCE && !self.state.fixed[i] {
-                    violating.extend_from_slice(self.vertex_faces.faces(i));
+                    violating.extend(self.vertex_faces.faces(i).iter().map(|&f| f as usize));
                 }
             }
             violating.sort_unstable();
@@ -696,17 +761,28 @@ impl EnergyFlow {
             _ => area,
         };
         if energy.is_finite() {
-            Ok((mesh, energy))
+            Ok(Evaluated {
+                mesh,
+                energy,
+                min_angle,
+                defects,
+            })
         } else {
             Err(Vec::new())
         }
     }
 
-    /// Makes `mesh` (the last candidate evaluated) the current state.
-    fn accept(&mut self, mesh: TriMesh, energy: f64, step: usize) {
-        self.min_angle = min_angle_degrees(&mesh);
+    /// Makes `candidate`, the last one evaluated, the current state.
+    fn accept(&mut self, candidate: Evaluated) {
+        let Evaluated {
+            mesh,
+            energy,
+            min_angle,
+            defects,
+        } = candidate;
+        self.min_angle = min_angle;
         if self.current_defects.is_some() {
-            self.current_defects = Some(angle_defects(&mesh));
+            self.current_defects = defects;
         }
         self.state.mesh = mesh;
         if matches!(self.objective, Objective::Curvature(_)) {
@@ -717,6 +793,10 @@ impl EnergyFlow {
             self.state.update_operators();
         }
         self.energy = energy;
+    }
+
+    /// Counts step `step` as taken (the state is the accepted candidate, or unchanged).
+    fn advance_clock(&mut self, step: usize) {
         self.state.time += self.state.tau;
         self.state.step = step;
         self.state.last_residual = 0.0;
@@ -873,7 +953,7 @@ mod tests {
         let mut at = |t: f64| {
             flow.volumes = None;
             flow.evaluate(displaced(&base, &s, &d, t), &reference)
-                .map(|r| r.1)
+                .map(|r| r.energy)
                 .unwrap()
         };
         let fd = (at(eps) - at(-eps)) / (2.0 * eps);

@@ -122,7 +122,7 @@ pub(crate) fn face_smallest_angle_cosine(mesh: &TriMesh, f: usize) -> f64 {
 }
 
 /// The angle (degrees) whose cosine is `c ∈ [−1, 1]`.
-fn degrees_from_cosine(c: f64) -> f64 {
+pub(crate) fn degrees_from_cosine(c: f64) -> f64 {
     c.clamp(-1.0, 1.0).acos().to_degrees()
 }
 

@@ -94,27 +94,28 @@ pub(crate) fn smooth_tangentially(
         };
         let old = positions[i];
         let around = vertex_faces.faces(i);
-        let before = around.iter().map(|&f| state[f].cosine).fold(-1.0, f64::max);
+        let before = around
+            .iter()
+            .map(|&f| state[f as usize].cosine)
+            .fold(-1.0, f64::max);
         positions[i] = target;
         let mut after = -1.0f64;
         trial.clear();
         let keeps_orientation = around.iter().all(|&f| {
+            let f = f as usize;
             let (area, now) = FaceState::with_area(corners(positions, f));
             after = after.max(now.cosine);
             trial.push(now);
             // Tangential: the face keeps its orientation and does not turn by more than
-            // MAX_TURN (a larger turn folds the surface rather than sliding along it).
-            area.dot(reference[f]) > 0.0
-                && match (now.normal, state[f].normal) {
-                    (Some(now), Some(was)) => now.dot(was) >= MAX_TURN_COSINE,
-                    _ => false,
-                }
+            // MAX_TURN (a larger turn folds the surface rather than sliding along it; false
+            // where either normal is undefined, NaN).
+            area.dot(reference[f]) > 0.0 && now.normal.dot(state[f].normal) >= MAX_TURN_COSINE
         });
         // A smaller largest cosine is a larger smallest angle.
         if keeps_orientation && after <= before {
             moved += 1;
             for (&f, &t) in around.iter().zip(&trial) {
-                state[f] = t;
+                state[f as usize] = t;
             }
         } else {
             positions[i] = old;
@@ -151,11 +152,12 @@ fn tangential_target(
     }))
 }
 
-/// What the sweep compares of a face: its unit normal (`None` if degenerate) and the cosine of
-/// its smallest angle ([`crate::surface::smallest_angle_cosine`]).
+/// What the sweep compares of a face: its unit normal (NaN if degenerate, so that every
+/// comparison with it fails) and the cosine of its smallest angle
+/// ([`crate::surface::smallest_angle_cosine`]). 32 bytes: the sweep's main memory stream.
 #[derive(Debug, Clone, Copy)]
 struct FaceState {
-    normal: Option<Vec3>,
+    normal: Vec3,
     cosine: f64,
 }
 
@@ -168,7 +170,7 @@ impl FaceState {
     /// The area vector `(p₁ − p₀) × (p₂ − p₀)` of `p` beside its state.
     fn with_area(p: [Vec3; 3]) -> (Vec3, Self) {
         let (area, cosine) = area_vector_and_smallest_angle_cosine(p);
-        let normal = area.normalized();
+        let normal = area.normalized().unwrap_or(Vec3([f64::NAN; 3]));
         (area, Self { normal, cosine })
     }
 }
@@ -177,7 +179,7 @@ impl FaceState {
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct VertexFaces {
     offsets: Vec<usize>,
-    faces: Vec<usize>,
+    faces: Vec<u32>,
 }
 
 impl VertexFaces {
@@ -196,7 +198,7 @@ impl VertexFaces {
         let mut list = vec![0; offsets[n]];
         for (fi, f) in faces.iter().enumerate() {
             for &v in f {
-                list[next[v as usize]] = fi;
+                list[next[v as usize]] = fi as u32;
                 next[v as usize] += 1;
             }
         }
@@ -206,8 +208,8 @@ impl VertexFaces {
         }
     }
 
-    /// The faces around `v`.
-    pub(crate) fn faces(&self, v: usize) -> &[usize] {
+    /// The faces around `v`, in increasing order.
+    pub(crate) fn faces(&self, v: usize) -> &[u32] {
         &self.faces[self.offsets[v]..self.offsets[v + 1]]
     }
 }
@@ -232,7 +234,12 @@ mod tests {
                 continue;
             };
             let old = positions[i];
-            let around = frame.vertex_faces.faces(i);
+            let around: Vec<usize> = frame
+                .vertex_faces
+                .faces(i)
+                .iter()
+                .map(|&f| f as usize)
+                .collect();
             let largest = |positions: &[[f64; 3]]| {
                 around
                     .iter()
