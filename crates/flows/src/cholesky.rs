@@ -506,6 +506,16 @@ impl CholeskySolver {
         self.factored && self.analysis.as_ref().is_some_and(|s| s.matches(a, None))
     }
 
+    /// The order of the kept factor, `None` without one: what
+    /// [`apply_inverse`](Self::apply_inverse) needs. Checks no pattern (one comparison, where
+    /// [`has_factor_for`](Self::has_factor_for) reads the whole pattern).
+    pub fn factor_order(&self) -> Option<usize> {
+        self.analysis
+            .as_ref()
+            .filter(|_| self.factored)
+            .map(|a| a.symbolic.nrows())
+    }
+
     /// Keeps the factor of the last successful [`solve`](Self::solve) rounded to `f32`, in place
     /// (no second buffer): each [`apply_inverse`](Self::apply_inverse) then solves in `f32` and
     /// reads half the bytes (a preconditioner, not a solution: the next [`solve`](Self::solve)

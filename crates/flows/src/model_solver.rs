@@ -7,8 +7,9 @@
 //! ([`crate::solver::pcg`]) converges in a few iterations — each a product with `S_k` and two
 //! triangular solves, against a numeric factorization that costs tens of them. The factor is
 //! renewed (a direct solve, [`CholeskySolver::solve`]) when PCG needs more than
-//! [`REFACTOR_AFTER`] iterations, breaks down, or the pattern changed; the step being solved then
-//! gets the direct solution. The solve's accuracy only shapes the step direction: the energy
+//! [`REFACTOR_AFTER`] iterations or breaks down, or the order changed; the step being solved then
+//! gets the direct solution. A matrix of another pattern and the same order is first tried with
+//! the kept factor too: any SPD preconditioner leaves PCG's solution that of the matrix. The solve's accuracy only shapes the step direction: the energy
 //! step's line search is on the exact energy, and `gᵀs < 0` is checked on the `s` it gets.
 
 use crate::cholesky::CholeskySolver;
@@ -84,7 +85,10 @@ impl ModelSolver {
         b: Vec<f64>,
         guess: Option<&[f64]>,
     ) -> Result<(Vec<f64>, ModelSolve), SolveError> {
-        if self.factored && self.cholesky.has_factor_for(s) {
+        // A kept factor of the same order preconditions any SPD matrix: PCG's convergence, not
+        // a pattern check (41 ms at 655k vertices, 5 % of an mcf step), decides whether it
+        // still fits; a direct solve analyses a new pattern again.
+        if self.factored && self.cholesky.factor_order() == Some(s.nrows()) {
             let cholesky = &mut self.cholesky;
             let preconditioned = pcg_from(
                 s,
@@ -196,6 +200,34 @@ mod tests {
         assert!(third.factored, "{third:?}");
         assert_eq!(solver.factorizations(), 2);
         assert!(relative_residual(s.view(), &x, &b) < 1e-12);
+    }
+
+    #[test]
+    fn a_matrix_of_another_pattern_gets_its_own_solution() {
+        let n: usize = 200;
+        let b: Vec<f64> = (0..n).map(|i| (i as f64 * 0.7).sin()).collect();
+        let mut solver = ModelSolver::new();
+        solver
+            .solve(cycle(&vec![0.2; n]).view(), b.clone())
+            .unwrap();
+        // A diagonal matrix: same order, another pattern; the kept factor preconditions it or
+        // a direct solve analyses it afresh, and either way the solution is its own.
+        let d: Vec<f64> = (0..n).map(|i| 1.0 + (i % 3) as f64).collect();
+        let diagonal =
+            CsrMatrix::try_new(n, n, (0..=n).collect(), (0..n).collect(), d.clone()).unwrap();
+        let (x, _) = solver.solve(diagonal.view(), b.clone()).unwrap();
+        for ((xi, bi), di) in x.iter().zip(&b).zip(&d) {
+            assert!(
+                (xi - bi / di).abs() <= 1e-5 * (bi / di).abs().max(1e-3),
+                "{xi} vs {}",
+                bi / di
+            );
+        }
+        // Another order: factored anew.
+        let (x, small) = solver
+            .solve(cycle(&[0.2; 10]).view(), vec![1.0; 10])
+            .unwrap();
+        assert!(small.factored && x.len() == 10);
     }
 
     #[test]
