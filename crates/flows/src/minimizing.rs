@@ -59,7 +59,9 @@ use crate::surface::{
     area_weighted_normals_at, degrees_from_cosine, face_normals, min_angle_degrees,
     volume_gradient,
 };
-use crate::tangential::{smooth_tangentially, Redistribution, SmoothingFrame, VertexFaces};
+use crate::tangential::{
+    smooth_tangentially, Redistribution, SmoothingFrame, SweepFaces, VertexFaces,
+};
 use quadfit_assembly::cotan::CotanLaplacian;
 use quadfit_assembly::{CsrView, Operators};
 use quadfit_mesh::{TriMesh, Vec3};
@@ -248,6 +250,8 @@ pub struct EnergyFlow {
     energy: f64,
     last: LineSearch,
     vertex_faces: VertexFaces,
+    /// The faces in the redistribution sweep's order.
+    sweep_faces: SweepFaces,
     angle_floor: f64,
     min_angle: f64,
     /// Surface diffusion: the cap on every vertex's `|angle defect|` (radians; infinite for
@@ -297,6 +301,7 @@ impl EnergyFlow {
         // PCG's preconditioner is the kept factor rounded to f32 in place (docs/design.md 4.7).
         let solver = ModelSolver::with_single_precision_preconditioner();
         let vertex_faces = VertexFaces::new(state.mesh.vertex_count(), state.mesh.faces());
+        let sweep_faces = SweepFaces::new(state.mesh.vertex_count(), state.mesh.faces());
         let min_angle = min_angle_degrees(&state.mesh);
         let defect_caps = matches!(objective, Objective::AreaAtFixedVolume).then(|| {
             angle_defects(&state.mesh)
@@ -318,6 +323,7 @@ impl EnergyFlow {
             angle_floor: ANGLE_GUARD * min_angle.min(GUARDED_ANGLE),
             min_angle,
             vertex_faces,
+            sweep_faces,
             spare: matches!(objective, Objective::Curvature(_)).then(|| state.ops().clone()),
             objective,
             state,
@@ -645,9 +651,8 @@ impl EnergyFlow {
             }
             let normals = area_weighted_normals_at(&y, self.state.mesh.faces());
             let frame = SmoothingFrame {
-                faces: self.state.mesh.faces(),
+                faces: &self.sweep_faces,
                 conn: &self.state.conn,
-                vertex_faces: &self.vertex_faces,
                 normals: &normals,
                 moving: &moving,
                 reference,

@@ -46,12 +46,10 @@ const MAX_TURN_COSINE: f64 = 0.866_025_403_784_438_6;
 /// What a smoothing sweep works on: connectivity, directions and the orientation reference.
 #[derive(Clone, Copy)]
 pub(crate) struct SmoothingFrame<'a> {
-    /// The faces.
-    pub faces: &'a [[u32; 3]],
+    /// The faces in sweep order, and the faces around each vertex.
+    pub faces: &'a SweepFaces,
     /// One-rings.
     pub conn: &'a Connectivity,
-    /// Faces around each vertex.
-    pub vertex_faces: &'a VertexFaces,
     /// Unit normals (zero: the vertex does not move).
     pub normals: &'a [[f64; 3]],
     /// Which vertices may move.
@@ -70,21 +68,21 @@ pub(crate) fn smooth_tangentially(
     frame: &SmoothingFrame,
     relaxation: f64,
 ) -> usize {
-    let SmoothingFrame {
-        faces,
-        vertex_faces,
-        reference,
-        ..
-    } = *frame;
+    let SweepFaces {
+        original,
+        corners,
+        around,
+    } = frame.faces;
     let mut moved = 0;
-    let corners =
-        |positions: &[[f64; 3]], f: usize| faces[f].map(|v| Vec3::from(positions[v as usize]));
-    // Unit normal and smallest-angle cosine of every face at the current positions, kept up to
-    // date as vertices move: each face is evaluated once here and once per trial move of a
-    // corner, not again before each corner's trial (bit for bit the same values).
-    let mut state: Vec<FaceState> = (0..faces.len())
+    let at =
+        |positions: &[[f64; 3]], p: usize| corners[p].map(|v| Vec3::from(positions[v as usize]));
+    // Unit normal, smallest-angle cosine and reference of every face at the current positions,
+    // in sweep order, kept up to date as vertices move: each face is evaluated once here and
+    // once per trial move of a corner, not again before each corner's trial (bit for bit the
+    // same values).
+    let mut state: Vec<FaceState> = (0..corners.len())
         .into_par_iter()
-        .map(|f| FaceState::of(corners(positions, f)))
+        .map(|p| FaceState::of(at(positions, p), frame.reference[original[p] as usize]))
         .collect();
     // The faces around the current vertex after its trial move (reused).
     let mut trial: Vec<FaceState> = Vec::new();
@@ -93,29 +91,29 @@ pub(crate) fn smooth_tangentially(
             continue;
         };
         let old = positions[i];
-        let around = vertex_faces.faces(i);
-        let before = around
+        let faces = around.faces(i);
+        let before = faces
             .iter()
-            .map(|&f| state[f as usize].cosine)
+            .map(|&p| state[p as usize].cosine)
             .fold(-1.0, f64::max);
         positions[i] = target;
         let mut after = -1.0f64;
         trial.clear();
-        let keeps_orientation = around.iter().all(|&f| {
-            let f = f as usize;
-            let (area, now) = FaceState::with_area(corners(positions, f));
+        let keeps_orientation = faces.iter().all(|&p| {
+            let was = &state[p as usize];
+            let (area, now) = FaceState::with_area(at(positions, p as usize), was.reference);
             after = after.max(now.cosine);
             trial.push(now);
             // Tangential: the face keeps its orientation and does not turn by more than
             // MAX_TURN (a larger turn folds the surface rather than sliding along it; false
             // where either normal is undefined, NaN).
-            area.dot(reference[f]) > 0.0 && now.normal.dot(state[f].normal) >= MAX_TURN_COSINE
+            area.dot(was.reference) > 0.0 && now.normal.dot(was.normal) >= MAX_TURN_COSINE
         });
         // A smaller largest cosine is a larger smallest angle.
         if keeps_orientation && after <= before {
             moved += 1;
-            for (&f, &t) in around.iter().zip(&trial) {
-                state[f as usize] = t;
+            for (&p, &t) in faces.iter().zip(&trial) {
+                state[p as usize] = t;
             }
         } else {
             positions[i] = old;
@@ -153,25 +151,63 @@ fn tangential_target(
 }
 
 /// What the sweep compares of a face: its unit normal (NaN if degenerate, so that every
-/// comparison with it fails) and the cosine of its smallest angle
-/// ([`crate::surface::smallest_angle_cosine`]). 32 bytes: the sweep's main memory stream.
+/// comparison with it fails), the cosine of its smallest angle
+/// ([`crate::surface::smallest_angle_cosine`]) and the area vector it must keep pointing along;
+/// the sweep's main memory stream, read and written in sweep order ([`SweepFaces`]).
 #[derive(Debug, Clone, Copy)]
 struct FaceState {
     normal: Vec3,
     cosine: f64,
+    reference: Vec3,
 }
 
 impl FaceState {
-    /// The state of the triangle `p`.
-    fn of(p: [Vec3; 3]) -> Self {
-        Self::with_area(p).1
+    /// The state of the triangle `p` with orientation `reference`.
+    fn of(p: [Vec3; 3], reference: Vec3) -> Self {
+        Self::with_area(p, reference).1
     }
 
     /// The area vector `(p₁ − p₀) × (p₂ − p₀)` of `p` beside its state.
-    fn with_area(p: [Vec3; 3]) -> (Vec3, Self) {
+    fn with_area(p: [Vec3; 3], reference: Vec3) -> (Vec3, Self) {
         let (area, cosine) = area_vector_and_smallest_angle_cosine(p);
         let normal = area.normalized().unwrap_or(Vec3([f64::NAN; 3]));
-        (area, Self { normal, cosine })
+        (
+            area,
+            Self {
+                normal,
+                cosine,
+                reference,
+            },
+        )
+    }
+}
+
+/// The faces renumbered in the order a sweep in vertex order first touches them (by their
+/// smallest corner, ties in face order), corners unchanged: the sweep then reads and writes its
+/// face states nearly in sequence instead of at random. Only the sweep's memory order changes;
+/// every face is evaluated as before.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct SweepFaces {
+    /// The face index of every sweep position (M).
+    original: Vec<u32>,
+    /// The corners of every face, in sweep order (M).
+    corners: Vec<[u32; 3]>,
+    /// The sweep positions of the faces around every vertex.
+    around: VertexFaces,
+}
+
+impl SweepFaces {
+    /// The sweep order of `faces` over `n` vertices.
+    pub(crate) fn new(n: usize, faces: &[[u32; 3]]) -> Self {
+        let mut original: Vec<u32> = (0..faces.len() as u32).collect();
+        original.sort_by_key(|&f| faces[f as usize].iter().min().copied());
+        let corners: Vec<[u32; 3]> = original.iter().map(|&f| faces[f as usize]).collect();
+        let around = VertexFaces::new(n, &corners);
+        Self {
+            original,
+            corners,
+            around,
+        }
     }
 }
 
@@ -222,10 +258,15 @@ mod tests {
     use quadfit_mesh::shapes::icosphere;
     use quadfit_mesh::TriMesh;
 
-    /// The sweep as first written: every face around a vertex evaluated afresh before and after
-    /// its trial move.
-    fn reference_sweep(positions: &mut [[f64; 3]], frame: &SmoothingFrame, relaxation: f64) {
-        let faces = frame.faces;
+    /// The sweep as first written: faces in their own order, every face around a vertex
+    /// evaluated afresh before and after its trial move.
+    fn reference_sweep(
+        positions: &mut [[f64; 3]],
+        frame: &SmoothingFrame,
+        faces: &[[u32; 3]],
+        relaxation: f64,
+    ) {
+        let vertex_faces = VertexFaces::new(positions.len(), faces);
         let corners =
             |positions: &[[f64; 3]], f: usize| faces[f].map(|v| Vec3::from(positions[v as usize]));
         let unit = |p: [Vec3; 3]| (p[1] - p[0]).cross(p[2] - p[0]).normalized();
@@ -234,12 +275,7 @@ mod tests {
                 continue;
             };
             let old = positions[i];
-            let around: Vec<usize> = frame
-                .vertex_faces
-                .faces(i)
-                .iter()
-                .map(|&f| f as usize)
-                .collect();
+            let around: Vec<usize> = vertex_faces.faces(i).iter().map(|&f| f as usize).collect();
             let largest = |positions: &[[f64; 3]]| {
                 around
                     .iter()
@@ -266,6 +302,28 @@ mod tests {
     }
 
     #[test]
+    fn sweep_faces_are_the_faces_ordered_by_their_smallest_corner() {
+        let mesh = icosphere(3, 1.0);
+        let faces = mesh.faces();
+        let sweep = SweepFaces::new(mesh.vertex_count(), faces);
+        let mut seen = vec![false; faces.len()];
+        for (p, &f) in sweep.original.iter().enumerate() {
+            assert!(!std::mem::replace(&mut seen[f as usize], true), "face {f} twice");
+            assert_eq!(sweep.corners[p], faces[f as usize]);
+        }
+        let smallest = |c: &[u32; 3]| *c.iter().min().unwrap();
+        assert!(sweep
+            .corners
+            .windows(2)
+            .all(|w| smallest(&w[0]) <= smallest(&w[1])));
+        for v in 0..mesh.vertex_count() {
+            for &p in sweep.around.faces(v) {
+                assert!(sweep.corners[p as usize].contains(&(v as u32)));
+            }
+        }
+    }
+
+    #[test]
     fn the_sweep_with_kept_face_states_moves_vertices_as_recomputing_them_does() {
         let mesh = icosphere(4, 1.0);
         let mut next = centred_uniforms(11);
@@ -277,14 +335,13 @@ mod tests {
             .collect();
         let mesh = TriMesh::new(p, mesh.faces().to_vec()).unwrap();
         let conn = Connectivity::build(&mesh).unwrap();
-        let vertex_faces = VertexFaces::new(mesh.vertex_count(), mesh.faces());
+        let sweep_faces = SweepFaces::new(mesh.vertex_count(), mesh.faces());
         let normals = area_weighted_normals_at(mesh.positions(), mesh.faces());
         let moving: Vec<bool> = (0..mesh.vertex_count()).map(|v| v % 7 != 0).collect();
         let reference = face_normals(&mesh);
         let frame = SmoothingFrame {
-            faces: mesh.faces(),
+            faces: &sweep_faces,
             conn: &conn,
-            vertex_faces: &vertex_faces,
             normals: &normals,
             moving: &moving,
             reference: &reference,
@@ -293,7 +350,7 @@ mod tests {
             let mut kept = mesh.positions().to_vec();
             let mut recomputed = kept.clone();
             let moved = smooth_tangentially(&mut kept, &frame, relaxation);
-            reference_sweep(&mut recomputed, &frame, relaxation);
+            reference_sweep(&mut recomputed, &frame, mesh.faces(), relaxation);
             let candidates = moving.iter().filter(|&&m| m).count();
             assert!(moved > 0 && moved < candidates, "{moved} of {candidates}");
             assert_eq!(kept, recomputed);
