@@ -60,7 +60,7 @@ use crate::surface::{
     volume_gradient,
 };
 use crate::tangential::{
-    smooth_tangentially, Redistribution, SmoothingFrame, SweepFaces, VertexFaces,
+    smooth_tangentially, Redistribution, SmoothingFrame, SweepFaces, SweepScratch, VertexFaces,
 };
 use quadfit_assembly::cotan::CotanLaplacian;
 use quadfit_assembly::{CsrView, Operators};
@@ -252,6 +252,8 @@ pub struct EnergyFlow {
     vertex_faces: VertexFaces,
     /// The faces in the redistribution sweep's order.
     sweep_faces: SweepFaces,
+    /// The redistribution sweep's face states, reused.
+    sweep_scratch: SweepScratch,
     angle_floor: f64,
     min_angle: f64,
     /// Surface diffusion: the cap on every vertex's `|angle defect|` (radians; infinite for
@@ -324,6 +326,7 @@ impl EnergyFlow {
             min_angle,
             vertex_faces,
             sweep_faces,
+            sweep_scratch: Default::default(),
             spare: matches!(objective, Objective::Curvature(_)).then(|| state.ops().clone()),
             objective,
             state,
@@ -639,15 +642,16 @@ impl EnergyFlow {
     /// `x^k` would move vertices off the surface where the normal step turned it), orientations
     /// kept w.r.t. `reference`.
     fn redistributed(
-        &self,
+        &mut self,
         mut y: Vec<[f64; 3]>,
         r: Redistribution,
         reference: &[Vec3],
     ) -> Vec<[f64; 3]> {
         let moving: Vec<bool> = self.state.fixed.iter().map(|f| !f).collect();
+        let mut scratch = std::mem::take(&mut self.sweep_scratch);
         for _ in 0..r.sweeps {
             if y.iter().flatten().any(|c| !c.is_finite()) {
-                return y;
+                break;
             }
             let normals = area_weighted_normals_at(&y, self.state.mesh.faces());
             let frame = SmoothingFrame {
@@ -657,8 +661,9 @@ impl EnergyFlow {
                 moving: &moving,
                 reference,
             };
-            smooth_tangentially(&mut y, &frame, r.relaxation);
+            smooth_tangentially(&mut y, &frame, r.relaxation, &mut scratch);
         }
+        self.sweep_scratch = scratch;
         y
     }
 

@@ -67,6 +67,7 @@ pub(crate) fn smooth_tangentially(
     positions: &mut [[f64; 3]],
     frame: &SmoothingFrame,
     relaxation: f64,
+    scratch: &mut SweepScratch,
 ) -> usize {
     let SweepFaces {
         original,
@@ -80,10 +81,13 @@ pub(crate) fn smooth_tangentially(
     // in sweep order, kept up to date as vertices move: each face is evaluated once here and
     // once per trial move of a corner, not again before each corner's trial (bit for bit the
     // same values).
-    let mut state: Vec<FaceState> = (0..corners.len())
-        .into_par_iter()
-        .map(|p| FaceState::of(at(positions, p), frame.reference[original[p] as usize]))
-        .collect();
+    let state = &mut scratch.states;
+    state.clear();
+    state.par_extend(
+        (0..corners.len())
+            .into_par_iter()
+            .map(|p| FaceState::of(at(positions, p), frame.reference[original[p] as usize])),
+    );
     // The faces around the current vertex after its trial move (reused).
     let mut trial: Vec<FaceState> = Vec::new();
     for i in 0..positions.len() {
@@ -148,6 +152,13 @@ fn tangential_target(
     Some(std::array::from_fn(|k| {
         x[k] + relaxation * (d[k] - dn * n[k])
     }))
+}
+
+/// The face states of a sweep, kept between sweeps so that their buffer (56 bytes a face, 73 MB
+/// at 655k vertices) is allocated once, not mapped and zeroed by the system on every sweep.
+#[derive(Debug, Default)]
+pub(crate) struct SweepScratch {
+    states: Vec<FaceState>,
 }
 
 /// What the sweep compares of a face: its unit normal (NaN if degenerate, so that every
@@ -308,7 +319,10 @@ mod tests {
         let sweep = SweepFaces::new(mesh.vertex_count(), faces);
         let mut seen = vec![false; faces.len()];
         for (p, &f) in sweep.original.iter().enumerate() {
-            assert!(!std::mem::replace(&mut seen[f as usize], true), "face {f} twice");
+            assert!(
+                !std::mem::replace(&mut seen[f as usize], true),
+                "face {f} twice"
+            );
             assert_eq!(sweep.corners[p], faces[f as usize]);
         }
         let smallest = |c: &[u32; 3]| *c.iter().min().unwrap();
@@ -349,7 +363,8 @@ mod tests {
         for relaxation in [0.5, 1.0] {
             let mut kept = mesh.positions().to_vec();
             let mut recomputed = kept.clone();
-            let moved = smooth_tangentially(&mut kept, &frame, relaxation);
+            let moved =
+                smooth_tangentially(&mut kept, &frame, relaxation, &mut SweepScratch::default());
             reference_sweep(&mut recomputed, &frame, mesh.faces(), relaxation);
             let candidates = moving.iter().filter(|&&m| m).count();
             assert!(moved > 0 && moved < candidates, "{moved} of {candidates}");
