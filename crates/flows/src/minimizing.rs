@@ -41,7 +41,7 @@
 //! exact). For surface diffusion the step solves `(A/τ + ½ L A⁻¹ L) s* = ½ L A⁻¹ g`, projected in
 //! the `diag(A)` metric onto the exact linearised volume constraints `Σ_{j ∈ c} (∂V_c/∂s_j) s_j = 0`
 //! of every component `c` that is closed or has its whole boundary fixed
-//! ([`crate::kept_volume`]); every candidate's free vertices are then moved by `c ∇V_c` to the
+//! (`kept_volume.rs`); every candidate's free vertices are then moved by `c ∇V_c` to the
 //! component's initial volume (two Newton steps per component) before its area is compared.
 
 use crate::boundary::{fixed_vertices, FixBoundary};
