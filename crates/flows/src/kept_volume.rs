@@ -9,7 +9,7 @@
 //! (`a_c = ∂V_c/∂s`, supported on component `c`) are independent and each is projected out on
 //! its own.
 
-use crate::surface::volume_gradient;
+use crate::surface::volume_gradient_at;
 use quadfit_mesh::{Connectivity, TriMesh, Vec3};
 
 /// Marks a vertex or face whose component keeps no volume.
@@ -150,11 +150,14 @@ impl KeptVolumes {
 
     /// Moves the free vertices of every kept component by `c ∇V_c`, one `c` per component, so
     /// that its volume is the initial one again (two Newton steps: `V(x + c∇V) ≈ V + c|∇V|²`
-    /// over the free vertices); `None` if a component's gradient vanishes or is not finite.
+    /// over the free vertices); `None` if a position is not finite or a component's gradient
+    /// vanishes or is not finite.
     pub(crate) fn restore(&self, positions: &mut [[f64; 3]], faces: &[[u32; 3]]) -> Option<()> {
         for _ in 0..2 {
-            let mesh = TriMesh::new(positions.to_vec(), faces.to_vec()).ok()?;
-            let gv = volume_gradient(&mesh);
+            if positions.iter().flatten().any(|x| !x.is_finite()) {
+                return None;
+            }
+            let gv = volume_gradient_at(positions, faces);
             let mut norm2 = vec![0.0; self.len()];
             for (k, &c) in self.vertex_component.iter().enumerate() {
                 if c != NOT_KEPT && self.free[k] {
@@ -200,12 +203,17 @@ mod tests {
         TriMesh::new(positions, faces).unwrap()
     }
 
-    #[test]
-    fn every_closed_component_keeps_its_own_volume() {
+    /// [`two_spheres`] 3 apart, nothing fixed, and its kept volumes.
+    fn two_spheres_kept() -> (TriMesh, KeptVolumes) {
         let mesh = two_spheres(3.0);
         let conn = Connectivity::build(&mesh).unwrap();
-        let fixed = vec![false; mesh.vertex_count()];
-        let kept = KeptVolumes::new(&mesh, &conn, &fixed).unwrap();
+        let kept = KeptVolumes::new(&mesh, &conn, &vec![false; mesh.vertex_count()]).unwrap();
+        (mesh, kept)
+    }
+
+    #[test]
+    fn every_closed_component_keeps_its_own_volume() {
+        let (mesh, kept) = two_spheres_kept();
         assert_eq!(kept.len(), 2);
         // Shrink the first sphere by 0.1 % and grow the second by 0.1 %: the total volume barely
         // changes, each component's does.
@@ -274,12 +282,12 @@ mod tests {
 
     #[test]
     fn projected_steps_satisfy_every_constraint() {
-        let mesh = two_spheres(3.0);
-        let conn = Connectivity::build(&mesh).unwrap();
-        let fixed = vec![false; mesh.vertex_count()];
-        let kept = KeptVolumes::new(&mesh, &conn, &fixed).unwrap();
+        let (mesh, kept) = two_spheres_kept();
         let n = mesh.vertex_count();
-        let a: Vec<f64> = volume_gradient(&mesh).iter().map(|g| g.norm()).collect();
+        let a: Vec<f64> = volume_gradient_at(mesh.positions(), mesh.faces())
+            .iter()
+            .map(|g| g.norm())
+            .collect();
         let areas: Vec<f64> = (0..n).map(|k| 0.5 + (k % 7) as f64 / 7.0).collect();
         let s: Vec<f64> = (0..n)
             .map(|k| ((k * 31) % 11) as f64 / 11.0 - 0.3)

@@ -60,7 +60,7 @@ use crate::surface::{
     volume_gradient,
 };
 use crate::tangential::{
-    smooth_tangentially, Redistribution, SmoothingFrame, SweepFaces, SweepScratch, VertexFaces,
+    smooth_tangentially, Redistribution, SmoothingFrame, SweepFaces, SweepScratch,
 };
 use quadfit_assembly::cotan::CotanLaplacian;
 use quadfit_assembly::{CsrView, Operators};
@@ -249,19 +249,32 @@ pub struct EnergyFlow {
     volumes: Option<KeptVolumes>,
     energy: f64,
     last: LineSearch,
-    vertex_faces: VertexFaces,
-    /// The faces in the redistribution sweep's order.
+    /// The faces in the redistribution sweep's order (and the faces around every vertex).
     sweep_faces: SweepFaces,
     /// The redistribution sweep's face states, reused.
     sweep_scratch: SweepScratch,
     angle_floor: f64,
     min_angle: f64,
-    /// Surface diffusion: the cap on every vertex's `|angle defect|` (radians; infinite for
-    /// boundary vertices), see [`DEFECT_ALLOWANCE`]. `None` for the other objectives.
-    defect_caps: Option<Vec<f64>>,
-    /// Surface diffusion: the angle defects of the current state (refreshed on each accepted
-    /// step, compared with every candidate's).
-    current_defects: Option<Vec<f64>>,
+    /// Surface diffusion's caps on the angle defects; `None` for the other objectives.
+    defects: Option<DefectCaps>,
+}
+
+/// Surface diffusion's angle-defect constraint ([`DEFECT_ALLOWANCE`]).
+#[derive(Debug)]
+struct DefectCaps {
+    /// The cap on every vertex's `|angle defect|` (radians; infinite for boundary vertices).
+    caps: Vec<f64>,
+    /// The angle defects of the current state (refreshed on each accepted step, compared with
+    /// every candidate's).
+    current: Vec<f64>,
+}
+
+/// How a step ended when it did not stall.
+enum StepOutcome {
+    /// A candidate passed at step length `α`.
+    Moved(Evaluated, f64),
+    /// The state is stationary and stays.
+    Stationary,
 }
 
 impl EnergyFlow {
@@ -302,11 +315,11 @@ impl EnergyFlow {
         let energy = energy_of(&objective, &state.mesh, || state.ops());
         // PCG's preconditioner is the kept factor rounded to f32 in place (docs/design.md 4.7).
         let solver = ModelSolver::with_single_precision_preconditioner();
-        let vertex_faces = VertexFaces::new(state.mesh.vertex_count(), state.mesh.faces());
         let sweep_faces = SweepFaces::new(state.mesh.vertex_count(), state.mesh.faces());
         let min_angle = min_angle_degrees(&state.mesh);
-        let defect_caps = matches!(objective, Objective::AreaAtFixedVolume).then(|| {
-            angle_defects(&state.mesh)
+        let defects = matches!(objective, Objective::AreaAtFixedVolume).then(|| {
+            let current = angle_defects(&state.mesh);
+            let caps = current
                 .iter()
                 .zip(state.conn.boundary_vertex_mask())
                 .map(|(d, boundary)| {
@@ -316,15 +329,13 @@ impl EnergyFlow {
                         (d.abs() + DEFECT_SLACK.to_radians()).max(DEFECT_ALLOWANCE.to_radians())
                     }
                 })
-                .collect()
+                .collect();
+            DefectCaps { caps, current }
         });
-        let current_defects = defect_caps.as_ref().map(|_| angle_defects(&state.mesh));
         Ok(Self {
-            defect_caps,
-            current_defects,
+            defects,
             angle_floor: ANGLE_GUARD * min_angle.min(GUARDED_ANGLE),
             min_angle,
-            vertex_faces,
             sweep_faces,
             sweep_scratch: Default::default(),
             spare: matches!(objective, Objective::Curvature(_)).then(|| state.ops().clone()),
@@ -371,8 +382,8 @@ impl EnergyFlow {
     pub(crate) fn sync_energy(&mut self) {
         self.energy = energy_of(&self.objective, &self.state.mesh, || self.state.ops());
         self.min_angle = min_angle_degrees(&self.state.mesh);
-        if self.current_defects.is_some() {
-            self.current_defects = Some(angle_defects(&self.state.mesh));
+        if let Some(d) = &mut self.defects {
+            d.current = angle_defects(&self.state.mesh);
         }
     }
 
@@ -410,7 +421,7 @@ impl EnergyFlow {
             if slope.is_nan() || slope.abs() <= 1e-15 * before.abs().max(f64::MIN_POSITIVE) {
                 // Stationary; after holding vertices that only means no admissible descent.
                 if round == 0 {
-                    accepted = Some(None);
+                    accepted = Some(StepOutcome::Stationary);
                 }
                 break;
             }
@@ -424,8 +435,8 @@ impl EnergyFlow {
             evaluations += search.evaluations;
             redistributed = search.redistributed;
             match search.outcome {
-                Ok(found) => {
-                    accepted = Some(Some(found));
+                Ok((candidate, alpha)) => {
+                    accepted = Some(StepOutcome::Moved(candidate, alpha));
                     break;
                 }
                 // A constraint (orientation, angle floor) blocks these vertices: hold them for
@@ -441,19 +452,18 @@ impl EnergyFlow {
                 // is at the rounding level of E_h the state is stationary.
                 Err(violating) => {
                     if violating.is_empty() && slope.abs() <= STATIONARY * before.abs() {
-                        accepted = Some(None);
+                        accepted = Some(StepOutcome::Stationary);
                     }
                     break;
                 }
             }
         }
-        // `Some(None)`: stationary, the state stays.
         let accepted = accepted.ok_or_else(|| FlowError::Stalled {
             step,
             reason: format!(
                 "no step length down to 2^-{MAX_HALVINGS} lowers the energy ({before:e}) without \
                  inverting a face{} or closing an angle below {:.3}°",
-                if self.defect_caps.is_some() {
+                if self.defects.is_some() {
                     ", raising a vertex's angle defect above its cap"
                 } else {
                     ""
@@ -462,12 +472,12 @@ impl EnergyFlow {
             ),
         })?;
         let (energy, alpha) = match accepted {
-            Some((candidate, alpha)) => {
+            StepOutcome::Moved(candidate, alpha) => {
                 let energy = candidate.energy;
                 self.accept(candidate);
                 (energy, alpha)
             }
-            None => (before, 0.0),
+            StepOutcome::Stationary => (before, 0.0),
         };
         self.advance_clock(step);
         self.last = LineSearch {
@@ -622,7 +632,7 @@ impl EnergyFlow {
                     // Surface diffusion: the redistribution changes the angle sums of vertices
                     // the normal step leaves alone; holding those would stall the step, so only
                     // the plain candidate's violations enter the active set.
-                    Err(_) if redistributed && self.defect_caps.is_some() => {}
+                    Err(_) if redistributed && self.defects.is_some() => {}
                     Err(faces) => violating.extend(faces),
                 }
             }
@@ -746,12 +756,12 @@ impl EnergyFlow {
             min_angle,
         } = scan_faces(&mesh, reference, floor);
         let mut defects = None;
-        if let (Some(caps), Some(current)) = (&self.defect_caps, &self.current_defects) {
+        if let Some(DefectCaps { caps, current }) = &self.defects {
             let now = defects.insert(angle_defects(&mesh));
             for (i, cap) in caps.iter().enumerate() {
                 let d = now[i].abs();
                 if d > *cap && d > current[i].abs() + DEFECT_TOLERANCE && !self.state.fixed[i] {
-                    violating.extend(self.vertex_faces.faces(i).iter().map(|&f| f as usize));
+                    violating.extend(self.sweep_faces.faces_around(i));
                 }
             }
             violating.sort_unstable();
@@ -791,8 +801,8 @@ impl EnergyFlow {
             defects,
         } = candidate;
         self.min_angle = min_angle;
-        if self.current_defects.is_some() {
-            self.current_defects = defects;
+        if let (Some(d), Some(now)) = (&mut self.defects, defects) {
+            d.current = now;
         }
         self.state.mesh = mesh;
         if matches!(self.objective, Objective::Curvature(_)) {
@@ -1146,7 +1156,11 @@ mod tests {
             .iter()
             .map(|d| d.abs() + 0.01)
             .collect();
-        flow.defect_caps = caps.then(|| cap.clone());
+        if caps {
+            flow.defects.as_mut().expect("surface diffusion").caps = cap.clone();
+        } else {
+            flow.defects = None;
+        }
         let mut excess = f64::NEG_INFINITY;
         for _ in 0..steps {
             let before = angle_defects(flow.mesh());

@@ -9,8 +9,9 @@
 //! renewed (a direct solve, [`CholeskySolver::solve`]) when PCG needs more than
 //! [`REFACTOR_AFTER`] iterations or breaks down, or the order changed; the step being solved then
 //! gets the direct solution. A matrix of another pattern and the same order is first tried with
-//! the kept factor too: any SPD preconditioner leaves PCG's solution that of the matrix. The solve's accuracy only shapes the step direction: the energy
-//! step's line search is on the exact energy, and `gᵀs < 0` is checked on the `s` it gets.
+//! the kept factor too: any SPD preconditioner leaves PCG's solution that of the matrix. The
+//! solve's accuracy only shapes the step direction: the energy step's line search is on the exact
+//! energy, and `gᵀs < 0` is checked on the `s` it gets.
 
 use crate::cholesky::CholeskySolver;
 use crate::solver::{pcg_from, SolveError};

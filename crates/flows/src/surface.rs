@@ -41,7 +41,7 @@ pub(crate) fn volume_gradient(mesh: &TriMesh) -> Vec<Vec3> {
 
 /// [`volume_gradient`] of the mesh with these positions and faces (`N` and `M` entries; every
 /// index `< N`).
-fn volume_gradient_at(positions: &[[f64; 3]], faces: &[[u32; 3]]) -> Vec<Vec3> {
+pub(crate) fn volume_gradient_at(positions: &[[f64; 3]], faces: &[[u32; 3]]) -> Vec<Vec3> {
     let mut g = vec![Vec3::default(); positions.len()];
     for face in faces {
         let p = face.map(|v| Vec3::from(positions[v as usize]));

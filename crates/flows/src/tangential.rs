@@ -208,6 +208,14 @@ pub(crate) struct SweepFaces {
 }
 
 impl SweepFaces {
+    /// The faces around vertex `v`, as indices into the faces `new` was given.
+    pub(crate) fn faces_around(&self, v: usize) -> impl Iterator<Item = usize> + '_ {
+        self.around
+            .faces(v)
+            .iter()
+            .map(|&p| self.original[p as usize] as usize)
+    }
+
     /// The sweep order of `faces` over `n` vertices.
     pub(crate) fn new(n: usize, faces: &[[u32; 3]]) -> Self {
         let mut original: Vec<u32> = (0..faces.len() as u32).collect();
