@@ -42,7 +42,10 @@
 //!   [`SolveError::NotPositiveDefinite`].
 //! * Solve: `faer::sparse::linalg::cholesky::LltRef::new(&symbolic, &L_values)
 //!   .solve_in_place_with_conj(Conj::No, rhs, Par::Seq, stack)` (it applies the permutation),
-//!   workspace from `SymbolicCholesky::solve_in_place_scratch::<f64>(k, Par::Seq)`.
+//!   workspace from `SymbolicCholesky::solve_in_place_scratch::<f64>(k, Par::Seq)`. The kept
+//!   factor's preconditioner solves ([`CholeskySolver::apply_inverse`]) instead run the two
+//!   independent subtrees of a supernodal factor side by side ([`crate::subtree_solve`]), on
+//!   `faer::sparse::linalg::cholesky::supernodal::SupernodalLltRef::supernode` blocks.
 //!
 //! `LLᵀ` rather than `LDLᵀ`: the matrices are SPD by construction, and `LLᵀ` is the variant that
 //! *checks* it — faer's `LDLᵀ` without regularization only stops on a zero or non-finite pivot,
@@ -71,6 +74,7 @@ use crate::ordering::{inverse_permutation, nested_dissection};
 #[cfg(doc)]
 use crate::solver::DIRECT_RESIDUAL_TOLERANCE;
 use crate::solver::{accept_direct_solutions, SolveError};
+use crate::subtree_solve::{Scalar, SplitScratch, SubtreeSplit};
 
 /// Sparse Cholesky of SPD matrices with one fixed pattern; symbolic analysis (ordering + etree) done once and reused.
 ///
@@ -96,7 +100,12 @@ pub struct CholeskySolver {
     solve_buffer: Option<MemBuffer>,
     /// Its `f32` workspace and right-hand side, for a factor kept in single precision.
     single_buffer: Option<(MemBuffer, Vec<f32>)>,
+    /// The workspaces and permuted right-hand sides of the split solve, `f32` and `f64`.
+    split_buffers: (SplitBuffer<f32>, SplitBuffer<f64>),
 }
+
+/// The workspace and the permuted right-hand side of [`SubtreeSplit::solve_in_place`].
+type SplitBuffer<T> = (SplitScratch<T>, Vec<T>);
 
 /// The symbolic analysis of one pattern, the pattern of the triangle that faer factors, and the
 /// storage of the factor.
@@ -112,6 +121,9 @@ struct Analysis {
     l_values: Vec<f64>,
     /// Whether `l_values` holds the `f32` factor.
     single: bool,
+    /// The two independent subtrees of a supernodal factor, for
+    /// [`CholeskySolver::apply_inverse`] (`None`: simplicial, or no such split).
+    split: Option<SubtreeSplit>,
 }
 
 impl Analysis {
@@ -281,10 +293,12 @@ impl CholeskySolver {
 
     /// A solver running the numeric factorization with the parallelism `par`.
     ///
-    /// Only the numeric factorization uses `par`; the triangular solves are always sequential:
-    /// faer's dense matrix × vector product splits its inner dimension between the threads, so
-    /// a one-column solve with `Par::Rayon(n)` depends on `n` (and differs from `Par::Seq`
-    /// even for `n = 1`). With faer's `rayon` feature the numeric factorization was measured
+    /// Only the numeric factorization uses `par`; faer's triangular solves run with
+    /// [`Par::Seq`]: faer's dense matrix × vector product splits its inner dimension between
+    /// the threads, so a one-column solve with `Par::Rayon(n)` depends on `n` (and differs from
+    /// `Par::Seq` even for `n = 1`). (The preconditioner's solves of
+    /// [`apply_inverse`](Self::apply_inverse) get their two threads from the factor's tree
+    /// instead, [`crate::subtree_solve`], in an order that does not depend on the thread count.) With faer's `rayon` feature the numeric factorization was measured
     /// bit-identical for `Par::Seq`, `Par::rayon(1)` and `Par::rayon(2)` on `(I + τG)²`
     /// (G a graph Laplacian of icospheres with 41k and 164k vertices), but that feature is off
     /// in this workspace, so `Par::Seq` is the only value available: enabling it makes faer's
@@ -304,6 +318,7 @@ impl CholeskySolver {
             factored: false,
             solve_buffer: None,
             single_buffer: None,
+            split_buffers: Default::default(),
         }
     }
 
@@ -375,6 +390,10 @@ impl CholeskySolver {
                 None => Triangle::new(a, &(0..n).collect::<Vec<_>>(), lower),
             };
             let l_values = vec![0.0; symbolic.len_val()];
+            let split = match symbolic.raw() {
+                SymbolicCholeskyRaw::Supernodal(sn) => SubtreeSplit::of(sn),
+                SymbolicCholeskyRaw::Simplicial(_) => None,
+            };
             let analysis = Analysis {
                 row_ptr: a.row_ptr().to_vec(),
                 triangle,
@@ -382,6 +401,7 @@ impl CholeskySolver {
                 ordering,
                 l_values,
                 single: false,
+                split,
             };
             tri_values = vec![0.0; analysis.triangle.idx.len()];
             let placed = analysis.matches(a, Some(&mut tri_values));
@@ -538,8 +558,10 @@ impl CholeskySolver {
         true
     }
 
-    /// `z = (P L Lᵀ Pᵀ)⁻¹ r` with the kept factor (sequential, [`Par::Seq`]; in `f32` after
-    /// [`keep_in_single_precision`](Self::keep_in_single_precision)).
+    /// `z = (P L Lᵀ Pᵀ)⁻¹ r` with the kept factor, in `f32` after
+    /// [`keep_in_single_precision`](Self::keep_in_single_precision). A supernodal factor with two
+    /// independent subtrees is solved on both at once ([`crate::subtree_solve`]; the result does
+    /// not depend on the thread count); otherwise faer's sequential solve ([`Par::Seq`]).
     ///
     /// # Panics
     ///
@@ -551,6 +573,17 @@ impl CholeskySolver {
         let symbolic = &analysis.symbolic;
         let n = symbolic.nrows();
         assert!(r.len() == n && z.len() == n, "wrong length");
+        if let (Some(split), SymbolicCholeskyRaw::Supernodal(sn)) = (analysis.split, symbolic.raw())
+        {
+            let perm = symbolic.perm().map(|p| p.arrays());
+            let (f32s, f64s) = &mut self.split_buffers;
+            if analysis.single {
+                split_solve(&split, sn, perm, analysis.single_values(), f32s, r, z);
+            } else {
+                split_solve(&split, sn, perm, &analysis.l_values, f64s, r, z);
+            }
+            return;
+        }
         if analysis.single {
             let (mem, rhs) = self.single_buffer.get_or_insert_with(|| {
                 let scratch = symbolic.solve_in_place_scratch::<f32>(1, Par::Seq);
@@ -577,6 +610,37 @@ impl CholeskySolver {
         rhs.copy_from(faer::MatRef::from_column_major_slice(r, n, 1));
         faer::sparse::linalg::cholesky::LltRef::new(symbolic, &analysis.l_values)
             .solve_in_place_with_conj(Conj::No, rhs, Par::Seq, MemStack::new(mem));
+    }
+}
+
+/// `z = (P L Lᵀ Pᵀ)⁻¹ r` by the split solve in the scalar `T`: `y = Pᵀ r` (`y_k = r_{perm[k]}`,
+/// `perm` faer's forward and inverse arrays, `None` the identity), `y ← (L Lᵀ)⁻¹ y`, `z = P y`.
+fn split_solve<T: Scalar>(
+    split: &SubtreeSplit,
+    symbolic: &supernodal::SymbolicSupernodalCholesky<usize>,
+    perm: Option<(&[usize], &[usize])>,
+    values: &[T],
+    (scratch, y): &mut SplitBuffer<T>,
+    r: &[f64],
+    z: &mut [f64],
+) {
+    y.clear();
+    match perm {
+        Some((forward, _)) => y.extend(forward.iter().map(|&i| T::from_f64(r[i]))),
+        None => y.extend(r.iter().map(|&v| T::from_f64(v))),
+    }
+    split.solve_in_place(symbolic, values, y, scratch);
+    match perm {
+        Some((_, inverse)) => {
+            for (zi, &k) in z.iter_mut().zip(inverse) {
+                *zi = y[k].to_f64();
+            }
+        }
+        None => {
+            for (zi, yi) in z.iter_mut().zip(y.iter()) {
+                *zi = yi.to_f64();
+            }
+        }
     }
 }
 
@@ -918,12 +982,84 @@ mod tests {
                     let mut solver = CholeskySolver::new();
                     solver.solve(a.view(), &mut one).unwrap();
                     solver.solve(a.view(), &mut three).unwrap();
+                    // The preconditioner's split solve, in f64 and in f32.
+                    assert!(split_of(&solver).is_some(), "the split solve is tested");
+                    let (mut double, mut single) = (vec![0.0; n], vec![0.0; n]);
+                    solver.apply_inverse(&three[0], &mut double);
+                    solver.keep_in_single_precision();
+                    solver.apply_inverse(&three[0], &mut single);
                     let bits = |x: &[Vec<f64>]| -> Vec<u64> {
                         x.iter().flatten().map(|v| v.to_bits()).collect()
                     };
-                    (bits(&one), bits(&three))
+                    (bits(&one), bits(&three), bits(&[double, single]))
                 })
         };
         assert_eq!(run(1), run(2));
+    }
+
+    /// The kept split of `solver`'s analysis and its `A`, `B`, `T` factor entries.
+    fn split_of(solver: &CholeskySolver) -> Option<(SubtreeSplit, [usize; 3])> {
+        let analysis = solver.analysis.as_ref()?;
+        match analysis.symbolic.raw() {
+            SymbolicCholeskyRaw::Supernodal(sn) => analysis.split.map(|sp| (sp, sp.work(sn))),
+            SymbolicCholeskyRaw::Simplicial(_) => None,
+        }
+    }
+
+    /// `(P L Lᵀ Pᵀ)⁻¹ r` by faer's sequential solve of the kept `f64` factor.
+    fn faer_solve(solver: &CholeskySolver, r: &[f64]) -> Vec<f64> {
+        let analysis = solver.analysis.as_ref().unwrap();
+        let n = r.len();
+        let mut z = r.to_vec();
+        let mut mem = MemBuffer::new(analysis.symbolic.solve_in_place_scratch::<f64>(1, Par::Seq));
+        LltRef::new(&analysis.symbolic, &analysis.l_values).solve_in_place_with_conj(
+            Conj::No,
+            faer::MatMut::from_column_major_slice_mut(&mut z, n, 1),
+            Par::Seq,
+            MemStack::new(&mut mem),
+        );
+        z
+    }
+
+    /// The neighbour lists of two disjoint copies of `nb` (a two-block matrix).
+    fn two_copies(nb: &[Vec<(usize, f64)>]) -> Vec<Vec<(usize, f64)>> {
+        let n = nb.len();
+        let shifted = nb
+            .iter()
+            .map(|row| row.iter().map(|&(j, w)| (j + n, w)).collect());
+        nb.iter().cloned().chain(shifted).collect()
+    }
+
+    #[test]
+    fn the_preconditioner_solves_two_subtrees_apart_as_accurately_as_faer() {
+        let one_ring = shifted_laplacian(&weighted_graph(4), 0.5, 1.0);
+        let blocks = shifted_laplacian(&two_copies(&weighted_graph(3)), 0.5, 1.0);
+        let complete: Vec<Vec<(usize, f64)>> = (0..12)
+            .map(|i| (0..12).filter(|&j| j != i).map(|j| (j, 1.0)).collect())
+            .collect();
+        let dense = shifted_laplacian(&complete, 0.5, 1.0);
+        for (a, splits) in [(square(&one_ring), true), (blocks, true), (dense, false)] {
+            let mut solver = CholeskySolver::with_threshold(SupernodalThreshold::FORCE_SUPERNODAL);
+            let n = a.view().nrows();
+            solver.solve(a.view(), &mut rhs(n)).unwrap();
+            let split = split_of(&solver);
+            assert_eq!(split.is_some(), splits, "{split:?}");
+            if let Some((_, [in_a, in_b, _])) = split {
+                // Two halves of comparable work (a nested dissection's two sides).
+                assert!(in_a.min(in_b) * 3 > in_a.max(in_b), "{split:?}");
+            }
+            for r in &rhs(n)[..2] {
+                let expected = faer_solve(&solver, r);
+                let mut double = vec![0.0; n];
+                solver.apply_inverse(r, &mut double);
+                assert_close(&[double.clone()], &[expected], 1e-12);
+                assert!(solver.keep_in_single_precision());
+                let mut single = vec![0.0; n];
+                solver.apply_inverse(r, &mut single);
+                assert_ne!(single, double, "the f32 factor is in use");
+                assert_close(&[single], &[double], 1e-5);
+                solver.solve(a.view(), &mut rhs(n)).unwrap();
+            }
+        }
     }
 }

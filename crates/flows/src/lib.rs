@@ -37,6 +37,7 @@ pub mod ordering;
 pub mod product;
 pub mod solver;
 mod state;
+pub mod subtree_solve;
 pub mod surface;
 pub mod tangential;
 
