@@ -23,6 +23,7 @@
 
 mod boundary;
 pub mod cholesky;
+mod defect_caps;
 pub mod energy;
 mod error;
 mod flow;

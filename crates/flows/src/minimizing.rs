@@ -45,6 +45,7 @@
 //! component's initial volume (two Newton steps per component) before its area is compared.
 
 use crate::boundary::{fixed_vertices, FixBoundary};
+use crate::defect_caps::{angle_defects, DefectCaps};
 use crate::energy::{psd_part, Energy};
 use crate::error::{FlowError, StepReport};
 use crate::gram::GramPattern;
@@ -200,16 +201,6 @@ const ANGLE_GUARD: f64 = 0.9;
 const GUARDED_ANGLE: f64 = 20.0;
 /// Step-length halvings before a step is declared stalled.
 const MAX_HALVINGS: usize = 40;
-/// Surface diffusion: a candidate in which an interior moving vertex's angle defect
-/// `|2π − Σθ|` exceeds both `max(|δ⁰| + DEFECT_SLACK, DEFECT_ALLOWANCE)` (δ⁰ the input's) and its
-/// current `|δ|` counts as an infinite energy: the piecewise-linear area must not be lowered by
-/// concentrating curvature at a vertex the mesh cannot resolve (`docs/design.md` 4.4). Degrees.
-const DEFECT_ALLOWANCE: f64 = 45.0;
-/// See [`DEFECT_ALLOWANCE`] (degrees).
-const DEFECT_SLACK: f64 = 20.0;
-/// A defect above its cap may not grow by more than this (radians; rounding of the angles).
-const DEFECT_TOLERANCE: f64 = 1e-9;
-
 /// What the last accepted step did.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct LineSearch {
@@ -257,16 +248,6 @@ pub struct EnergyFlow {
     min_angle: f64,
     /// Surface diffusion's caps on the angle defects; `None` for the other objectives.
     defects: Option<DefectCaps>,
-}
-
-/// Surface diffusion's angle-defect constraint ([`DEFECT_ALLOWANCE`]).
-#[derive(Debug)]
-struct DefectCaps {
-    /// The cap on every vertex's `|angle defect|` (radians; infinite for boundary vertices).
-    caps: Vec<f64>,
-    /// The angle defects of the current state (refreshed on each accepted step, compared with
-    /// every candidate's).
-    current: Vec<f64>,
 }
 
 /// How a step ended when it did not stall.
@@ -318,19 +299,8 @@ impl EnergyFlow {
         let sweep_faces = SweepFaces::new(state.mesh.vertex_count(), state.mesh.faces());
         let min_angle = min_angle_degrees(&state.mesh);
         let defects = matches!(objective, Objective::AreaAtFixedVolume).then(|| {
-            let current = angle_defects(&state.mesh);
-            let caps = current
-                .iter()
-                .zip(state.conn.boundary_vertex_mask())
-                .map(|(d, boundary)| {
-                    if boundary {
-                        f64::INFINITY
-                    } else {
-                        (d.abs() + DEFECT_SLACK.to_radians()).max(DEFECT_ALLOWANCE.to_radians())
-                    }
-                })
-                .collect();
-            DefectCaps { caps, current }
+            let boundary = state.conn.boundary_vertex_mask();
+            DefectCaps::new(&state.mesh, |i| boundary[i] || state.fixed[i])
         });
         Ok(Self {
             defects,
@@ -629,9 +599,11 @@ impl EnergyFlow {
                         }
                     }
                     Ok(_) => {}
-                    // Surface diffusion: the redistribution changes the angle sums of vertices
-                    // the normal step leaves alone; holding those would stall the step, so only
-                    // the plain candidate's violations enter the active set.
+                    // Surface diffusion: the redistribution keeps the defect caps move by move,
+                    // but the normal step before it and the volume restoration after it can
+                    // still break one; holding the vertices the normal step leaves alone would
+                    // stall the step, so only the plain candidate's violations enter the active
+                    // set.
                     Err(_) if redistributed && self.defects.is_some() => {}
                     Err(faces) => violating.extend(faces),
                 }
@@ -670,6 +642,7 @@ impl EnergyFlow {
                 normals: &normals,
                 moving: &moving,
                 reference,
+                defects: self.defects.as_ref(),
             };
             smooth_tangentially(&mut y, &frame, r.relaxation, &mut scratch);
         }
@@ -756,11 +729,10 @@ impl EnergyFlow {
             min_angle,
         } = scan_faces(&mesh, reference, floor);
         let mut defects = None;
-        if let Some(DefectCaps { caps, current }) = &self.defects {
+        if let Some(caps) = &self.defects {
             let now = defects.insert(angle_defects(&mesh));
-            for (i, cap) in caps.iter().enumerate() {
-                let d = now[i].abs();
-                if d > *cap && d > current[i].abs() + DEFECT_TOLERANCE && !self.state.fixed[i] {
+            for (i, &d) in now.iter().enumerate() {
+                if caps.exceeds(i, d) {
                     violating.extend(self.sweep_faces.faces_around(i));
                 }
             }
@@ -841,20 +813,6 @@ pub(crate) fn energy_of<'a>(
     }
 }
 
-/// The angle defect `2π − Σθ` of every vertex (radians; the sum over the corners at the
-/// vertex), the discrete integrated Gaussian curvature of an interior vertex.
-fn angle_defects(mesh: &TriMesh) -> Vec<f64> {
-    let mut d = vec![std::f64::consts::TAU; mesh.vertex_count()];
-    for (f, face) in mesh.faces().iter().enumerate() {
-        let p = mesh.face_positions(f).map(Vec3::from);
-        for k in 0..3 {
-            let (u, v) = (p[(k + 1) % 3] - p[k], p[(k + 2) % 3] - p[k]);
-            d[face[k] as usize] -= u.cross(v).norm().atan2(u.dot(v));
-        }
-    }
-    d
-}
-
 /// `x_j + α s_j d_j`.
 fn displaced(base: &[[f64; 3]], s: &[f64], d: &[[f64; 3]], alpha: f64) -> Vec<[f64; 3]> {
     base.iter()
@@ -930,6 +888,7 @@ fn add_metric(m: CsrView, sign: f64, areas: &[f64], tau: f64, fixed: &[bool], ou
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::defect_caps::DEFECT_TOLERANCE;
     use crate::energy::{Helfrich, TotalCurvature, Willmore};
     use quadfit_mesh::shapes::{icosphere, valence_irregular, IrregularOptions, Sphere};
 
@@ -1131,13 +1090,6 @@ mod tests {
             assert!(s.iter().zip(&held).all(|(x, &h)| !h || *x == 0.0));
             assert!(s.iter().any(|x| *x != 0.0));
         }
-    }
-
-    /// The angle defects of a closed genus-0 mesh sum to 4π (Gauss–Bonnet).
-    #[test]
-    fn angle_defects_sum_to_two_pi_times_the_euler_characteristic() {
-        let total: f64 = angle_defects(&bumpy()).iter().sum();
-        assert!((total - 4.0 * std::f64::consts::PI).abs() < 1e-9, "{total}");
     }
 
     /// `(max over vertices of |δ| − max(cap, |δ| before the step))` after `steps` surface

@@ -9,14 +9,17 @@
 //!
 //! (tangential umbrella smoothing, in the spirit of Zhang–Bajaj–Xu 2009's separate tangential
 //! step), one Gauss–Seidel sweep in vertex order, each vertex's move kept only where it inverts
-//! no face, turns no incident face's normal by more than 30°, and does not lower the smallest
-//! angle around the vertex. To first order it moves
+//! no face, turns no incident face's normal by more than 30°, does not lower the smallest
+//! angle around the vertex, and, for surface diffusion, takes no vertex's angle defect past the
+//! cap the energy step puts on it (`defect_caps.rs`; otherwise the redistributed candidate is
+//! rejected where the plain one passes). To first order it moves
 //! points within the surface, so the shape does not change; it pulls a vertex away from the
 //! short edges of its slivers, so thin triangles recover instead of flipping. Boundary vertices
 //! and fixed vertices do not move; vertices without a normal neither.
 //! The energy step accepts it only when it keeps most of the step's energy decrease
 //! ([`crate::minimizing`]), so the energy guarantee holds with it.
 
+use crate::defect_caps::{corner_angles, DefectCaps};
 use crate::surface::area_vector_and_smallest_angle_cosine;
 use quadfit_mesh::{Connectivity, Vec3};
 use rayon::prelude::*;
@@ -56,12 +59,16 @@ pub(crate) struct SmoothingFrame<'a> {
     pub moving: &'a [bool],
     /// Area vectors the faces must keep pointing along.
     pub reference: &'a [Vec3],
+    /// Surface diffusion's caps on the angle defects, kept by every move (`None`: no caps).
+    pub defects: Option<&'a DefectCaps>,
 }
 
 /// One Gauss–Seidel sweep of tangential umbrella smoothing, in vertex order (module docs).
 /// A vertex's move is kept only if every incident face keeps the orientation of `reference`
-/// (area vectors, one per face) and the smallest angle of its incident faces does not decrease
-/// (Freitag's "smart" smoothing), so the sweep never makes the worst local angle worse.
+/// (area vectors, one per face), the smallest angle of its incident faces does not decrease
+/// (Freitag's "smart" smoothing), so the sweep never makes the worst local angle worse, and,
+/// with `frame.defects`, the angle defects of the vertices of those faces keep their caps
+/// (updated incrementally from one pass over the faces at the start).
 /// Returns the number of vertices moved.
 pub(crate) fn smooth_tangentially(
     positions: &mut [[f64; 3]],
@@ -88,8 +95,22 @@ pub(crate) fn smooth_tangentially(
             .into_par_iter()
             .map(|p| FaceState::of(at(positions, p), frame.reference[original[p] as usize])),
     );
-    // The faces around the current vertex after its trial move (reused).
+    // The angle defects at the current positions, kept up to date like the face states.
+    let defects = &mut scratch.defects;
+    if frame.defects.is_some() {
+        defects.clear();
+        defects.resize(positions.len(), std::f64::consts::TAU);
+        for (p, c) in corners.iter().enumerate() {
+            let angles = corner_angles(at(positions, p));
+            for k in 0..3 {
+                defects[c[k] as usize] -= angles[k];
+            }
+        }
+    }
+    // The faces around the current vertex after its trial move (reused), and the defects its
+    // move would give the vertices of those faces.
     let mut trial: Vec<FaceState> = Vec::new();
+    let mut moved_defects: Vec<(u32, f64)> = Vec::new();
     for i in 0..positions.len() {
         let Some(target) = tangential_target(positions, frame, i, relaxation) else {
             continue;
@@ -114,16 +135,65 @@ pub(crate) fn smooth_tangentially(
             area.dot(was.reference) > 0.0 && now.normal.dot(was.normal) >= MAX_TURN_COSINE
         });
         // A smaller largest cosine is a larger smallest angle.
-        if keeps_orientation && after <= before {
+        let mut keeps_caps = || match frame.defects {
+            None => true,
+            Some(caps) => {
+                let p_of = |p: u32| at(positions, p as usize);
+                defects_after_move(p_of, faces, corners, i, old, defects, &mut moved_defects);
+                moved_defects
+                    .iter()
+                    .all(|&(u, d)| caps.admits(u as usize, defects[u as usize], d))
+            }
+        };
+        if keeps_orientation && after <= before && keeps_caps() {
             moved += 1;
             for (&p, &t) in faces.iter().zip(&trial) {
                 state[p as usize] = t;
+            }
+            if frame.defects.is_some() {
+                for &(u, d) in &moved_defects {
+                    defects[u as usize] = d;
+                }
             }
         } else {
             positions[i] = old;
         }
     }
     moved
+}
+
+/// The angle defects of the corners of `faces` (sweep positions, the faces around vertex `i`)
+/// once `i` has moved from `old` to where `at` (face corners at the current positions) puts it:
+/// `δ_u − Σ (θ_u after − θ_u before)` over the faces, from the defects `defects` before the move,
+/// into `out` (each corner vertex once).
+fn defects_after_move(
+    at: impl Fn(u32) -> [Vec3; 3],
+    faces: &[u32],
+    corners: &[[u32; 3]],
+    i: usize,
+    old: [f64; 3],
+    defects: &[f64],
+    out: &mut Vec<(u32, f64)>,
+) {
+    out.clear();
+    for &p in faces {
+        let c = corners[p as usize];
+        let now = at(p);
+        let mut was = now;
+        for k in 0..3 {
+            if c[k] as usize == i {
+                was[k] = Vec3::from(old);
+            }
+        }
+        let (after, before) = (corner_angles(now), corner_angles(was));
+        for k in 0..3 {
+            let change = after[k] - before[k];
+            match out.iter_mut().find(|e| e.0 == c[k]) {
+                Some(e) => e.1 -= change,
+                None => out.push((c[k], defects[c[k] as usize] - change)),
+            }
+        }
+    }
 }
 
 /// Where vertex `i` moves (module docs): `x_i + λ (I − n_i n_iᵀ)(x̄_i − x_i)`; `None` for a
@@ -159,6 +229,8 @@ fn tangential_target(
 #[derive(Debug, Default)]
 pub(crate) struct SweepScratch {
     states: Vec<FaceState>,
+    /// The angle defects, when the sweep keeps caps on them.
+    defects: Vec<f64>,
 }
 
 /// What the sweep compares of a face: its unit normal (NaN if degenerate, so that every
@@ -272,6 +344,7 @@ impl VertexFaces {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::defect_caps::angle_defects;
     use crate::surface::tests::centred_uniforms;
     use crate::surface::{area_weighted_normals_at, face_normals, smallest_angle_cosine};
     use quadfit_mesh::shapes::icosphere;
@@ -345,8 +418,8 @@ mod tests {
         }
     }
 
-    #[test]
-    fn the_sweep_with_kept_face_states_moves_vertices_as_recomputing_them_does() {
+    /// The icosphere of level 4 with its vertices jittered by up to ±0.01 per coordinate.
+    fn rough_sphere() -> TriMesh {
         let mesh = icosphere(4, 1.0);
         let mut next = centred_uniforms(11);
         // A rough mesh: moves are rejected as well as kept.
@@ -355,19 +428,79 @@ mod tests {
             .iter()
             .map(|x| x.map(|c| c + 0.02 * next()))
             .collect();
-        let mesh = TriMesh::new(p, mesh.faces().to_vec()).unwrap();
-        let conn = Connectivity::build(&mesh).unwrap();
-        let sweep_faces = SweepFaces::new(mesh.vertex_count(), mesh.faces());
-        let normals = area_weighted_normals_at(mesh.positions(), mesh.faces());
+        TriMesh::new(p, mesh.faces().to_vec()).unwrap()
+    }
+
+    /// What a sweep of a mesh works on besides the moving vertices and the caps.
+    struct Fixture {
+        conn: Connectivity,
+        sweep_faces: SweepFaces,
+        normals: Vec<[f64; 3]>,
+        reference: Vec<Vec3>,
+    }
+
+    impl Fixture {
+        fn of(mesh: &TriMesh) -> Self {
+            Self {
+                conn: Connectivity::build(mesh).unwrap(),
+                sweep_faces: SweepFaces::new(mesh.vertex_count(), mesh.faces()),
+                normals: area_weighted_normals_at(mesh.positions(), mesh.faces()),
+                reference: face_normals(mesh),
+            }
+        }
+
+        fn frame<'a>(
+            &'a self,
+            moving: &'a [bool],
+            defects: Option<&'a DefectCaps>,
+        ) -> SmoothingFrame<'a> {
+            SmoothingFrame {
+                faces: &self.sweep_faces,
+                conn: &self.conn,
+                normals: &self.normals,
+                moving,
+                reference: &self.reference,
+                defects,
+            }
+        }
+    }
+
+    /// The largest `|δ_i| − max(c_i, |δ_i⁰|)` after one sweep of `mesh` (every vertex moving)
+    /// with the caps `c_i = |δ_i⁰| + 10⁻³` kept (`keep`) or not, and the number of vertices moved.
+    fn largest_excess_over_caps(mesh: &TriMesh, keep: bool) -> (f64, usize) {
+        let fixture = Fixture::of(mesh);
+        let moving = vec![true; mesh.vertex_count()];
+        let mut caps = DefectCaps::new(mesh, |_| false);
+        caps.caps = caps.current.iter().map(|d| d.abs() + 1e-3).collect();
+        let frame = fixture.frame(&moving, keep.then_some(&caps));
+        let mut p = mesh.positions().to_vec();
+        let moved = smooth_tangentially(&mut p, &frame, 1.0, &mut SweepScratch::default());
+        let after = angle_defects(&TriMesh::new(p, mesh.faces().to_vec()).unwrap());
+        let excess = (0..after.len())
+            .map(|i| after[i].abs() - caps.caps[i].max(caps.current[i].abs()))
+            .fold(f64::NEG_INFINITY, f64::max);
+        (excess, moved)
+    }
+
+    /// With caps, no move takes a vertex's angle defect past its cap (docs/design.md 4.4), and
+    /// the sweep still moves most vertices; without, the same sweep does break them.
+    #[test]
+    fn a_sweep_with_defect_caps_keeps_them() {
+        let mesh = rough_sphere();
+        let (free, moved_free) = largest_excess_over_caps(&mesh, false);
+        let (capped, moved) = largest_excess_over_caps(&mesh, true);
+        eprintln!("excess without caps {free:e} ({moved_free} moved), with {capped:e} ({moved})");
+        assert!(free > 1e-3, "{free}");
+        assert!(capped <= 0.0, "{capped}");
+        assert!(moved > 0 && moved < moved_free, "{moved} of {moved_free}");
+    }
+
+    #[test]
+    fn the_sweep_with_kept_face_states_moves_vertices_as_recomputing_them_does() {
+        let mesh = rough_sphere();
+        let fixture = Fixture::of(&mesh);
         let moving: Vec<bool> = (0..mesh.vertex_count()).map(|v| v % 7 != 0).collect();
-        let reference = face_normals(&mesh);
-        let frame = SmoothingFrame {
-            faces: &sweep_faces,
-            conn: &conn,
-            normals: &normals,
-            moving: &moving,
-            reference: &reference,
-        };
+        let frame = fixture.frame(&moving, None);
         for relaxation in [0.5, 1.0] {
             let mut kept = mesh.positions().to_vec();
             let mut recomputed = kept.clone();
