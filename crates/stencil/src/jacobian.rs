@@ -324,8 +324,9 @@ fn difference_derivatives(
             &[]
         };
         let nb = Neighborhood::one_ring(points[0], ring, s.closed).with_extra(extra);
-        fit_planned(&nb, opts, &plan, &mut scratch, &mut slices)
-            .map_or((0.0, 0.0), |g| (g.mean_curvature, g.gaussian_curvature))
+        fit_planned(&nb, opts, &plan, &mut scratch, &mut slices).map_or((0.0, 0.0), |g| {
+            (g.curvature.mean_curvature, g.curvature.gaussian_curvature)
+        })
     };
     let mut x = s.points.clone();
     let mut out = Vec::with_capacity(n);

@@ -67,14 +67,16 @@ mod operators;
 mod options;
 mod parametrization;
 mod vertex;
+mod vertex_curvature;
 
 pub use fit::FitMethod;
 pub use geometry::{Derivatives, FundamentalForms};
 pub use jacobian::{CurvatureJacobian, JacobianError};
 pub use mesh_pass::{
     compute_stencils, compute_stencils_with, MeshStencils, RefreshError, StencilLayout,
-    StencilStorage, VertexCurvature, VertexStatus, VertexStencil,
+    StencilStorage, VertexStencil,
 };
 pub use options::{FitOptions, Scheme};
 pub use parametrization::Parametrization;
 pub use vertex::{fit_vertex, FitError, Neighborhood, StencilWeights, VertexFit, VertexGeometry};
+pub use vertex_curvature::{VertexCurvature, VertexStatus};

@@ -1,10 +1,11 @@
 //! One vertex: Algorithm 3.1 from its points to weights and curvatures.
 
 use crate::cubic::{cubic_well_posed, fit_cubic};
-use crate::fit::{pseudo_inverse, scaled_basis, scaled_normal_matrix, FitMethod, PseudoInverse};
+use crate::fit::{pseudo_inverse, scaled_basis, scaled_normal_matrix, PseudoInverse};
 use crate::geometry::{principal_curvatures, principal_directions, Derivatives, FundamentalForms};
 use crate::operators::OperatorForms;
 use crate::parametrization::{normalized_angle_params, tangent_projection_params, Parametrization};
+use crate::vertex_curvature::{VertexCurvature, VertexStatus};
 use crate::{FitOptions, Scheme};
 use nalgebra::Matrix6x3;
 use quadfit_mesh::Vec3;
@@ -77,10 +78,11 @@ pub struct StencilWeights {
     pub laplace: Vec<f64>,
     /// □ weights (3.6); they sum to zero.
     pub gh: Vec<f64>,
-    /// ∇ weights (3.3), one 3-vector per point.
-    pub grad: Vec<[f64; 3]>,
-    /// ◇ weights (3.4), one 3-vector per point.
-    pub diamond: Vec<[f64; 3]>,
+    /// ∇ weights (3.3), one array per component (`grad[c][k]`: component `c` at point `k`),
+    /// as the mesh pass stores them ([`crate::VertexStencil::grad`]).
+    pub grad: [Vec<f64>; 3],
+    /// ◇ weights (3.4), one array per component, like `grad`.
+    pub diamond: [Vec<f64>; 3],
 }
 
 /// `a[r]`, or `a` itself when it is empty (an operator that is not stored).
@@ -142,28 +144,21 @@ impl WeightSlices<'_> {
     }
 }
 
-/// Geometry of the fitted surface at one vertex.
+/// Geometry of the fitted surface at one vertex: the per-vertex result a mesh pass stores
+/// ([`VertexCurvature`]: normal, curvatures, how it was fitted) and what a single fit also has.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct VertexGeometry {
+    /// Unit normal `x_u × x_v / |x_u × x_v|` (outward for counter-clockwise rings),
+    /// `H = ½ Σ_j w^Δ_j nᵀx_j` (3.7), `K = ½ Σ_j w^□_j nᵀx_j`, principal curvatures and
+    /// directions, and how the normal equations were solved (`Svd { rank }` out of 6 basis
+    /// functions for the quadratic fit, out of 9 for the cubic one of [`Scheme::Cubic`]).
+    pub curvature: VertexCurvature,
     /// Fitted derivatives at the vertex (3.2).
     pub derivatives: Derivatives,
-    /// Unit normal `x_u × x_v / |x_u × x_v|` (outward for counter-clockwise rings).
-    pub normal: [f64; 3],
     /// Mean-curvature normal `½ Σ_j w^Δ_j x_j = H n` (3.7).
     pub mean_curvature_normal: [f64; 3],
-    /// `H = ½ Σ_j w^Δ_j nᵀx_j` (3.7).
-    pub mean_curvature: f64,
     /// Gaussian-curvature normal `½ Σ_j w^□_j x_j = K n`.
     pub gaussian_curvature_normal: [f64; 3],
-    /// `K = ½ Σ_j w^□_j nᵀx_j`.
-    pub gaussian_curvature: f64,
-    /// Principal curvatures `k1 ≥ k2`, `k1,2 = H ± sqrt(H² − K)`.
-    pub principal_curvatures: [f64; 2],
-    /// Unit principal directions of `k1` and `k2`.
-    pub principal_directions: [[f64; 3]; 2],
-    /// How the normal equations were solved (`Svd { rank }` out of 6 basis functions for the
-    /// quadratic fit, out of 9 for the cubic one).
-    pub method: FitMethod,
     /// Condition estimate of the scaled normal matrix (of the Jacobi-equilibrated one for the
     /// cubic fit).
     pub condition: f64,
@@ -171,8 +166,6 @@ pub struct VertexGeometry {
     pub stencil_len: usize,
     /// Parametrization used.
     pub parametrization: Parametrization,
-    /// Whether this is the cubic fit of [`Scheme::Cubic`] (otherwise a quadratic fit).
-    pub cubic: bool,
 }
 
 /// Everything Algorithm 3.1 gives at one vertex: geometry and weights.
@@ -180,9 +173,9 @@ pub struct VertexGeometry {
 pub struct VertexFit {
     /// Fitted geometry (normal, curvatures, derivatives).
     pub geometry: VertexGeometry,
-    /// `H` (shortcut for `geometry.mean_curvature`).
+    /// `H` (shortcut for `geometry.curvature.mean_curvature`).
     pub mean_curvature: f64,
-    /// `K` (shortcut for `geometry.gaussian_curvature`).
+    /// `K` (shortcut for `geometry.curvature.gaussian_curvature`).
     pub gaussian_curvature: f64,
     /// Weights over `[x_i, ring…, extra…]` (extra points only when the adaptive scheme used them).
     pub weights: StencilWeights,
@@ -200,15 +193,16 @@ pub(crate) struct FitScratch {
 ///
 /// With [`Scheme::Cubic`] the cubic fit uses `ring` and all of `extra` (pass the 2-ring there)
 /// when the fan is closed and the fit is well posed, otherwise the quadratic fit of the same
-/// points ([`VertexGeometry::cubic`] says which).
+/// points ([`VertexStatus::is_cubic`] of [`VertexGeometry::curvature`] says which).
 ///
 /// ```
 /// use quadfit_stencil::{fit_vertex, FitOptions, Neighborhood};
 /// let ring = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]];
 /// let fit = fit_vertex(&Neighborhood::one_ring([0.0; 3], &ring, true), &FitOptions::paper()).unwrap();
 /// // Valence 4 is underdetermined: the minimum-norm fit of Remark 3.1 (rank 5 of 6).
-/// assert_eq!(fit.geometry.method, quadfit_stencil::FitMethod::Svd { rank: 5 });
-/// assert_eq!(fit.geometry.normal, [0.0, 0.0, 1.0]);
+/// let curvature = fit.geometry.curvature;
+/// assert_eq!(curvature.status.method(), Some(quadfit_stencil::FitMethod::Svd { rank: 5 }));
+/// assert_eq!(curvature.normal, [0.0, 0.0, 1.0]);
 /// assert!(fit.weights.laplace.iter().sum::<f64>().abs() < 1e-12);
 /// ```
 pub fn fit_vertex(nb: &Neighborhood, opts: &FitOptions) -> Result<VertexFit, FitError> {
@@ -230,18 +224,15 @@ pub fn fit_vertex(nb: &Neighborhood, opts: &FitOptions) -> Result<VertexFit, Fit
         },
     )?;
     let [laplace, gh, gx, gy, gz, dx, dy, dz] = arrays;
-    let interleave = |x: &[f64], y: &[f64], z: &[f64]| -> Vec<[f64; 3]> {
-        (0..n).map(|k| [x[k], y[k], z[k]]).collect()
-    };
     let w = StencilWeights {
-        grad: interleave(&gx, &gy, &gz),
-        diamond: interleave(&dx, &dy, &dz),
         laplace,
         gh,
+        grad: [gx, gy, gz],
+        diamond: [dx, dy, dz],
     };
     Ok(VertexFit {
-        mean_curvature: geometry.mean_curvature,
-        gaussian_curvature: geometry.gaussian_curvature,
+        mean_curvature: geometry.curvature.mean_curvature,
+        gaussian_curvature: geometry.curvature.gaussian_curvature,
         geometry,
         weights: w,
     })
@@ -438,6 +429,10 @@ pub(crate) fn fit_planned(
             points, normals, n0, nb.ring[0], h, opts, params, weights, out,
         )
         .ok_or(FitError::NoTangentPlane)?;
+        let status = VertexStatus::Cubic {
+            method: fit.method,
+            rings: plan.rings,
+        };
         let geometry = curvature_from_weights(
             nb.center,
             points,
@@ -445,9 +440,8 @@ pub(crate) fn fit_planned(
             out.gh,
             fit.derivatives,
             &fit.forms,
-            (fit.method, fit.condition),
+            (status, fit.condition),
             Parametrization::TangentProjection,
-            true,
         );
         check_finite(&geometry, out)?;
         return Ok(geometry);
@@ -468,6 +462,13 @@ pub(crate) fn fit_planned(
     let ff = FundamentalForms::new(&derivatives).ok_or(FitError::NoTangentPlane)?;
     let forms = OperatorForms::new(&pinv.inverse, inv_h, &derivatives, &ff, out.has_vector());
     write_weights(&forms, params, out);
+    let method = pinv.method;
+    let status = if plan.extended() {
+        let extra = (points.len() - 1 - nb.ring.len()) as u32;
+        VertexStatus::Extended { method, extra }
+    } else {
+        VertexStatus::OneRing { method }
+    };
     let geometry = curvature_from_weights(
         nb.center,
         points,
@@ -475,9 +476,8 @@ pub(crate) fn fit_planned(
         out.gh,
         derivatives,
         &ff,
-        (pinv.method, pinv.condition),
+        (status, pinv.condition),
         parametrization,
-        false,
     );
     check_finite(&geometry, out)?;
     Ok(geometry)
@@ -556,9 +556,8 @@ fn curvature_from_weights(
     gh: &[f64],
     derivatives: Derivatives,
     ff: &FundamentalForms,
-    (method, condition): (FitMethod, f64),
+    (status, condition): (VertexStatus, f64),
     parametrization: Parametrization,
-    cubic: bool,
 ) -> VertexGeometry {
     let c = Vec3::from(center);
     let apply = |w: &[f64]| {
@@ -577,23 +576,25 @@ fn curvature_from_weights(
     let (k1, k2) = principal_curvatures(h, k);
     let (d1, d2) = principal_directions(&derivatives, ff, k1);
     VertexGeometry {
+        curvature: VertexCurvature {
+            normal: ff.normal,
+            mean_curvature: h,
+            gaussian_curvature: k,
+            principal_curvatures: [k1, k2],
+            principal_directions: [d1, d2],
+            status,
+        },
         derivatives,
-        normal: ff.normal,
         mean_curvature_normal: hn.into(),
-        mean_curvature: h,
         gaussian_curvature_normal: kn.into(),
-        gaussian_curvature: k,
-        principal_curvatures: [k1, k2],
-        principal_directions: [d1, d2],
-        method,
         condition,
         stencil_len: points.len(),
         parametrization,
-        cubic,
     }
 }
 
 fn check_finite(g: &VertexGeometry, w: &mut WeightSlices) -> Result<(), FitError> {
+    let g = &g.curvature;
     let scalars = [g.mean_curvature, g.gaussian_curvature]
         .into_iter()
         .chain(g.normal)

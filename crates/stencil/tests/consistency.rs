@@ -26,20 +26,14 @@ fn ring_on_surface(x0: f64, y0: f64, radii: &[f64], jitter: &[f64]) -> ([f64; 3]
     (center, ring)
 }
 
-fn apply<const D: usize>(
-    w: &[[f64; D]],
-    center: [f64; 3],
-    ring: &[[f64; 3]],
-    c: usize,
-) -> [f64; D] {
-    let mut out = [0.0; D];
-    for (k, wk) in w.iter().enumerate() {
-        let x = if k == 0 { center[c] } else { ring[k - 1][c] };
-        for d in 0..D {
-            out[d] += wk[d] * x;
-        }
-    }
-    out
+/// `Σ_k w[d][k] x_k[c]` for each component `d` of the per-component weights `w` (∇, ◇).
+fn apply(w: &[Vec<f64>; 3], center: [f64; 3], ring: &[[f64; 3]], c: usize) -> [f64; 3] {
+    std::array::from_fn(|d| scalar_apply(&w[d], center, ring)[c])
+}
+
+/// The 3-vector of the per-component weights `w` at stencil point `k`.
+fn at_point(w: &[Vec<f64>; 3], k: usize) -> [f64; 3] {
+    std::array::from_fn(|d| w[d][k])
 }
 
 fn scalar_apply(w: &[f64], center: [f64; 3], ring: &[[f64; 3]]) -> [f64; 3] {
@@ -104,7 +98,7 @@ proptest! {
     #[test]
     fn mean_and_gauss_curvature_normals_are_normal((x0, y0, radii, jitter, h) in ring_strategy()) {
         let (fit, c, ring) = fit_random(x0, y0, &radii, &jitter, h);
-        let g = &fit.geometry;
+        let g = &fit.geometry.curvature;
         let n = g.normal;
         for (w, value) in [(&fit.weights.laplace, g.mean_curvature), (&fit.weights.gh, g.gaussian_curvature)] {
             let v = scalar_apply(w, c, &ring);
@@ -122,7 +116,7 @@ proptest! {
             let scale: f64 = w.iter().map(|x| x.abs()).sum();
             prop_assert!(sum.abs() <= 1e-13 * scale);
         }
-        let ff = quadfit_stencil::FundamentalForms::new(&g.derivatives).unwrap();
+        let ff = quadfit_stencil::FundamentalForms::new(&fit.geometry.derivatives).unwrap();
         prop_assert!((ff.mean_curvature() - g.mean_curvature).abs() <= 1e-9 * g.mean_curvature.abs().max(1.0));
         prop_assert!((ff.gaussian_curvature() - g.gaussian_curvature).abs() <= 1e-9 * g.gaussian_curvature.abs().max(1.0));
         let disc = g.mean_curvature.powi(2) - g.gaussian_curvature;
@@ -136,7 +130,7 @@ proptest! {
     #[test]
     fn gradient_of_coordinates_is_tangent_projector((x0, y0, radii, jitter, h) in ring_strategy()) {
         let (fit, c, ring) = fit_random(x0, y0, &radii, &jitter, h);
-        let n = fit.geometry.normal;
+        let n = fit.geometry.curvature.normal;
         for col in 0..3 {
             let g = apply(&fit.weights.grad, c, &ring, col);
             for row in 0..3 {
@@ -154,7 +148,7 @@ proptest! {
         let nb = Neighborhood::one_ring(c, &ring, true);
         let fast = fit_vertex(&nb, &FitOptions::paper()).unwrap();
         let slow = fit_vertex(&nb, &FitOptions { force_svd: true, ..FitOptions::paper() }).unwrap();
-        prop_assert_eq!(slow.geometry.method, FitMethod::Svd { rank: 6 });
+        prop_assert_eq!(slow.geometry.curvature.status.method(), Some(FitMethod::Svd { rank: 6 }));
         for (a, b) in [(&fast.weights.laplace, &slow.weights.laplace), (&fast.weights.gh, &slow.weights.gh)] {
             let scale: f64 = b.iter().map(|x| x.abs()).fold(0.0, f64::max);
             for (x, y) in a.iter().zip(b.iter()) {
@@ -201,8 +195,9 @@ proptest! {
         for k in 0..=ring.len() {
             prop_assert!((fit.weights.laplace[k] - moved.weights.laplace[k]).abs() <= 1e-8 * scale);
             prop_assert!((fit.weights.laplace[k] - s * s * scaled.weights.laplace[k]).abs() <= 1e-9 * scale);
-            let gs = norm(fit.weights.grad[k]);
-            prop_assert!((gs - s * norm(scaled.weights.grad[k])).abs() <= 1e-9 * norm(fit.weights.grad[0]));
+            let gs = norm(at_point(&fit.weights.grad, k));
+            let scaled_gs = norm(at_point(&scaled.weights.grad, k));
+            prop_assert!((gs - s * scaled_gs).abs() <= 1e-9 * norm(at_point(&fit.weights.grad, 0)));
         }
         prop_assert!((fit.mean_curvature - moved.mean_curvature).abs() <= 1e-8 * fit.mean_curvature.abs().max(1.0));
         prop_assert!((fit.mean_curvature - s * scaled.mean_curvature).abs() <= 1e-9 * fit.mean_curvature.abs().max(1.0));
@@ -248,17 +243,11 @@ fn planar_ring_is_exact_for_quadratics() {
         .sum();
     assert!((lap - 2.0 * (d + f)).abs() < 1e-9, "Δ = {lap}");
     let lin = |p: [f64; 3]| 0.5 + 2.0 * p[0] - 3.0 * p[1];
-    let mut grad = [0.0; 3];
-    for (w, p) in fit
-        .weights
-        .grad
-        .iter()
-        .zip(std::iter::once(c).chain(ring.iter().copied()))
-    {
-        for i in 0..3 {
-            grad[i] += w[i] * lin(p);
-        }
-    }
+    let points: Vec<[f64; 3]> = std::iter::once(c).chain(ring.iter().copied()).collect();
+    let grad: [f64; 3] = std::array::from_fn(|i| {
+        let w = &fit.weights.grad[i];
+        w.iter().zip(&points).map(|(w, &p)| w * lin(p)).sum()
+    });
     assert!(
         (grad[0] - 2.0).abs() < 1e-11 && (grad[1] + 3.0).abs() < 1e-11 && grad[2].abs() < 1e-11,
         "{grad:?}"
@@ -290,7 +279,7 @@ fn sphere_sign_convention() {
         &FitOptions::paper(),
     )
     .unwrap();
-    assert!(fit.geometry.normal[2] > 0.999);
+    assert!(fit.geometry.curvature.normal[2] > 0.999);
     assert!(
         (fit.mean_curvature + 1.0 / r).abs() < 1e-3,
         "H = {}",

@@ -148,8 +148,11 @@ fn cubic_height_field_is_exact() {
             ..FitOptions::cubic()
         };
         let fit = fit_vertex(&nb, &opts).unwrap();
-        assert!(fit.geometry.cubic);
-        assert_eq!(fit.geometry.method, FitMethod::Cholesky);
+        assert!(fit.geometry.curvature.status.is_cubic());
+        assert_eq!(
+            fit.geometry.curvature.status.method(),
+            Some(FitMethod::Cholesky)
+        );
         assert_eq!(fit.weights.laplace.len(), 19);
         assert!(
             (fit.mean_curvature - kappa).abs() < 1e-12,
@@ -157,10 +160,10 @@ fn cubic_height_field_is_exact() {
             fit.mean_curvature
         );
         assert!((fit.gaussian_curvature - kappa * kappa).abs() < 1e-12);
-        assert!((fit.geometry.normal[2] - 1.0).abs() < 1e-14);
+        assert!((fit.geometry.curvature.normal[2] - 1.0).abs() < 1e-14);
     }
     let quadratic = fit_vertex(&nb, &FitOptions::default()).unwrap();
-    assert!(!quadratic.geometry.cubic);
+    assert!(!quadratic.geometry.curvature.status.is_cubic());
     assert!((quadratic.mean_curvature - kappa).abs() > 1e-3);
 }
 
@@ -192,7 +195,7 @@ fn quadratic_height_field_is_exact() {
     .collect();
     let nb = Neighborhood::one_ring([0.0; 3], &ring, true).with_extra(&extra);
     let fit = fit_vertex(&nb, &FitOptions::cubic()).unwrap();
-    assert!(fit.geometry.cubic);
+    assert!(fit.geometry.curvature.status.is_cubic());
     assert!((fit.mean_curvature - (a + c)).abs() < 1e-12);
     assert!((fit.gaussian_curvature - (4.0 * a * c - b * b)).abs() < 1e-12);
 }

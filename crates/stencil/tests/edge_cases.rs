@@ -8,7 +8,9 @@
 //! a strip of triangles, so that the centre has a 2-ring for the adaptive scheme's fallback.
 
 use quadfit_mesh::{Connectivity, TriMesh};
-use quadfit_stencil::{compute_stencils, FitOptions, MeshStencils, VertexStatus};
+use quadfit_stencil::{
+    compute_stencils, fit_vertex, FitOptions, MeshStencils, Neighborhood, VertexStatus,
+};
 
 const H: f64 = 0.1;
 
@@ -261,4 +263,32 @@ fn min_max_angles(mesh: &TriMesh) -> (f64, f64) {
         }
     }
     (lo, hi)
+}
+
+/// One result type for one vertex: `fit_vertex` on the centre's one-ring (in the mesh pass's
+/// ring order) gives, as its `geometry.curvature`, exactly the mesh pass's record of the
+/// centre (normal, curvatures, directions and status), for a full-rank and a rank-deficient
+/// one-ring.
+#[test]
+fn a_single_fit_gives_the_mesh_pass_s_record_of_the_vertex() {
+    for m in [6, 4] {
+        let mesh = fan_patch(&regular_ring(m), 0.8, -0.3);
+        let conn = Connectivity::build(&mesh).unwrap();
+        let p = mesh.positions();
+        let ring: Vec<[f64; 3]> = conn
+            .one_ring(0)
+            .neighbors()
+            .iter()
+            .map(|&j| p[j as usize])
+            .collect();
+        let nb = Neighborhood::one_ring(p[0], &ring, conn.one_ring(0).is_closed());
+        let opts = FitOptions::paper();
+        let single = fit_vertex(&nb, &opts).unwrap().geometry.curvature;
+        let pass = stencils(&mesh, &opts).vertices()[0];
+        assert_eq!(single, pass, "valence {m}");
+        let VertexStatus::OneRing { method } = single.status else {
+            panic!("valence {m}: {:?}", single.status);
+        };
+        assert_eq!(method.is_full_rank(), m == 6, "valence {m}: {method:?}");
+    }
 }
