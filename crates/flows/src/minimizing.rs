@@ -1092,10 +1092,9 @@ mod tests {
         }
     }
 
-    /// `(max over vertices of |δ| − max(cap, |δ| before the step))` after `steps` surface
-    /// diffusion steps on the bumpy sphere with every cap set 0.01 rad above the input's `|δ|`
-    /// (`caps: false`: the same flow without caps).
-    fn largest_defect_excess(caps: bool, steps: usize) -> f64 {
+    /// Surface diffusion (τ = 0.01) on the bumpy sphere with every vertex's defect cap set
+    /// 0.01 rad above the input's `|δ|`.
+    fn tightly_capped_surface_diffusion() -> EnergyFlow {
         let mut flow = EnergyFlow::new(
             bumpy(),
             Objective::AreaAtFixedVolume,
@@ -1104,13 +1103,23 @@ mod tests {
             &FitOptions::default(),
         )
         .unwrap();
-        let cap: Vec<f64> = angle_defects(flow.mesh())
-            .iter()
-            .map(|d| d.abs() + 0.01)
-            .collect();
-        if caps {
-            flow.defects.as_mut().expect("surface diffusion").caps = cap.clone();
-        } else {
+        let caps = flow.defects.as_mut().expect("surface diffusion");
+        caps.caps = caps.current.iter().map(|d| d.abs() + 0.01).collect();
+        flow
+    }
+
+    /// `(max over vertices of |δ| − max(cap, |δ| before the step))` after `steps` surface
+    /// diffusion steps on the bumpy sphere with every cap set 0.01 rad above the input's `|δ|`
+    /// (`caps: false`: the same flow without caps).
+    fn largest_defect_excess(caps: bool, steps: usize) -> f64 {
+        let mut flow = tightly_capped_surface_diffusion();
+        let cap = flow
+            .defects
+            .as_ref()
+            .expect("surface diffusion")
+            .caps
+            .clone();
+        if !caps {
             flow.defects = None;
         }
         let mut excess = f64::NEG_INFINITY;
@@ -1122,6 +1131,24 @@ mod tests {
             }
         }
         excess
+    }
+
+    /// Where the caps bind, surface diffusion's steps are still redistributed: the sweep keeps
+    /// the caps move by move (docs/design.md 4.4). With caps 0.01 rad above the bumpy sphere's
+    /// input defects, every step used to take the plain candidate, the redistributed one
+    /// breaking a cap.
+    #[test]
+    fn surface_diffusion_redistributes_where_the_defect_caps_bind() {
+        let mut flow = tightly_capped_surface_diffusion();
+        let mut redistributed = 0;
+        for _ in 0..3 {
+            flow.step().unwrap();
+            redistributed += usize::from(flow.last_line_search().redistributed);
+        }
+        assert!(
+            redistributed >= 2,
+            "{redistributed} of 3 steps redistributed"
+        );
     }
 
     /// Surface diffusion lets no vertex's angle defect grow above its cap (docs/design.md
