@@ -95,21 +95,28 @@ pub(crate) fn smooth_tangentially(
             .into_par_iter()
             .map(|p| FaceState::of(at(positions, p), frame.reference[original[p] as usize])),
     );
-    // The angle defects at the current positions, kept up to date like the face states.
-    let defects = &mut scratch.defects;
+    // The corner angles of every face (in sweep order) and the angle defects at the current
+    // positions, kept up to date like the face states.
+    let (angles, defects) = (&mut scratch.angles, &mut scratch.defects);
     if frame.defects.is_some() {
+        angles.clear();
+        angles.par_extend(
+            (0..corners.len())
+                .into_par_iter()
+                .map(|p| corner_angles(at(positions, p))),
+        );
         defects.clear();
         defects.resize(positions.len(), std::f64::consts::TAU);
-        for (p, c) in corners.iter().enumerate() {
-            let angles = corner_angles(at(positions, p));
+        for (c, a) in corners.iter().zip(angles.iter()) {
             for k in 0..3 {
-                defects[c[k] as usize] -= angles[k];
+                defects[c[k] as usize] -= a[k];
             }
         }
     }
-    // The faces around the current vertex after its trial move (reused), and the defects its
-    // move would give the vertices of those faces.
+    // The faces around the current vertex after its trial move (reused), their corner angles,
+    // and the defects the move would give the vertices of those faces.
     let mut trial: Vec<FaceState> = Vec::new();
+    let mut trial_angles: Vec<[f64; 3]> = Vec::new();
     let mut moved_defects: Vec<(u32, f64)> = Vec::new();
     for i in 0..positions.len() {
         let Some(target) = tangential_target(positions, frame, i, relaxation) else {
@@ -138,8 +145,13 @@ pub(crate) fn smooth_tangentially(
         let mut keeps_caps = || match frame.defects {
             None => true,
             Some(caps) => {
-                let p_of = |p: u32| at(positions, p as usize);
-                defects_after_move(p_of, faces, corners, i, old, defects, &mut moved_defects);
+                let moved = Moved {
+                    faces,
+                    corners,
+                    angles,
+                    defects,
+                };
+                moved.defects_after(|p| at(positions, p), &mut trial_angles, &mut moved_defects);
                 moved_defects
                     .iter()
                     .all(|&(u, d)| caps.admits(u as usize, defects[u as usize], d))
@@ -151,6 +163,9 @@ pub(crate) fn smooth_tangentially(
                 state[p as usize] = t;
             }
             if frame.defects.is_some() {
+                for (&p, &a) in faces.iter().zip(&trial_angles) {
+                    angles[p as usize] = a;
+                }
                 for &(u, d) in &moved_defects {
                     defects[u as usize] = d;
                 }
@@ -162,35 +177,41 @@ pub(crate) fn smooth_tangentially(
     moved
 }
 
-/// The angle defects of the corners of `faces` (sweep positions, the faces around vertex `i`)
-/// once `i` has moved from `old` to where `at` (face corners at the current positions) puts it:
-/// `δ_u − Σ (θ_u after − θ_u before)` over the faces, from the defects `defects` before the move,
-/// into `out` (each corner vertex once).
-fn defects_after_move(
-    at: impl Fn(u32) -> [Vec3; 3],
-    faces: &[u32],
-    corners: &[[u32; 3]],
-    i: usize,
-    old: [f64; 3],
-    defects: &[f64],
-    out: &mut Vec<(u32, f64)>,
-) {
-    out.clear();
-    for &p in faces {
-        let c = corners[p as usize];
-        let now = at(p);
-        let mut was = now;
-        for k in 0..3 {
-            if c[k] as usize == i {
-                was[k] = Vec3::from(old);
-            }
-        }
-        let (after, before) = (corner_angles(now), corner_angles(was));
-        for k in 0..3 {
-            let change = after[k] - before[k];
-            match out.iter_mut().find(|e| e.0 == c[k]) {
-                Some(e) => e.1 -= change,
-                None => out.push((c[k], defects[c[k] as usize] - change)),
+/// The faces around a vertex whose trial move is being checked against the defect caps, with
+/// the sweep's corner angles and defects from before the move.
+struct Moved<'s> {
+    /// Sweep positions of the faces around the vertex.
+    faces: &'s [u32],
+    /// Corners of every face, in sweep order.
+    corners: &'s [[u32; 3]],
+    /// Corner angles of every face before the move, in sweep order.
+    angles: &'s [[f64; 3]],
+    /// Angle defects of every vertex before the move.
+    defects: &'s [f64],
+}
+
+impl Moved<'_> {
+    /// The corner angles of the faces after the move (`at`: a face's corners at the moved
+    /// positions) into `after`, and the defect of each of their corner vertices,
+    /// `δ_u − Σ (θ_u after − θ_u before)`, into `out` (each vertex once).
+    fn defects_after(
+        &self,
+        at: impl Fn(usize) -> [Vec3; 3],
+        after: &mut Vec<[f64; 3]>,
+        out: &mut Vec<(u32, f64)>,
+    ) {
+        after.clear();
+        out.clear();
+        for &p in self.faces {
+            let p = p as usize;
+            let (c, now, was) = (self.corners[p], corner_angles(at(p)), self.angles[p]);
+            after.push(now);
+            for k in 0..3 {
+                let change = now[k] - was[k];
+                match out.iter_mut().find(|e| e.0 == c[k]) {
+                    Some(e) => e.1 -= change,
+                    None => out.push((c[k], self.defects[c[k] as usize] - change)),
+                }
             }
         }
     }
@@ -229,7 +250,9 @@ fn tangential_target(
 #[derive(Debug, Default)]
 pub(crate) struct SweepScratch {
     states: Vec<FaceState>,
-    /// The angle defects, when the sweep keeps caps on them.
+    /// The corner angles of every face (sweep order) and the angle defects, when the sweep
+    /// keeps caps on them.
+    angles: Vec<[f64; 3]>,
     defects: Vec<f64>,
 }
 
