@@ -16,6 +16,7 @@
 //! candidate.
 
 use quadfit_mesh::{TriMesh, Vec3};
+use rayon::prelude::*;
 
 /// Least cap on an interior vertex's `|δ|` (degrees; module docs).
 pub(crate) const DEFECT_ALLOWANCE: f64 = 45.0;
@@ -35,13 +36,18 @@ pub(crate) fn corner_angles(p: [Vec3; 3]) -> [f64; 3] {
     })
 }
 
-/// The angle defect `2π − Σθ` of every vertex of `mesh` (radians).
+/// The angle defect `2π − Σθ` of every vertex of `mesh` (radians). The corner angles are
+/// computed in parallel and summed per vertex in face order, so the result does not depend on
+/// the thread count.
 pub(crate) fn angle_defects(mesh: &TriMesh) -> Vec<f64> {
+    let angles: Vec<[f64; 3]> = (0..mesh.face_count())
+        .into_par_iter()
+        .map(|f| corner_angles(mesh.face_positions(f).map(Vec3::from)))
+        .collect();
     let mut d = vec![std::f64::consts::TAU; mesh.vertex_count()];
-    for (f, face) in mesh.faces().iter().enumerate() {
-        let angles = corner_angles(mesh.face_positions(f).map(Vec3::from));
+    for (face, a) in mesh.faces().iter().zip(&angles) {
         for k in 0..3 {
-            d[face[k] as usize] -= angles[k];
+            d[face[k] as usize] -= a[k];
         }
     }
     d
