@@ -120,48 +120,94 @@ fn entries(symbolic: &SymbolicSupernodalCholesky<usize>, s: usize) -> usize {
     ptr[s + 1] - ptr[s]
 }
 
-impl SubtreeSplit {
-    /// The split of `symbolic` (module docs), or `None` when the tree has no supernode with two
-    /// children below its top chain, or their subtrees are not consecutive index ranges.
-    pub fn of(symbolic: &SymbolicSupernodalCholesky<usize>) -> Option<Self> {
-        let ns = symbolic.n_supernodes();
+/// The supernodal elimination tree: parents, children and roots.
+struct Tree {
+    parents: Vec<Option<usize>>,
+    children: Vec<Vec<usize>>,
+    roots: Vec<usize>,
+}
+
+impl Tree {
+    /// The tree of `symbolic`, or `None` if a parent does not come after its child.
+    fn of(symbolic: &SymbolicSupernodalCholesky<usize>) -> Option<Self> {
         let parents = supernode_parents(symbolic);
-        if parents
-            .iter()
-            .enumerate()
-            .any(|(s, p)| p.is_some_and(|p| p <= s))
-        {
-            return None;
-        }
-        let mut children = vec![Vec::new(); ns];
+        let mut children = vec![Vec::new(); parents.len()];
         let mut roots = Vec::new();
         for (s, p) in parents.iter().enumerate() {
-            match p {
-                Some(p) => children[*p].push(s),
+            match *p {
+                Some(p) if p <= s => return None,
+                Some(p) => children[p].push(s),
                 None => roots.push(s),
             }
         }
-        // The top chain, followed down from the root(s).
+        Some(Self {
+            parents,
+            children,
+            roots,
+        })
+    }
+
+    /// The top chain (root first) and the supernodes branching below it: from the root(s),
+    /// down through single children.
+    fn top_and_branches(mut self) -> (Vec<usize>, Vec<usize>) {
         let mut top = Vec::new();
-        let mut branches = roots;
+        let mut branches = std::mem::take(&mut self.roots);
         while branches.len() == 1 {
             top.push(branches[0]);
-            branches = std::mem::take(&mut children[branches[0]]);
+            branches = std::mem::take(&mut self.children[branches[0]]);
         }
-        if branches.len() < 2 || top.iter().any(|&t| t < ns - top.len()) {
-            return None;
-        }
-        // Each branch's subtree must be the range `first..=branch`, the branches one after the other.
-        let (mut first, mut size, mut work) =
-            ((0..ns).collect::<Vec<_>>(), vec![1; ns], vec![0; ns]);
+        (top, branches)
+    }
+
+    /// Per supernode: the smallest index in its subtree, the subtree's size and its factor
+    /// entries.
+    fn subtree_extents(
+        &self,
+        symbolic: &SymbolicSupernodalCholesky<usize>,
+    ) -> (Vec<usize>, Vec<usize>, Vec<usize>) {
+        let ns = self.parents.len();
+        let (mut first, mut size) = ((0..ns).collect::<Vec<_>>(), vec![1; ns]);
+        let mut work: Vec<usize> = (0..ns).map(|s| entries(symbolic, s)).collect();
         for s in 0..ns {
-            work[s] += entries(symbolic, s);
-            if let Some(p) = parents[s] {
+            if let Some(p) = self.parents[s] {
                 first[p] = first[p].min(first[s]);
                 size[p] += size[s];
                 work[p] += work[s];
             }
         }
+        (first, size, work)
+    }
+}
+
+/// How many of `work`'s first entries go to `A` for the most even division (at least one,
+/// leaving at least one; `work.len() ≥ 2`).
+fn balanced_division(work: &[usize]) -> usize {
+    let total: usize = work.iter().sum();
+    let mut in_a = 0;
+    let mut best = (usize::MAX, 1);
+    for (m, w) in work.iter().enumerate().take(work.len() - 1) {
+        in_a += w;
+        let imbalance = in_a.abs_diff(total - in_a);
+        if imbalance < best.0 {
+            best = (imbalance, m + 1);
+        }
+    }
+    best.1
+}
+
+impl SubtreeSplit {
+    /// The split of `symbolic` (module docs), or `None` when the tree has no supernode with two
+    /// children below its top chain, or their subtrees are not consecutive index ranges.
+    pub fn of(symbolic: &SymbolicSupernodalCholesky<usize>) -> Option<Self> {
+        let ns = symbolic.n_supernodes();
+        let tree = Tree::of(symbolic)?;
+        let (first, size, work) = tree.subtree_extents(symbolic);
+        let (top, branches) = tree.top_and_branches();
+        let b = ns - top.len();
+        if branches.len() < 2 || top.iter().any(|&t| t < b) {
+            return None;
+        }
+        // Each branch's subtree is the range `first..=branch`, the branches one after the other.
         let mut next = 0;
         for &c in &branches {
             if first[c] != next || size[c] != c + 1 - next {
@@ -169,22 +215,11 @@ impl SubtreeSplit {
             }
             next = c + 1;
         }
-        if next != ns - top.len() {
+        if next != b {
             return None;
         }
-        // The first `m` branches go to A: the most even division of the work.
-        let total: usize = branches.iter().map(|&c| work[c]).sum();
-        let mut in_a = 0;
-        let mut best = (usize::MAX, 0);
-        for (m, &c) in branches.iter().enumerate().take(branches.len() - 1) {
-            in_a += work[c];
-            let imbalance = in_a.abs_diff(total - in_a);
-            if imbalance < best.0 {
-                best = (imbalance, m + 1);
-            }
-        }
-        let a = branches[best.1 - 1] + 1;
-        let b = next;
+        let branch_work: Vec<usize> = branches.iter().map(|&c| work[c]).collect();
+        let a = branches[balanced_division(&branch_work) - 1] + 1;
         // `supernode_begin` has one entry per supernode.
         let column = |s: usize| symbolic.supernode_begin().get(s).copied();
         let split = Self {
@@ -381,5 +416,19 @@ fn backward<T: Scalar>(
             Par::Seq,
         );
         solve_upper_triangular_in_place(diagonal.transpose(), x.as_mut(), Par::Seq);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::balanced_division;
+
+    #[test]
+    fn the_branches_are_divided_where_the_work_is_most_even() {
+        assert_eq!(balanced_division(&[5, 5]), 1);
+        assert_eq!(balanced_division(&[1, 1, 10]), 2);
+        assert_eq!(balanced_division(&[10, 1, 1]), 1);
+        assert_eq!(balanced_division(&[3, 3, 3, 3]), 2);
+        assert_eq!(balanced_division(&[0, 0]), 1);
     }
 }
