@@ -141,22 +141,27 @@ pub(crate) fn smooth_tangentially(
             // where either normal is undefined, NaN).
             area.dot(was.reference) > 0.0 && now.normal.dot(was.normal) >= MAX_TURN_COSINE
         });
-        // A smaller largest cosine is a larger smallest angle.
+        // Surface diffusion: the defects of the faces' corners keep their caps.
         let mut keeps_caps = || match frame.defects {
             None => true,
             Some(caps) => {
-                let moved = Moved {
+                let trial_move = TrialMove {
                     faces,
                     corners,
                     angles,
                     defects,
                 };
-                moved.defects_after(|p| at(positions, p), &mut trial_angles, &mut moved_defects);
+                trial_move.defects_after(
+                    |p| at(positions, p),
+                    &mut trial_angles,
+                    &mut moved_defects,
+                );
                 moved_defects
                     .iter()
                     .all(|&(u, d)| caps.admits(u as usize, defects[u as usize], d))
             }
         };
+        // A smaller largest cosine is a larger smallest angle.
         if keeps_orientation && after <= before && keeps_caps() {
             moved += 1;
             for (&p, &t) in faces.iter().zip(&trial) {
@@ -179,7 +184,7 @@ pub(crate) fn smooth_tangentially(
 
 /// The faces around a vertex whose trial move is being checked against the defect caps, with
 /// the sweep's corner angles and defects from before the move.
-struct Moved<'s> {
+struct TrialMove<'s> {
     /// Sweep positions of the faces around the vertex.
     faces: &'s [u32],
     /// Corners of every face, in sweep order.
@@ -190,7 +195,7 @@ struct Moved<'s> {
     defects: &'s [f64],
 }
 
-impl Moved<'_> {
+impl TrialMove<'_> {
     /// The corner angles of the faces after the move (`at`: a face's corners at the moved
     /// positions) into `after`, and the defect of each of their corner vertices,
     /// `δ_u − Σ (θ_u after − θ_u before)`, into `out` (each vertex once).
