@@ -36,21 +36,46 @@ pub(crate) fn corner_angles(p: [Vec3; 3]) -> [f64; 3] {
     })
 }
 
-/// The angle defect `2π − Σθ` of every vertex of `mesh` (radians). The corner angles are
-/// computed in parallel and summed per vertex in face order, so the result does not depend on
-/// the thread count.
-pub(crate) fn angle_defects(mesh: &TriMesh) -> Vec<f64> {
-    let angles: Vec<[f64; 3]> = (0..mesh.face_count())
-        .into_par_iter()
-        .map(|f| corner_angles(mesh.face_positions(f).map(Vec3::from)))
-        .collect();
-    let mut d = vec![std::f64::consts::TAU; mesh.vertex_count()];
-    for (face, a) in mesh.faces().iter().zip(&angles) {
+/// The corner angles of every face of `faces` at `positions` into `angles`, one face after the
+/// other in `faces`' order, computed in parallel (each face by the same code, so the values do
+/// not depend on the thread count).
+pub(crate) fn face_corner_angles(
+    positions: &[[f64; 3]],
+    faces: &[[u32; 3]],
+    angles: &mut Vec<[f64; 3]>,
+) {
+    angles.clear();
+    angles.par_extend(
+        faces
+            .par_iter()
+            .map(|f| corner_angles(f.map(|v| Vec3::from(positions[v as usize])))),
+    );
+}
+
+/// The angle defect `2π − Σθ` of each of the `n` vertices into `defects`, from the corner
+/// `angles` of `faces` (as [`face_corner_angles`] gives them), summed in face order.
+pub(crate) fn defects_from_angles(
+    n: usize,
+    faces: &[[u32; 3]],
+    angles: &[[f64; 3]],
+    defects: &mut Vec<f64>,
+) {
+    defects.clear();
+    defects.resize(n, std::f64::consts::TAU);
+    for (face, a) in faces.iter().zip(angles) {
         for k in 0..3 {
-            d[face[k] as usize] -= a[k];
+            defects[face[k] as usize] -= a[k];
         }
     }
-    d
+}
+
+/// The angle defect `2π − Σθ` of every vertex of `mesh` (radians); the result does not depend
+/// on the thread count.
+pub(crate) fn angle_defects(mesh: &TriMesh) -> Vec<f64> {
+    let (mut angles, mut defects) = (Vec::new(), Vec::new());
+    face_corner_angles(mesh.positions(), mesh.faces(), &mut angles);
+    defects_from_angles(mesh.vertex_count(), mesh.faces(), &angles, &mut defects);
+    defects
 }
 
 /// The caps `c_i` and the current state's defects `δᵏ` (module docs).

@@ -19,7 +19,7 @@
 //! The energy step accepts it only when it keeps most of the step's energy decrease
 //! ([`crate::minimizing`]), so the energy guarantee holds with it.
 
-use crate::defect_caps::{corner_angles, DefectCaps};
+use crate::defect_caps::{corner_angles, defects_from_angles, face_corner_angles, DefectCaps};
 use crate::surface::area_vector_and_smallest_angle_cosine;
 use quadfit_mesh::{Connectivity, Vec3};
 use rayon::prelude::*;
@@ -99,19 +99,8 @@ pub(crate) fn smooth_tangentially(
     // positions, kept up to date like the face states.
     let (angles, defects) = (&mut scratch.angles, &mut scratch.defects);
     if frame.defects.is_some() {
-        angles.clear();
-        angles.par_extend(
-            (0..corners.len())
-                .into_par_iter()
-                .map(|p| corner_angles(at(positions, p))),
-        );
-        defects.clear();
-        defects.resize(positions.len(), std::f64::consts::TAU);
-        for (c, a) in corners.iter().zip(angles.iter()) {
-            for k in 0..3 {
-                defects[c[k] as usize] -= a[k];
-            }
-        }
+        face_corner_angles(positions, corners, angles);
+        defects_from_angles(positions.len(), corners, angles, defects);
     }
     // The faces around the current vertex after its trial move (reused), their corner angles,
     // and the defects the move would give the vertices of those faces.
