@@ -1,6 +1,6 @@
 //! Convergence report: for every shape (sphere, ellipsoid, torus), mesh family (regular,
-//! jittered, valence-irregular) and scheme (paper, adaptive, cubic), the max and RMS errors of the
-//! normal, ∇f, Δf, □f, H and K per refinement level and the fitted orders.
+//! jittered, valence-irregular) and scheme (paper, adaptive, cubic, corrected), the max and RMS
+//! errors of the normal, ∇f, Δf, □f, H and K per refinement level and the fitted orders.
 //!
 //! ```text
 //! cargo run --release --example convergence [OUT_DIR] [--finer]
@@ -29,7 +29,12 @@ fn main() -> Result<(), Box<dyn Error>> {
     let mut csv = String::from(
         "scheme,shape,family,level,vertices,h_max,h_mean,quantity,max_error,rms_error\n",
     );
-    for scheme in [Scheme::Paper, Scheme::Adaptive, Scheme::Cubic] {
+    for scheme in [
+        Scheme::Paper,
+        Scheme::Adaptive,
+        Scheme::Cubic,
+        Scheme::Corrected,
+    ] {
         let opts = FitOptions::default().with_scheme(scheme);
         for shape in Shape::ALL {
             for family in Family::ALL {

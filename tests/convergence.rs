@@ -244,3 +244,52 @@ fn cubic_scheme_is_second_order_on_every_family() {
         }
     }
 }
+
+/// The corrected scheme (`Scheme::Corrected`): second order for H and K on every family like
+/// the cubic scheme, with a smaller error (second-finest level) than the cubic scheme on every
+/// family, and than the adaptive scheme everywhere but the regular torus grid, whose symmetric
+/// one-ring already cancels the cubic leak and where the normalized-angle parameters of the
+/// adaptive scheme's one-ring fit do better than tangent projection. Measured (default levels):
+/// H, K max 1.71–2.05, RMS 2.00–2.18; Δf, □f max 1.51–2.03; the normal and ∇f 2.70–4.06.
+/// H RMS at the finest level (`cargo run --release --example convergence`) over the cubic
+/// scheme's: 0.29–0.44; over the adaptive's: 0.99 on
+/// the regular sphere (the same one-ring fit but for the parameters), 0.03–0.64 elsewhere,
+/// regular torus 1.5.
+#[test]
+fn corrected_scheme_is_second_order_and_below_both_others() {
+    for shape in Shape::ALL {
+        for family in Family::ALL {
+            let s = run(shape, family, &FitOptions::corrected(), false);
+            for q in [H, K] {
+                assert_orders(&s, q, 1.5, 1.8);
+            }
+            for q in [LAPLACE, GH] {
+                assert_orders(&s, q, 1.4, 1.8);
+            }
+            for q in [NORMAL, GRAD] {
+                assert_orders(&s, q, 2.5, 2.5);
+            }
+            // The comparison at the second-finest level (about 41k vertices) keeps the test's
+            // time down: the other schemes are fitted there only.
+            let level = shape.study_levels(false)[3];
+            let h_rms = |s: &Series| s.levels[0].errors[H].rms;
+            let other = |o: FitOptions| h_rms(&Series::run(shape, family, &[level], &o));
+            let (cubic, adaptive) = (other(FitOptions::cubic()), other(FitOptions::default()));
+            let corrected = s.levels[3].errors[H].rms;
+            let name = format!("{} {}", shape.name(), family.name());
+            assert!(
+                corrected < 0.7 * cubic,
+                "{name}: {corrected} vs cubic {cubic}"
+            );
+            let bound = match (shape, family) {
+                (Shape::Torus, Family::Regular) => 1.7,
+                (_, Family::Regular) => 1.0,
+                _ => 0.8,
+            };
+            assert!(
+                corrected < bound * adaptive,
+                "{name}: {corrected} vs adaptive {adaptive}"
+            );
+        }
+    }
+}

@@ -39,9 +39,11 @@
 //! prints one JSON line with every timed run (seconds), the median, the peak resident memory of
 //! this process (`VmHWM`, Linux) after loading the mesh and at the end, and for the curvature
 //! pass the accuracy against the exact values (max and RMS error of `H`, `|H|`, `K`).
-//! `--scheme paper|adaptive|cubic` (default `adaptive`, the library default) selects the fitting
-//! scheme (`FitOptions::paper()`, `adaptive()`, `cubic()`) of the assembly and curvature methods
-//! and of the quadratic flow steps; the JSON line records it as `scheme`. Methods:
+//! `--scheme paper|adaptive|cubic|corrected` (default `adaptive`, the library default) selects the
+//! fitting scheme (`FitOptions::paper()`, `adaptive()`, `cubic()`, `corrected()`) of the assembly
+//! and curvature methods and of the quadratic flow steps; for the `cli_*` methods it is passed as
+//! `--scheme` when given (otherwise the command's own default runs, recorded as `default`); the
+//! JSON line records it as `scheme`. Methods:
 //!
 //! - `assemble_scalar`: `Operators::assemble_scalar` — Δ and □ (the stencil pass, sorted CSR);
 //! - `assemble`: `Operators::assemble` — Δ, □, ∇ and ◇;
@@ -107,14 +109,14 @@ fn main() -> Result<()> {
                 Some(i) => args.get(i + 1).ok_or("--reps needs a value")?.parse()?,
                 None => 5,
             };
-            let scheme = match args.iter().position(|a| a == "--scheme") {
-                Some(i) => args.get(i + 1).ok_or("--scheme needs a value")?.as_str(),
-                None => "adaptive",
+            let given = match args.iter().position(|a| a == "--scheme") {
+                Some(i) => Some(args.get(i + 1).ok_or("--scheme needs a value")?.as_str()),
+                None => None,
             };
             if method.starts_with("cli_") {
-                measure_cli(Path::new(stem), method, reps)
+                measure_cli(Path::new(stem), method, reps, given)
             } else {
-                measure(Path::new(stem), method, reps, scheme)
+                measure(Path::new(stem), method, reps, given.unwrap_or("adaptive"))
             }
         }
         Some("check-exact") => {
@@ -122,7 +124,7 @@ fn main() -> Result<()> {
             check_exact(Path::new(dir))
         }
         _ => Err("usage: compare_quadfit generate DIR [--quick] | \
-                  measure DIR/NAME METHOD [--reps K] [--scheme paper|adaptive|cubic] | \
+                  measure DIR/NAME METHOD [--reps K] [--scheme paper|adaptive|cubic|corrected] | \
                   check-exact DIR"
             .into()),
     }
@@ -652,8 +654,9 @@ fn curvature_storage() -> StencilStorage {
 /// `cli_curvature` is `quadfit curvature NAME.ply -o OUT.ply`, `cli_curvature_csv` the same with
 /// `-o OUT.csv --format csv`, `cli_info` is `quadfit info NAME.ply` (stdout discarded). The
 /// binary is `$QUADFIT_CLI`, else `quadfit` beside this example's directory
-/// (`target/release/quadfit`). The driver's peak RSS of this job includes the child's.
-fn measure_cli(stem: &Path, method: &str, reps: usize) -> Result<()> {
+/// (`target/release/quadfit`). `scheme`, when given, is passed as `--scheme` (the curvature
+/// commands only). The driver's peak RSS of this job includes the child's.
+fn measure_cli(stem: &Path, method: &str, reps: usize, scheme: Option<&str>) -> Result<()> {
     let cli = match std::env::var_os("QUADFIT_CLI") {
         Some(p) => PathBuf::from(p),
         None => std::env::current_exe()?
@@ -677,6 +680,9 @@ fn measure_cli(stem: &Path, method: &str, reps: usize) -> Result<()> {
             if method == "cli_curvature_csv" {
                 args.extend(["--format".into(), "csv".into()]);
             }
+            if let Some(scheme) = scheme {
+                args.extend(["--scheme".into(), scheme.into()]);
+            }
         }
         None => args.extend(["info".into(), input.clone().into()]),
     }
@@ -696,7 +702,8 @@ fn measure_cli(stem: &Path, method: &str, reps: usize) -> Result<()> {
         std::fs::remove_file(out)?;
     }
     let n = ply_vertex_count(&input)?;
-    print_record(stem, n, method, "adaptive", warmup, &times, None, "")
+    let scheme = scheme.unwrap_or("default");
+    print_record(stem, n, method, scheme, warmup, &times, None, "")
 }
 
 /// The vertex count in a PLY header.
@@ -716,7 +723,12 @@ fn measure(stem: &Path, method: &str, reps: usize, scheme: &str) -> Result<()> {
         "paper" => FitOptions::paper(),
         "adaptive" => FitOptions::adaptive(),
         "cubic" => FitOptions::cubic(),
-        other => return Err(format!("unknown scheme {other:?} (paper, adaptive, cubic)").into()),
+        "corrected" => FitOptions::corrected(),
+        other => {
+            return Err(
+                format!("unknown scheme {other:?} (paper, adaptive, cubic, corrected)").into(),
+            )
+        }
     };
     let (mesh, exact) = load(stem)?;
     let rss_loaded = peak_rss_bytes();

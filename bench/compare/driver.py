@@ -13,11 +13,11 @@ by this driver from os.wait4 (ru_maxrss of the child), the same way for both sid
 
 quadfit jobs: assemble_scalar (Delta + Box), assemble (Delta, Box, grad, diamond), curvature
 (compute_stencils), the same two passes with RAYON_NUM_THREADS=1, the curvature pass with the
-paper and the cubic scheme and assemble_scalar with the cubic scheme (`--scheme`; the others use
-the default, adaptive), mcf_lu, mcf_bicgstab, and willmore_lu (only up to 200k vertices unless
+paper, cubic and corrected schemes and assemble_scalar with the cubic and corrected schemes
+(`--scheme`; the others use the library default, adaptive), mcf_lu, mcf_bicgstab, and willmore_lu (only up to 200k vertices unless
 --willmore-655k; one 655k step takes ~75 s and 12 GB), mcf_energy and willmore_energy, and the
-whole `quadfit` command as a user runs it on the mesh's PLY: cli_curvature (PLY out),
-cli_curvature_csv and cli_info (compare_quadfit.rs, `measure_cli`).  Peer jobs: cotmatrix, massmatrix,
+whole `quadfit` command as a user runs it on the mesh's PLY: cli_curvature (PLY out; with the
+command's default scheme and with `--scheme adaptive`), cli_curvature_csv and cli_info (compare_quadfit.rs, `measure_cli`).  Peer jobs: cotmatrix, massmatrix,
 gaussian_curvature, principal_curvature, mcf_cholmod, mcf_cg (see peers.py).  Meshes whose
 meshes.json entry has "jobs": "accuracy" (the families added for the accuracy table: jittered
 ellipsoid, random-point sphere and ellipsoid) get only the ACCURACY_QUADFIT_JOBS and
@@ -44,9 +44,11 @@ QUADFIT_JOBS = [
     ("connectivity", {}, None),
     ("assemble_scalar", {}, None),
     ("assemble_scalar", {}, "cubic"),
+    ("assemble_scalar", {}, "corrected"),
     ("assemble", {}, None),
     ("curvature", {}, None),
     ("curvature", {}, "cubic"),
+    ("curvature", {}, "corrected"),
     ("curvature", {}, "paper"),
     ("assemble_scalar", {"RAYON_NUM_THREADS": "1"}, None),
     ("curvature", {"RAYON_NUM_THREADS": "1"}, None),
@@ -56,6 +58,7 @@ QUADFIT_JOBS = [
     ("mcf_energy", {}, None),
     ("willmore_energy", {}, None),
     ("cli_curvature", {}, None),
+    ("cli_curvature", {}, "adaptive"),
     ("cli_curvature_csv", {}, None),
     ("cli_info", {}, None),
 ]

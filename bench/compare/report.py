@@ -70,10 +70,15 @@ def mem_gib():
 
 
 # Fitting schemes other than the default (adaptive) get their own keys, "METHOD@SCHEME".
-SCHEMES = ("cubic", "paper")
+# ("adaptive" only where given explicitly: the `cli_curvature` job run with `--scheme adaptive`.)
+SCHEMES = ("cubic", "paper", "corrected", "adaptive")
 # Families whose cubic H and K RMS must be <= 0.5 x libigl principal_curvature r2 at the finest
 # level (issue 12); every other family <= 1.0 x.
 HALF_FAMILIES = ("torus_jitter", "ellipsoid_jitter", "random_ellipsoid")
+# The scheme the README recommends for meshes of unknown quality (issue 12): <= 0.5 x libigl
+# principal_curvature r2 on every family except these, where <= 1.0 x.
+RECOMMENDED = "corrected"
+RECOMMENDED_ONE_FAMILIES = ("random_sphere", "sphere_jitter")
 FAMILY_TEXT = {
     "icosphere": "icosphere",
     "torus_jitter": "jittered torus",
@@ -326,6 +331,12 @@ def ratio_tables(res):
          [("quadfit", "assemble_scalar")]),
         ("(connectivity + cubic curvature pass) / principal_curvature",
          [("quadfit", "connectivity"), ("quadfit", "curvature@cubic")], [("libigl", "principal_curvature")]),
+        ("corrected curvature pass / adaptive curvature pass", [("quadfit", "curvature@corrected")],
+         [("quadfit", "curvature")]),
+        ("corrected Δ+□ assembly / adaptive Δ+□ assembly", [("quadfit", "assemble_scalar@corrected")],
+         [("quadfit", "assemble_scalar")]),
+        ("(connectivity + corrected curvature pass) / principal_curvature",
+         [("quadfit", "connectivity"), ("quadfit", "curvature@corrected")], [("libigl", "principal_curvature")]),
         ("cubic curvature pass / principal_curvature", [("quadfit", "curvature@cubic")],
          [("libigl", "principal_curvature")]),
         ("curvature pass, 1 thread / principal_curvature", [("quadfit", "curvature@1t")],
@@ -361,6 +372,7 @@ def accuracy_tables(res):
     sources = [("quadfit", "curvature@paper", "quadfit curvature pass, paper scheme"),
                ("quadfit", "curvature", "quadfit curvature pass, adaptive scheme (default)"),
                ("quadfit", "curvature@cubic", "quadfit curvature pass, cubic scheme"),
+               ("quadfit", "curvature@corrected", "quadfit curvature pass, corrected scheme"),
                ("libigl", "cotmatrix", "cotangent H (M⁻¹LV, Voronoi mass)"),
                ("libigl", "gaussian_curvature", "angle-deficit K / mixed area"),
                ("libigl", "principal_curvature", "libigl principal_curvature radius 2")]
@@ -377,15 +389,16 @@ def accuracy_tables(res):
                        f"{g('absH', 'rms')} | {g('K', 'max')} | {g('K', 'rms')} |")
     out += ["", "RMS errors of quadfit's schemes relative to libigl principal_curvature radius 2 on the same "
             "mesh (below 1: quadfit more accurate):", "",
-            "| mesh | H: paper | H: adaptive | H: cubic | K: paper | K: adaptive | K: cubic |",
-            "|---|---:|---:|---:|---:|---:|---:|"]
+            "| mesh | H: paper | H: adaptive | H: cubic | H: corrected | K: paper | K: adaptive | K: cubic "
+            "| K: corrected |",
+            "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for m in res.meshes:
         pa = res.first(m["name"], "libigl", "principal_curvature", "accuracy")
         if not pa:
             continue
         cells = []
         for q in ("H", "K"):
-            for method in ("curvature@paper", "curvature", "curvature@cubic"):
+            for method in ("curvature@paper", "curvature", "curvature@cubic", "curvature@corrected"):
                 qa = res.first(m["name"], "quadfit", method, "accuracy") or {}
                 cells.append(fmt_r(ratio(qa.get(q, {}).get("rms"), pa.get(q, {}).get("rms"))))
         out.append(f"| {m['name']} | " + " | ".join(cells) + " |")
@@ -527,6 +540,7 @@ def targets(res):
                    f"{len(icos)} icosphere size measured")
     out += cubic_cost_targets(res, icos, verdict)
     out += cubic_accuracy_targets(res, verdict)
+    out += recommended_accuracy_targets(res, verdict)
     out += command_targets(res, big, verdict, where)
     return out
 
@@ -538,22 +552,26 @@ def command_targets(res, big, verdict, where):
     if not big:
         return []
     c = med(res, big["name"], "quadfit", "cli_curvature")
+    ca = med(res, big["name"], "quadfit", "cli_curvature@adaptive")
     csv = med(res, big["name"], "quadfit", "cli_curvature_csv")
     info = med(res, big["name"], "quadfit", "cli_info")
     cot = med(res, big["name"], "libigl", "cotmatrix")
     peak = res.peak_rss(big["name"], "quadfit", "cli_curvature")
-    r = ratio(c, cot)
+    r, ra = ratio(c, cot), ratio(ca, cot)
     extra = None if None in (c, csv) else csv - c
     per_vertex = "n/a" if not peak else f"{peak / big['vertices']:.0f} B/vertex"
+    # `info` against the faster of the two curvature commands measured.
+    fastest = min((t for t in (c, ca) if t is not None), default=None)
     return [
         f"14-1. `quadfit curvature` whole process (read binary PLY, connectivity, fit, write PLY) "
-        f"≤ 0.5 × libigl cotmatrix in process (655k): {verdict(None if r is None else r <= 0.5)} — "
-        f"{fmt_s(c)} s vs {fmt_s(cot)} s (ratio {fmt_r(r)}; peak RSS {per_vertex}); CSV output adds "
-        f"{fmt_s(extra)} s (target ≤ 0.15 s: "
+        f"≤ 0.5 × libigl cotmatrix in process (655k): with its default scheme ({RECOMMENDED}) "
+        f"{verdict(None if r is None else r <= 0.5)} — {fmt_s(c)} s vs {fmt_s(cot)} s (ratio {fmt_r(r)}; "
+        f"peak RSS {per_vertex}); with `--scheme adaptive` {verdict(None if ra is None else ra <= 0.5)} — "
+        f"{fmt_s(ca)} s (ratio {fmt_r(ra)}); CSV output adds {fmt_s(extra)} s (target ≤ 0.15 s: "
         f"{verdict(None if extra is None else extra <= 0.15)}){where(big, 'icosphere8')}",
-        f"14-3. `quadfit info` ≤ `quadfit curvature` on the same mesh (655k): "
-        f"{verdict(None if None in (info, c) else info <= c)} — {fmt_s(info)} s vs {fmt_s(c)} s"
-        f"{where(big, 'icosphere8')}",
+        f"14-3. `quadfit info` ≤ `quadfit curvature` on the same mesh (655k; the faster of the default "
+        f"and `--scheme adaptive` commands): {verdict(None if None in (info, fastest) else info <= fastest)} — "
+        f"{fmt_s(info)} s vs {fmt_s(fastest)} s{where(big, 'icosphere8')}",
     ]
 
 
@@ -613,23 +631,40 @@ def cubic_accuracy_targets(res, verdict):
     """Issue 12, "Against libigl": at the finest level of every family, the cubic scheme's H and K
     RMS errors <= 0.5 x principal_curvature r2 on the jittered torus, jittered ellipsoid and
     random-point ellipsoid, <= 1.0 x on every other family."""
+    return accuracy_targets(res, verdict, "curvature@cubic", "7", "cubic",
+                            lambda fam: 0.5 if fam in HALF_FAMILIES else 1.0)
+
+
+def recommended_accuracy_targets(res, verdict):
+    """Issue 12, "Against libigl", second bullet: at the finest level of every family, the H and
+    K RMS errors of the scheme the README recommends for meshes of unknown quality (RECOMMENDED)
+    <= 0.5 x principal_curvature r2, except on the jittered and random-point spheres
+    (RECOMMENDED_ONE_FAMILIES), where <= 1.0 x."""
+    return accuracy_targets(res, verdict, f"curvature@{RECOMMENDED}", "8",
+                            f"{RECOMMENDED} scheme (recommended for meshes of unknown quality)",
+                            lambda fam: 1.0 if fam in RECOMMENDED_ONE_FAMILIES else 0.5)
+
+
+def accuracy_targets(res, verdict, key, number, title, bound_of):
+    """One target line per family: the H and K RMS errors of the quadfit method `key` at the
+    family's finest level against principal_curvature r2, within `bound_of(family)` times."""
     out = []
     families = []
     for m in res.meshes:
         if family_of(m) not in families:
             families.append(family_of(m))
     for k, fam in enumerate(families):
-        bound = 0.5 if fam in HALF_FAMILIES else 1.0
+        bound = bound_of(fam)
         have = [m for m in res.meshes if family_of(m) == fam
-                and res.first(m["name"], "quadfit", "curvature@cubic", "accuracy")
+                and res.first(m["name"], "quadfit", key, "accuracy")
                 and res.first(m["name"], "libigl", "principal_curvature", "accuracy")]
-        head = (f"7{chr(ord('a') + k)}. cubic H and K RMS ≤ {bound:g} × principal_curvature r2, "
+        head = (f"{number}{chr(ord('a') + k)}. {title} H and K RMS ≤ {bound:g} × principal_curvature r2, "
                 f"{FAMILY_TEXT.get(fam, fam)}, finest level: ")
         if not have:
             out.append(head + "n/a — not measured")
             continue
         m = max(have, key=lambda m: m["vertices"])
-        qa = res.first(m["name"], "quadfit", "curvature@cubic", "accuracy")
+        qa = res.first(m["name"], "quadfit", key, "accuracy")
         pa = res.first(m["name"], "libigl", "principal_curvature", "accuracy")
         try:
             rh, rk = qa["H"]["rms"] / pa["H"]["rms"], qa["K"]["rms"] / pa["K"]["rms"]

@@ -120,8 +120,9 @@ pub struct Arrays {
 /// Decodes fuzz bytes (the encoding `fuzz/make_validate_seeds.py` writes):
 ///
 /// * byte 0: vertex count `n = b % 65`;
-/// * byte 1: flags — bits 0–4 the [`RepairOptions`] fields in order, bit 5 [`Scheme::Paper`]
-///   (else bit 7 [`Scheme::Cubic`], else adaptive), bit 6 `force_svd`;
+/// * byte 1: flags — bits 0–4 the [`RepairOptions`] fields in order, bits 5 and 7 the scheme
+///   (5 and 7: [`Scheme::Corrected`], 5 alone: [`Scheme::Paper`], 7 alone: [`Scheme::Cubic`],
+///   neither: adaptive), bit 6 `force_svd`;
 /// * `3 n` coordinates, each a tag byte `t`: `t < 0x80` is the grid value `(t − 64) / 8`,
 ///   `t = 0xff` is followed by 8 bytes of a little-endian `f64` (any bits: NaN, ±inf,
 ///   subnormals), any other `t` is `(t − 0xc0) · 2^e` with `e` the next byte as `i8`
@@ -144,12 +145,11 @@ pub fn decode_arrays(data: &[u8]) -> Arrays {
         drop_isolated_vertices: bit(4),
     };
     let fit = FitOptions {
-        scheme: if bit(5) {
-            Scheme::Paper
-        } else if bit(7) {
-            Scheme::Cubic
-        } else {
-            Scheme::Adaptive
+        scheme: match (bit(5), bit(7)) {
+            (true, true) => Scheme::Corrected,
+            (true, false) => Scheme::Paper,
+            (false, true) => Scheme::Cubic,
+            (false, false) => Scheme::Adaptive,
         },
         force_svd: bit(6),
         ..FitOptions::default()

@@ -98,6 +98,7 @@ struct Summary {
     extended: usize,
     cubic: bool,
     cubic_fits: usize,
+    corrected: Option<usize>,
     three_ring: usize,
     rank_deficient: Vec<u32>,
     unfittable: Vec<u32>,
@@ -172,7 +173,8 @@ pub fn run(args: &CurvatureArgs) -> Result<(), CliError> {
     values.truncate(n);
     let mut summary = Summary {
         boundary,
-        cubic: args.scheme == SchemeArg::Cubic,
+        cubic: args.scheme.scheme().fits_cubics(),
+        corrected: (args.scheme == SchemeArg::Corrected).then_some(0),
         ..Summary::default()
     };
     for (i, v) in values.iter_mut().enumerate() {
@@ -180,9 +182,14 @@ pub fn run(args: &CurvatureArgs) -> Result<(), CliError> {
         match v.status {
             VertexStatus::OneRing { .. } => summary.one_ring += 1,
             VertexStatus::Extended { .. } => summary.extended += 1,
-            VertexStatus::Cubic { rings, .. } => {
+            VertexStatus::Cubic {
+                rings, corrected, ..
+            } => {
                 summary.cubic_fits += 1;
                 summary.three_ring += usize::from(rings == 3);
+                if let Some(c) = summary.corrected.as_mut() {
+                    *c += usize::from(corrected);
+                }
             }
             VertexStatus::Unfittable { .. } => summary.unfittable.push(i),
             VertexStatus::Isolated => summary.isolated.push(i),
@@ -250,13 +257,19 @@ fn summary_lines(values: &[VertexCurvature], s: &Summary) -> Vec<String> {
         lines.extend([
             format!("cubic fits: {}", s.cubic_fits),
             format!("  grown to the 3-ring: {}", s.three_ring),
-            format!(
-                "quadratic fallback (boundary or ill-posed cubic): {} (one-ring {}, extended {})",
-                s.one_ring + s.extended,
-                s.one_ring,
-                s.extended
-            ),
         ]);
+        if let Some(c) = s.corrected {
+            lines.push(format!(
+                "  one-ring quadratic part corrected: {c} (plain cubic: {})",
+                s.cubic_fits - c
+            ));
+        }
+        lines.extend([format!(
+            "quadratic fallback (boundary or ill-posed cubic): {} (one-ring {}, extended {})",
+            s.one_ring + s.extended,
+            s.one_ring,
+            s.extended
+        )]);
     } else {
         lines.extend([
             format!("one-ring fits: {}", s.one_ring),

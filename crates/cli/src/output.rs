@@ -20,6 +20,10 @@ pub enum SchemeArg {
     /// Weighted cubic fit of the 2-ring (3-ring where needed): second-order H and K on
     /// jittered and irregular meshes; boundary vertices as adaptive.
     Cubic,
+    /// One-ring quadratic fit corrected for the cubic terms by the cubic 2-ring fit:
+    /// second-order H and K on any mesh, with the one-ring's accuracy on regular meshes
+    /// (plain cubic where the one-ring is too small); boundary vertices as adaptive.
+    Corrected,
 }
 
 impl SchemeArg {
@@ -29,6 +33,7 @@ impl SchemeArg {
             SchemeArg::Paper => Scheme::Paper,
             SchemeArg::Adaptive => Scheme::Adaptive,
             SchemeArg::Cubic => Scheme::Cubic,
+            SchemeArg::Corrected => Scheme::Corrected,
         }
     }
     /// The name as on the command line.
@@ -37,6 +42,7 @@ impl SchemeArg {
             SchemeArg::Paper => "paper",
             SchemeArg::Adaptive => "adaptive",
             SchemeArg::Cubic => "cubic",
+            SchemeArg::Corrected => "corrected",
         }
     }
 }

@@ -66,27 +66,54 @@ fn icosphere_csv_cubic() {
     check_sphere_csv("cubic");
 }
 
-/// The cubic scheme's summary counts cubic fits, 3-ring growth and quadratic fallbacks; on a
-/// closed valence-6/5 icosphere every vertex gets the cubic 2-ring fit.
 #[test]
-fn cubic_summary_counts_the_fits() {
+fn icosphere_csv_corrected() {
+    check_sphere_csv("corrected");
+}
+
+/// The summary of `quadfit curvature --scheme SCHEME` on the icosphere fixture, and its vertex
+/// count.
+fn sphere_summary(scheme: &str) -> (String, usize) {
     let dir = tempfile::tempdir().unwrap();
     let (input, mesh) = sphere_file(dir.path());
     let out_path = dir.path().join("k.csv");
-    let out = quadfit(&[
+    let args = [
         "curvature",
         s(&input),
         "-o",
         s(&out_path),
         "--scheme",
-        "cubic",
-    ]);
+        scheme,
+    ];
+    let out = quadfit(&args);
     assert!(out.status.success(), "{}", stderr(&out));
-    let text = stdout(&out);
-    assert_eq!(summary_number(&text, "cubic fits"), mesh.vertex_count());
+    (stdout(&out), mesh.vertex_count())
+}
+
+/// The cubic scheme's summary counts cubic fits, 3-ring growth and quadratic fallbacks; on a
+/// closed valence-6/5 icosphere every vertex gets the cubic 2-ring fit.
+#[test]
+fn cubic_summary_counts_the_fits() {
+    let (text, n) = sphere_summary("cubic");
+    assert_eq!(summary_number(&text, "cubic fits"), n);
     assert_eq!(summary_number(&text, "  grown to the 3-ring"), 0, "{text}");
     assert_eq!(summary_number(&text, "quadratic fallback"), 0, "{text}");
     assert!(!text.contains("one-ring fits"), "{text}");
+    assert!(!text.contains("corrected"), "{text}");
+}
+
+/// The corrected scheme's summary also says how many vertices got the corrected one-ring
+/// quadratic part: all of a closed icosphere's (valence 5 and 6, well-conditioned rings).
+#[test]
+fn corrected_summary_counts_the_corrected_fits() {
+    let (text, n) = sphere_summary("corrected");
+    assert_eq!(summary_number(&text, "cubic fits"), n);
+    assert_eq!(
+        summary_number(&text, "  one-ring quadratic part corrected"),
+        n,
+        "{text}"
+    );
+    assert!(text.contains("(plain cubic: 0)"), "{text}");
 }
 
 #[test]
@@ -167,7 +194,7 @@ fn suzanne_needs_repair_then_works() {
         "{err}"
     );
     assert!(!out_path.exists());
-    for scheme in ["adaptive", "paper", "cubic"] {
+    for scheme in ["adaptive", "paper", "cubic", "corrected"] {
         let out = quadfit(&[
             "curvature",
             s(&input),

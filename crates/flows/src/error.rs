@@ -40,8 +40,8 @@ pub enum FlowError {
     },
     /// The energy steps of the curvature energies (Willmore, Helfrich, total curvature) need
     /// the derivatives of the fitted curvatures, which the fitting scheme does not provide
-    /// (`quadfit_stencil::Scheme::Cubic`; see `Scheme::has_curvature_jacobian`). Use the adaptive
-    /// or paper scheme, or the semi-implicit stepping.
+    /// (`quadfit_stencil::Scheme::Cubic` and `Corrected`; see `Scheme::has_curvature_jacobian`).
+    /// Use the adaptive or paper scheme, or the semi-implicit stepping.
     #[error("the {flow} energy step needs the curvature Jacobian, which the {scheme:?} fitting scheme does not provide; use the adaptive or paper scheme")]
     UnsupportedScheme {
         /// The flow asked for.

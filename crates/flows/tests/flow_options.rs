@@ -175,13 +175,19 @@ fn zero_area_input_faces_are_refused() {
 }
 
 /// The energy steps of the curvature energies need the curvature Jacobian, which the cubic
-/// fitting scheme does not provide: refused with a typed error, not silently approximated. The
-/// area flows and the semi-implicit schemes only need the operators and accept it.
+/// and corrected fitting schemes do not provide: refused with a typed error, not silently
+/// approximated. The area flows and the semi-implicit schemes only need the operators and
+/// accept them.
 #[test]
-fn cubic_scheme_is_refused_by_the_curvature_energy_steps_only() {
-    use quadfit_stencil::{FitOptions, Scheme};
+fn cubic_schemes_are_refused_by_the_curvature_energy_steps_only() {
+    use quadfit_stencil::FitOptions;
+    for cubic in [FitOptions::cubic(), FitOptions::corrected()] {
+        assert_cubic_scheme_refused_by_curvature_energy_steps(cubic);
+    }
+}
+
+fn assert_cubic_scheme_refused_by_curvature_energy_steps(cubic: quadfit_stencil::FitOptions) {
     let mesh = icosphere(2, 1.0);
-    let cubic = FitOptions::cubic();
     for kind in [
         FlowKind::Willmore,
         FlowKind::TotalCurvature,
@@ -197,10 +203,7 @@ fn cubic_scheme_is_refused_by_the_curvature_energy_steps_only() {
         assert!(
             matches!(
                 err,
-                FlowError::UnsupportedScheme {
-                    scheme: Scheme::Cubic,
-                    ..
-                }
+                FlowError::UnsupportedScheme { scheme, .. } if scheme == cubic.scheme
             ),
             "{err:?}"
         );

@@ -200,7 +200,7 @@ pub fn choice<T: Copy>(arg: &str, value: &str, choices: &[(&str, T)]) -> PyResul
         })
 }
 
-/// The fitting scheme named `name` (`"paper"`, `"adaptive"`, `"cubic"`).
+/// The fitting scheme named `name` (`"paper"`, `"adaptive"`, `"cubic"`, `"corrected"`).
 pub fn scheme(name: &str) -> PyResult<Scheme> {
     choice(
         "scheme",
@@ -209,6 +209,7 @@ pub fn scheme(name: &str) -> PyResult<Scheme> {
             ("adaptive", Scheme::Adaptive),
             ("paper", Scheme::Paper),
             ("cubic", Scheme::Cubic),
+            ("corrected", Scheme::Corrected),
         ],
     )
 }

@@ -34,6 +34,7 @@
 
 use crate::fit::{cholesky_inverse, norm1, FitMethod};
 use crate::geometry::{Derivatives, FundamentalForms};
+use crate::operators::PointWeights;
 use crate::operators::{first_order_coefficients, second_order_coefficients};
 use crate::parametrization::{tangent_projection_params, COINCIDENT_RELATIVE};
 use crate::vertex::WeightSlices;
@@ -44,8 +45,8 @@ use quadfit_mesh::Vec3;
 /// Number of basis functions of the cubic fit.
 pub(crate) const CUBIC_COLUMNS: usize = 9;
 
-type Vector9 = SVector<f64, CUBIC_COLUMNS>;
-type Matrix9 = SMatrix<f64, CUBIC_COLUMNS, CUBIC_COLUMNS>;
+pub(crate) type Vector9 = SVector<f64, CUBIC_COLUMNS>;
+pub(crate) type Matrix9 = SMatrix<f64, CUBIC_COLUMNS, CUBIC_COLUMNS>;
 
 /// Scaled cubic basis row `b = [u, v, u²/2, uv, v²/2, u³/6, u²v/2, uv²/2, v³/6]`, `(u, v) = q/h`.
 pub(crate) fn cubic_basis(q: [f64; 2], inv_h: f64) -> Vector9 {
@@ -218,9 +219,13 @@ pub(crate) fn radius(points: &[[f64; 3]]) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// The scaled coefficients `C` (9×3, rows as in the module docs, step 4) of the fit of the
+/// positions `x_k − x_0`.
+pub(crate) type CubicCoefficients = SMatrix<f64, CUBIC_COLUMNS, 3>;
+
 /// One solve of the cubic fit in the frame of `n`: fills `params` and returns the inverse and
-/// the fitted derivatives at the centre.
-fn solve_in_frame(
+/// the scaled coefficients `C = M⁻¹ Σ_k W_k b_k (x_k − x_0)ᵀ`.
+pub(crate) fn solve_in_frame(
     points: &[[f64; 3]],
     weights: &[f64],
     n: Vec3,
@@ -228,13 +233,13 @@ fn solve_in_frame(
     inv_h: f64,
     opts: &FitOptions,
     params: &mut Vec<[f64; 2]>,
-) -> (CubicInverse, Derivatives) {
+) -> (CubicInverse, CubicCoefficients) {
     params.clear();
     params.push([0.0, 0.0]);
     tangent_projection_params(points[0], n, first, &points[1..], params);
     let pinv = equilibrated_inverse(&cubic_normal_matrix(params, weights, inv_h), opts);
     let c = Vec3::from(points[0]);
-    let mut r = SMatrix::<f64, CUBIC_COLUMNS, 3>::zeros();
+    let mut r = CubicCoefficients::zeros();
     for ((&q, &w), &p) in params.iter().zip(weights).zip(points).skip(1) {
         if w > 0.0 {
             let b = cubic_basis(q, inv_h) * w;
@@ -243,58 +248,124 @@ fn solve_in_frame(
         }
     }
     let x = pinv.inverse * r;
-    let row = |i: usize, s: f64| [x[(i, 0)] * s, x[(i, 1)] * s, x[(i, 2)] * s];
-    let h2 = inv_h * inv_h;
-    let d = Derivatives {
-        xu: row(0, inv_h),
-        xv: row(1, inv_h),
-        xuu: row(2, h2),
-        xuv: row(3, h2),
-        xvv: row(4, h2),
-    };
-    (pinv, d)
+    (pinv, x)
 }
 
-/// Result of [`fit_cubic`]: the fitted derivatives, fundamental forms, how the last solve went.
+/// The derivatives `x_u, …, x_vv` at the centre from the scaled coefficient rows
+/// `[h x_u, h x_v, h² x_uu, h² x_uv, h² x_vv]`, `row(i)` being row `i`.
+pub(crate) fn unscaled_derivatives(row: impl Fn(usize) -> [f64; 3], inv_h: f64) -> Derivatives {
+    let scaled = |i: usize, s: f64| row(i).map(|x| x * s);
+    let h2 = inv_h * inv_h;
+    Derivatives {
+        xu: scaled(0, inv_h),
+        xv: scaled(1, inv_h),
+        xuu: scaled(2, h2),
+        xuv: scaled(3, h2),
+        xvv: scaled(4, h2),
+    }
+}
+
+/// The derivatives of the cubic fit's coefficients `x` (rows 0–4).
+fn cubic_derivatives(x: &CubicCoefficients, inv_h: f64) -> Derivatives {
+    unscaled_derivatives(|i| [x[(i, 0)], x[(i, 1)], x[(i, 2)]], inv_h)
+}
+
+/// Result of [`fit_cubic`] (and of the corrected fit, [`crate::corrected`]): the fitted
+/// derivatives, fundamental forms, how the cubic solve went.
 pub(crate) struct CubicFit {
     pub derivatives: Derivatives,
     pub forms: FundamentalForms,
     pub method: FitMethod,
     pub condition: f64,
+    /// Whether the quadratic part comes from the corrected one-ring fit.
+    pub corrected: bool,
 }
 
-/// The cubic fit of `points` (centre first; `normals` aligned with `points[1..]`, or empty)
-/// in the frame of `n0` (refitted once in the fitted normal's frame with
-/// [`FitOptions::cubic_refit`]); writes the weights of all four operators into `out` (the
+/// The solved cubic fit (steps 1–4 of the module docs) before its weights are written.
+pub(crate) struct CubicSolution {
+    pub inverse: CubicInverse,
+    pub coefficients: CubicCoefficients,
+    pub derivatives: Derivatives,
+    pub forms: FundamentalForms,
+}
+
+/// The points of one cubic fit and what fixes its frame.
+#[derive(Clone, Copy)]
+pub(crate) struct CubicStencil<'a> {
+    /// The stencil, centre first.
+    pub points: &'a [[f64; 3]],
+    /// Vertex normals of `points[1..]` for the backfacing cull (empty: no cull).
+    pub normals: &'a [[f64; 3]],
+    /// The area-weighted fan normal of the centre.
+    pub n0: Vec3,
+    /// The first ring point (the direction of `t₁`).
+    pub first: [f64; 3],
+    /// The stencil radius ([`radius`]).
+    pub h: f64,
+}
+
+/// Steps 1–4 in the frame of `n0`, refitted once in the fitted normal's frame with
+/// [`FitOptions::cubic_refit`]. Leaves the row weights in `weights` and the parameters of the
+/// final frame in `params`. `None` when the fit has no tangent plane.
+pub(crate) fn solve_cubic(
+    st: &CubicStencil,
+    opts: &FitOptions,
+    params: &mut Vec<[f64; 2]>,
+    weights: &mut Vec<f64>,
+) -> Option<CubicSolution> {
+    let CubicStencil {
+        points,
+        normals,
+        n0,
+        first,
+        h,
+    } = *st;
+    let inv_h = 1.0 / h;
+    row_weights(points, normals, n0, h, weights);
+    let (mut inverse, mut x) = solve_in_frame(points, weights, n0, first, inv_h, opts, params);
+    let mut d = cubic_derivatives(&x, inv_h);
+    let mut ff = FundamentalForms::new(&d)?;
+    if opts.cubic_refit {
+        let n1 = Vec3::from(ff.normal);
+        (inverse, x) = solve_in_frame(points, weights, n1, first, inv_h, opts, params);
+        d = cubic_derivatives(&x, inv_h);
+        ff = FundamentalForms::new(&d)?;
+    }
+    Some(CubicSolution {
+        inverse,
+        coefficients: x,
+        derivatives: d,
+        forms: ff,
+    })
+}
+
+/// The cubic fit ([`solve_cubic`]); writes the weights of all four operators into `out` (the
 /// vector operators when `out` stores them). `None` when the fit has no tangent plane.
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn fit_cubic(
-    points: &[[f64; 3]],
-    normals: &[[f64; 3]],
-    n0: Vec3,
-    first: [f64; 3],
-    h: f64,
+    st: &CubicStencil,
     opts: &FitOptions,
     params: &mut Vec<[f64; 2]>,
     weights: &mut Vec<f64>,
     out: &mut WeightSlices,
 ) -> Option<CubicFit> {
-    let inv_h = 1.0 / h;
-    row_weights(points, normals, n0, h, weights);
-    let (mut pinv, mut d) = solve_in_frame(points, weights, n0, first, inv_h, opts, params);
-    let mut ff = FundamentalForms::new(&d)?;
-    if opts.cubic_refit {
-        let n1 = Vec3::from(ff.normal);
-        (pinv, d) = solve_in_frame(points, weights, n1, first, inv_h, opts, params);
-        ff = FundamentalForms::new(&d)?;
+    let inv_h = 1.0 / st.h;
+    let sol = solve_cubic(st, opts, params, weights)?;
+    let (d, ff) = (sol.derivatives, sol.forms);
+    write_cubic_weights(&sol.inverse.inverse, inv_h, &d, &ff, params, weights, out);
+    Some(sol.into_fit(false))
+}
+
+impl CubicSolution {
+    /// The fit's record, with `corrected` telling whether the quadratic part was corrected.
+    pub(crate) fn into_fit(self, corrected: bool) -> CubicFit {
+        CubicFit {
+            derivatives: self.derivatives,
+            forms: self.forms,
+            method: self.inverse.method,
+            condition: self.inverse.condition,
+            corrected,
+        }
     }
-    write_cubic_weights(&pinv.inverse, inv_h, &d, &ff, params, weights, out);
-    Some(CubicFit {
-        derivatives: d,
-        forms: ff,
-        method: pinv.method,
-        condition: pinv.condition,
-    })
 }
 
 /// `ω = M⁻¹ D γ̃` for the operator coefficients `c = [c_u, c_v, c_uu, c_uv, c_vv]`.
@@ -313,9 +384,47 @@ fn omega(inv: &Matrix9, inv_h: f64, c: [f64; 5]) -> Vector9 {
     ])
 }
 
+/// The ω vectors of Δ, □ and (when stored) ∇, ◇ per component, for a fitted surface with
+/// derivatives `d` and forms `ff`, each from `omega_of(γ)` for the operator coefficients
+/// `γ = [c_u, c_v, c_uu, c_uv, c_vv]` (eqs. (2.1)–(2.5)).
+pub(crate) struct Forms<W> {
+    pub laplace: W,
+    pub gh: W,
+    pub vector: Option<([W; 3], [W; 3])>,
+}
+
+impl<W> Forms<W> {
+    /// Builds the forms of all operators (∇ and ◇ only with `vector`).
+    pub(crate) fn new(
+        d: &Derivatives,
+        ff: &FundamentalForms,
+        vector: bool,
+        omega_of: impl Fn([f64; 5]) -> W,
+    ) -> Self {
+        let first_order = |p: [f64; 3]| {
+            let [gu, gv] = first_order_coefficients(p, d, ff.det_g);
+            [0, 1, 2].map(|c| omega_of([gu[c], gv[c], 0.0, 0.0, 0.0]))
+        };
+        Self {
+            laplace: omega_of(second_order_coefficients(ff.g, ff)),
+            gh: omega_of(second_order_coefficients(ff.b, ff)),
+            vector: vector.then(|| (first_order(ff.g), first_order(ff.b))),
+        }
+    }
+
+    /// The weights of one point, `weight(form)` being one operator's weight there.
+    pub(crate) fn point_weights(&self, weight: impl Fn(&W) -> f64) -> PointWeights {
+        let vector = self
+            .vector
+            .as_ref()
+            .map(|(g, dia)| (g.each_ref().map(&weight), dia.each_ref().map(&weight)));
+        (weight(&self.laplace), weight(&self.gh), vector)
+    }
+}
+
 /// `w_k = W_k (ω · b_k)` for Δ, □ (and ∇, ◇ per component when `out` stores them), and
 /// `w_0 = −Σ_{k≥1} w_k`.
-fn write_cubic_weights(
+pub(crate) fn write_cubic_weights(
     inv: &Matrix9,
     inv_h: f64,
     d: &Derivatives,
@@ -324,63 +433,15 @@ fn write_cubic_weights(
     weights: &[f64],
     out: &mut WeightSlices,
 ) {
-    let vector = out.has_vector();
-    let laplace = omega(inv, inv_h, second_order_coefficients(ff.g, ff));
-    let gh = omega(inv, inv_h, second_order_coefficients(ff.b, ff));
-    let first_order = |p: [f64; 3]| {
-        let [gu, gv] = first_order_coefficients(p, d, ff.det_g);
-        [0, 1, 2].map(|c| omega(inv, inv_h, [gu[c], gv[c], 0.0, 0.0, 0.0]))
-    };
-    let (grad, diamond) = if vector {
-        (first_order(ff.g), first_order(ff.b))
-    } else {
-        ([Vector9::zeros(); 3], [Vector9::zeros(); 3])
-    };
-    let WeightSlices {
-        laplace: wl,
-        gh: wg,
-        grad: wgrad,
-        diamond: wdia,
-    } = out;
-    let (mut sl, mut sg) = (0.0, 0.0);
-    let (mut sgrad, mut sdia) = ([0.0; 3], [0.0; 3]);
-    for k in 1..params.len() {
+    let forms = Forms::new(d, ff, out.has_vector(), |c| omega(inv, inv_h, c));
+    out.write_points(params.len(), |k| {
         let w = weights[k];
         if w == 0.0 {
-            wl[k] = 0.0;
-            wg[k] = 0.0;
-            if vector {
-                for c in 0..3 {
-                    wgrad[c][k] = 0.0;
-                    wdia[c][k] = 0.0;
-                }
-            }
-            continue;
+            return forms.point_weights(|_| 0.0);
         }
         let b = cubic_basis(params[k], inv_h) * w;
-        let (l, g) = (laplace.dot(&b), gh.dot(&b));
-        wl[k] = l;
-        wg[k] = g;
-        sl += l;
-        sg += g;
-        if vector {
-            for c in 0..3 {
-                let (gr, di) = (grad[c].dot(&b), diamond[c].dot(&b));
-                wgrad[c][k] = gr;
-                wdia[c][k] = di;
-                sgrad[c] += gr;
-                sdia[c] += di;
-            }
-        }
-    }
-    wl[0] = -sl;
-    wg[0] = -sg;
-    if vector {
-        for c in 0..3 {
-            wgrad[c][0] = -sgrad[c];
-            wdia[c][0] = -sdia[c];
-        }
-    }
+        forms.point_weights(|omega| omega.dot(&b))
+    });
 }
 
 #[cfg(test)]

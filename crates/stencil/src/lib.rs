@@ -57,6 +57,7 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+mod corrected;
 mod cubic;
 mod dual;
 mod fit;

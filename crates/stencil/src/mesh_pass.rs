@@ -15,7 +15,7 @@ use crate::vertex::{
     FitScratch, Neighborhood, WeightSlices,
 };
 use crate::vertex_curvature::{VertexCurvature, VertexStatus};
-use crate::{FitOptions, Scheme};
+use crate::FitOptions;
 use quadfit_mesh::{Connectivity, TriMesh, VertexKind};
 use rayon::prelude::*;
 
@@ -306,7 +306,7 @@ fn visit(conn: &Connectivity, r: u32, seen: &mut Vec<u32>, out: &mut Vec<u32>) {
 /// scheme's backfacing cull (zero where a vertex has no fan normal); empty for the quadratic
 /// schemes. Each vertex is computed independently: deterministic for any thread count.
 fn cull_normals(mesh: &TriMesh, conn: &Connectivity, opts: &FitOptions) -> Vec<[f64; 3]> {
-    if opts.scheme != Scheme::Cubic {
+    if !opts.scheme.fits_cubics() {
         return Vec::new();
     }
     let p = mesh.positions();
@@ -339,7 +339,7 @@ fn plan_vertex(
     if ring_len == 0 {
         return None;
     }
-    if opts.scheme == Scheme::Cubic && conn.one_ring(v).is_closed() {
+    if opts.scheme.fits_cubics() && conn.one_ring(v).is_closed() {
         for rings in [2, 3] {
             s.points.gather_extra(mesh, conn, v, rings, normals);
             let nb = s.points.neighborhood(mesh, conn, v);

@@ -64,6 +64,9 @@ pub(crate) struct OperatorForms {
 /// Weights `(w^∇, w^◇)` of one stencil point.
 pub(crate) type VectorWeights = ([f64; 3], [f64; 3]);
 
+/// Weights `(w^Δ, w^□)` of one stencil point and, where ∇ and ◇ are computed, theirs.
+pub(crate) type PointWeights = (f64, f64, Option<VectorWeights>);
+
 /// The ω vectors of ∇ and ◇, one per component.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct VectorForms {
@@ -72,7 +75,7 @@ struct VectorForms {
 }
 
 /// `ω = M⁺ D γ` for `γ = [0, c_u, c_v, c_uu, c_uv, c_vv]`.
-fn omega(pinv: &Matrix6<f64>, inv_h: f64, c: [f64; 5]) -> Vector6<f64> {
+pub(crate) fn omega(pinv: &Matrix6<f64>, inv_h: f64, c: [f64; 5]) -> Vector6<f64> {
     let h2 = inv_h * inv_h;
     pinv * Vector6::new(
         0.0,
@@ -109,14 +112,9 @@ impl OperatorForms {
         }
     }
 
-    /// Whether the ∇ and ◇ forms were built.
-    pub(crate) fn has_vector(&self) -> bool {
-        self.vector.is_some()
-    }
-
     /// Weights `(w^Δ, w^□)` and, when built with `vector`, `(w^∇, w^◇)` of the stencil point with
     /// parameter `q`.
-    pub(crate) fn weights_at(&self, q: [f64; 2]) -> (f64, f64, Option<VectorWeights>) {
+    pub(crate) fn weights_at(&self, q: [f64; 2]) -> PointWeights {
         let b = scaled_basis(q, self.inv_h);
         let vector = self
             .vector

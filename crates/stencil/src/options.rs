@@ -39,13 +39,29 @@ pub enum Scheme {
     /// `Δx = 2Hn`, `□x = 2Kn`, `∇x = I − nnᵀ` and zero row sums hold exactly. Not supported by
     /// [`crate::MeshStencils::curvature_jacobian`] (the energy-step curvature flows).
     Cubic,
+    /// The one-ring quadratic fit of [`Scheme::Paper`], corrected for the surface's cubic terms
+    /// by the cubic fit of [`Scheme::Cubic`] (same neighbourhoods, frame and weights; formulas in
+    /// `crate::corrected`): the one-ring fits the residual heights after the 2-ring's fitted
+    /// cubic part. Exact for cubic height functions, so `H` and `K` converge at order 2 on any
+    /// mesh like the cubic scheme, with the one-ring's smaller error constant on regular
+    /// meshes. Where the one-ring is too small or ill-conditioned for a quadratic fit (the
+    /// adaptive scheme's extension test), the plain cubic fit; boundary vertices get the
+    /// [`Scheme::Adaptive`] fit. The stencil is the cubic scheme's. The consistency identities
+    /// hold exactly. Not supported by [`crate::MeshStencils::curvature_jacobian`].
+    Corrected,
 }
 
 impl Scheme {
     /// Whether [`crate::MeshStencils::curvature_jacobian`] supports stencils of this scheme
-    /// (all but [`Scheme::Cubic`]).
+    /// (the quadratic ones: all but [`Scheme::Cubic`] and [`Scheme::Corrected`]).
     pub fn has_curvature_jacobian(&self) -> bool {
-        !matches!(self, Scheme::Cubic)
+        !self.fits_cubics()
+    }
+
+    /// Whether the scheme fits cubics on closed fans ([`Scheme::Cubic`], [`Scheme::Corrected`]):
+    /// their stencils are the 2-ring (3-ring where needed) with the backfacing cull.
+    pub fn fits_cubics(&self) -> bool {
+        matches!(self, Scheme::Cubic | Scheme::Corrected)
     }
 }
 
@@ -84,6 +100,14 @@ pub struct FitOptions {
     /// default: it adds 20–30% to the mesh pass and leaves the H RMS error on the jittered
     /// torus and ellipsoid unchanged to three digits (see `docs/design.md` §3.2).
     pub cubic_refit: bool,
+    /// [`Scheme::Corrected`]: largest condition estimate of the one-ring's whitened normal
+    /// matrix (see [`FitOptions::max_condition`]) for which the one-ring carries the quadratic
+    /// part; above it the vertex gets the plain cubic fit. Default `1e5`: on the 164k
+    /// benchmark meshes (`bench/compare`) `1e3` left 13% of the jittered and 62% of the
+    /// random-sphere vertices to the plain cubic fit, with 1.1–1.7× larger H RMS errors on
+    /// the jittered, random and valence-irregular meshes; `1e4` gave nearly the errors of
+    /// `1e5`, and `1e7` the same to three digits.
+    pub corrected_max_condition: f64,
 }
 
 impl FitOptions {
@@ -105,6 +129,11 @@ impl FitOptions {
         Self::default().with_scheme(Scheme::Cubic)
     }
 
+    /// The corrected scheme ([`Scheme::Corrected`]) with the default thresholds.
+    pub fn corrected() -> Self {
+        Self::default().with_scheme(Scheme::Corrected)
+    }
+
     /// The same options with another scheme.
     pub fn with_scheme(self, scheme: Scheme) -> Self {
         Self { scheme, ..self }
@@ -122,6 +151,7 @@ impl Default for FitOptions {
             cubic_min_points: 12,
             cubic_max_condition: 1e4,
             cubic_refit: false,
+            corrected_max_condition: 1e5,
         }
     }
 }

@@ -105,6 +105,36 @@ pub(crate) fn tangent_projection_params(
     }));
 }
 
+/// Maps the parameters by `L = Σ^{-1/2}` (`Σ = Σ_k q_k q_kᵀ`, their second-moment matrix), in
+/// place, and returns `1/max_k |L q_k|`. By Lemma 4.1 the fitted surface does not depend on such a
+/// linear change of parameters, so the condition of the whitened normal matrix measures how close
+/// the node set is to a degenerate (conic) one, not how anisotropic it is. Returns `1/h` of the
+/// unchanged parameters when `Σ` is singular (the fit is then rank deficient anyway).
+pub(crate) fn whiten(params: &mut [[f64; 2]]) -> f64 {
+    let (mut a, mut b, mut c) = (0.0, 0.0, 0.0);
+    for q in params.iter() {
+        a += q[0] * q[0];
+        b += q[0] * q[1];
+        c += q[1] * q[1];
+    }
+    // Eigen-decomposition of [[a, b], [b, c]].
+    let mean = 0.5 * (a + c);
+    let diff = (0.25 * (a - c) * (a - c) + b * b).sqrt();
+    let (l1, l2) = (mean + diff, mean - diff);
+    let max_norm = |p: &[[f64; 2]]| p.iter().map(|q| q[0].hypot(q[1])).fold(0.0, f64::max);
+    if l2.is_nan() || l2 <= 1e-300 * l1.max(1e-300) {
+        return 1.0 / max_norm(params).max(f64::MIN_POSITIVE);
+    }
+    let theta = 0.5 * (2.0 * b).atan2(a - c);
+    let (cs, sn) = (theta.cos(), theta.sin());
+    let (s1, s2) = (1.0 / l1.sqrt(), 1.0 / l2.sqrt());
+    for q in params.iter_mut() {
+        let (x, y) = (cs * q[0] + sn * q[1], -sn * q[0] + cs * q[1]);
+        *q = [s1 * x, s2 * y];
+    }
+    1.0 / max_norm(params).max(f64::MIN_POSITIVE)
+}
+
 /// A unit vector orthogonal to the unit vector `n`.
 fn any_tangent(n: Vec3) -> Vec3 {
     let axis = if n.0[0].abs() < 0.9 {

@@ -1,10 +1,13 @@
 //! One vertex: Algorithm 3.1 from its points to weights and curvatures.
 
-use crate::cubic::{cubic_well_posed, fit_cubic};
+use crate::corrected::fit_corrected;
+use crate::cubic::{cubic_well_posed, fit_cubic, CubicStencil};
 use crate::fit::{pseudo_inverse, scaled_basis, scaled_normal_matrix, PseudoInverse};
 use crate::geometry::{principal_curvatures, principal_directions, Derivatives, FundamentalForms};
-use crate::operators::OperatorForms;
-use crate::parametrization::{normalized_angle_params, tangent_projection_params, Parametrization};
+use crate::operators::{OperatorForms, PointWeights};
+use crate::parametrization::{
+    normalized_angle_params, tangent_projection_params, whiten, Parametrization,
+};
 use crate::vertex_curvature::{VertexCurvature, VertexStatus};
 use crate::{FitOptions, Scheme};
 use nalgebra::Matrix6x3;
@@ -136,6 +139,48 @@ impl WeightSlices<'_> {
         ]
     }
 
+    /// Writes the weights `weight_at(k)` of the points `k = 1 … len − 1` and gives the centre
+    /// `w_0 = −Σ_{k≥1} w_k` in every array, so each row annihilates constants exactly. The
+    /// vector weights are used only when ∇ and ◇ are stored.
+    pub(crate) fn write_points(
+        &mut self,
+        len: usize,
+        mut weight_at: impl FnMut(usize) -> PointWeights,
+    ) {
+        let vector = self.has_vector();
+        let WeightSlices {
+            laplace,
+            gh,
+            grad,
+            diamond,
+        } = self;
+        let (mut sl, mut sg) = (0.0, 0.0);
+        let (mut sgrad, mut sdia) = ([0.0; 3], [0.0; 3]);
+        for k in 1..len {
+            let (l, g, vector_weights) = weight_at(k);
+            laplace[k] = l;
+            gh[k] = g;
+            sl += l;
+            sg += g;
+            if let (true, Some((gr, di))) = (vector, vector_weights) {
+                for c in 0..3 {
+                    grad[c][k] = gr[c];
+                    diamond[c][k] = di[c];
+                    sgrad[c] += gr[c];
+                    sdia[c] += di[c];
+                }
+            }
+        }
+        laplace[0] = -sl;
+        gh[0] = -sg;
+        if vector {
+            for c in 0..3 {
+                grad[c][0] = -sgrad[c];
+                diamond[c][0] = -sdia[c];
+            }
+        }
+    }
+
     /// Sets every weight to zero.
     pub(crate) fn clear(&mut self) {
         for a in self.arrays() {
@@ -187,6 +232,8 @@ pub(crate) struct FitScratch {
     params: Vec<[f64; 2]>,
     points: Vec<[f64; 3]>,
     weights: Vec<f64>,
+    /// The corrected fit's whitened one-ring parameters.
+    whitened: Vec<[f64; 2]>,
 }
 
 /// Algorithm 3.1 at one vertex with the chosen scheme (see [`Scheme`]).
@@ -329,6 +376,7 @@ pub(crate) fn cubic_plan_ok(
         params,
         points,
         weights,
+        ..
     } = scratch;
     gather_points(nb, true, points);
     cubic_well_posed(points, nb.normals, n0, nb.ring[0], opts, params, weights)
@@ -353,43 +401,13 @@ pub(crate) fn plan_fit(
     if nb.ring.is_empty() {
         return Err(FitError::NoNeighbors);
     }
-    if opts.scheme == Scheme::Cubic && nb.closed {
+    if opts.scheme.fits_cubics() && nb.closed {
         let rings = if nb.extra.is_empty() { 1 } else { 2 };
         let cubic = cubic_plan_ok(nb, opts, scratch);
         return Ok(plan_rings(nb.ring.len(), rings, nb.extra.len(), cubic));
     }
     let extend = needs_extension(nb, opts, scratch)?;
     Ok(plan_with(nb.ring.len(), extend, nb.extra.len()))
-}
-
-/// Maps the parameters by `L = Σ^{-1/2}` (`Σ = Σ_k q_k q_kᵀ`, their second-moment matrix), in
-/// place, and returns `1/max_k |L q_k|`. By Lemma 4.1 the fitted surface does not depend on such a
-/// linear change of parameters, so the condition of the whitened normal matrix measures how close
-/// the node set is to a degenerate (conic) one, not how anisotropic it is. Returns `1/h` of the
-/// unchanged parameters when `Σ` is singular (the fit is then rank deficient anyway).
-fn whiten(params: &mut [[f64; 2]]) -> f64 {
-    let (mut a, mut b, mut c) = (0.0, 0.0, 0.0);
-    for q in params.iter() {
-        a += q[0] * q[0];
-        b += q[0] * q[1];
-        c += q[1] * q[1];
-    }
-    // Eigen-decomposition of [[a, b], [b, c]].
-    let mean = 0.5 * (a + c);
-    let diff = (0.25 * (a - c) * (a - c) + b * b).sqrt();
-    let (l1, l2) = (mean + diff, mean - diff);
-    let max_norm = |p: &[[f64; 2]]| p.iter().map(|q| q[0].hypot(q[1])).fold(0.0, f64::max);
-    if l2.is_nan() || l2 <= 1e-300 * l1.max(1e-300) {
-        return 1.0 / max_norm(params).max(f64::MIN_POSITIVE);
-    }
-    let theta = 0.5 * (2.0 * b).atan2(a - c);
-    let (cs, sn) = (theta.cos(), theta.sin());
-    let (s1, s2) = (1.0 / l1.sqrt(), 1.0 / l2.sqrt());
-    for q in params.iter_mut() {
-        let (x, y) = (cs * q[0] + sn * q[1], -sn * q[0] + cs * q[1]);
-        *q = [s1 * x, s2 * y];
-    }
-    1.0 / max_norm(params).max(f64::MIN_POSITIVE)
 }
 
 /// Area-weighted normal of the fan `Σ_k (x_k − x_i) × (x_{k+1} − x_i)` (unit), the normal
@@ -416,6 +434,7 @@ pub(crate) fn fit_planned(
         params,
         points,
         weights,
+        whitened,
     } = scratch;
     gather_points(nb, plan.extended(), points);
     let h = radius(nb.center, points);
@@ -425,13 +444,23 @@ pub(crate) fn fit_planned(
     if plan.cubic {
         let n0 = fan_normal(nb).ok_or(FitError::NoTangentPlane)?;
         let normals = &nb.normals[..nb.normals.len().min(points.len() - 1)];
-        let fit = fit_cubic(
-            points, normals, n0, nb.ring[0], h, opts, params, weights, out,
-        )
+        let st = CubicStencil {
+            points,
+            normals,
+            n0,
+            first: nb.ring[0],
+            h,
+        };
+        let fit = if opts.scheme == Scheme::Corrected {
+            fit_corrected(&st, nb.ring.len(), opts, params, weights, whitened, out)
+        } else {
+            fit_cubic(&st, opts, params, weights, out)
+        }
         .ok_or(FitError::NoTangentPlane)?;
         let status = VertexStatus::Cubic {
             method: fit.method,
             rings: plan.rings,
+            corrected: fit.corrected,
         };
         let geometry = curvature_from_weights(
             nb.center,
@@ -514,37 +543,7 @@ fn fitted_derivatives(
 /// Weights at every stencil point; the centre weight is set to `−Σ_{k≥1} w_k`, so every row
 /// annihilates constants exactly (in exact arithmetic it already does, see `fitted_derivatives`).
 fn write_weights(forms: &OperatorForms, params: &[[f64; 2]], out: &mut WeightSlices) {
-    let WeightSlices {
-        laplace,
-        gh,
-        grad,
-        diamond,
-    } = out;
-    let (mut sl, mut sg) = (0.0, 0.0);
-    let (mut sgrad, mut sdia) = ([0.0; 3], [0.0; 3]);
-    for k in 1..params.len() {
-        let (l, g, vector) = forms.weights_at(params[k]);
-        laplace[k] = l;
-        gh[k] = g;
-        sl += l;
-        sg += g;
-        if let Some((gr, di)) = vector {
-            for c in 0..3 {
-                grad[c][k] = gr[c];
-                diamond[c][k] = di[c];
-                sgrad[c] += gr[c];
-                sdia[c] += di[c];
-            }
-        }
-    }
-    laplace[0] = -sl;
-    gh[0] = -sg;
-    if forms.has_vector() {
-        for c in 0..3 {
-            grad[c][0] = -sgrad[c];
-            diamond[c][0] = -sdia[c];
-        }
-    }
+    out.write_points(params.len(), |k| forms.weights_at(params[k]));
 }
 
 /// `H n = ½ Σ w^Δ_j x_j`, `H = nᵀ(H n)` (3.7) and likewise `K` from □, principal curvatures.

@@ -21,13 +21,16 @@ pub enum VertexStatus {
         /// Number of 2-ring points added.
         extra: u32,
     },
-    /// [`Scheme::Cubic`]: the weighted cubic fit of the one-ring and the `rings − 1` further
-    /// rings (tangent-projection parameters about the fan normal).
+    /// [`Scheme::Cubic`] and [`Scheme::Corrected`]: the weighted cubic fit of the one-ring and
+    /// the `rings − 1` further rings (tangent-projection parameters about the fan normal).
     Cubic {
         /// How the (equilibrated) normal equations were solved; `Svd { rank }` out of 9.
         method: FitMethod,
         /// Rings in the stencil: 2, or 3 where the 2-ring was too small or ill-conditioned.
         rings: u8,
+        /// [`Scheme::Corrected`]: whether the quadratic part is the corrected one-ring fit
+        /// (`false`: the plain cubic fit, as with [`Scheme::Cubic`]).
+        corrected: bool,
     },
     /// No fit possible: zero weights, zero curvature, normal from the fan (or zero).
     Unfittable {
@@ -58,7 +61,7 @@ impl VertexStatus {
         }
     }
 
-    /// Whether this is the cubic fit of [`Scheme::Cubic`].
+    /// Whether this is a cubic fit ([`Scheme::Cubic`], [`Scheme::Corrected`]).
     pub fn is_cubic(&self) -> bool {
         matches!(self, VertexStatus::Cubic { .. })
     }

@@ -1,9 +1,11 @@
-//! `Scheme::Cubic`: consistency identities, exactness for cubics and quadratics, rigid-motion
-//! and scale invariance, thread-count determinism, refresh, boundary fallback and 3-ring growth.
+//! `Scheme::Cubic` and `Scheme::Corrected` (the schemes that fit cubics): consistency
+//! identities, exactness for cubics and quadratics, rigid-motion and scale invariance,
+//! thread-count determinism, refresh, boundary fallback and 3-ring growth; for the corrected
+//! scheme also its one-ring accuracy on regular meshes and its fallback to the plain cubic fit.
 
 use quadfit_mesh::shapes::{
     graph_grid, icosphere, jitter, torus_grid, valence_irregular, GraphSurface, IrregularOptions,
-    Sphere, Torus,
+    Sphere, Surface, Torus,
 };
 use quadfit_mesh::{Connectivity, TriMesh};
 use quadfit_stencil::{
@@ -30,6 +32,11 @@ fn irregular_sphere() -> TriMesh {
 mod common;
 use common::{assert_same, bits};
 
+/// The options of the two schemes that fit cubics.
+fn cubic_schemes() -> [FitOptions; 2] {
+    [FitOptions::cubic(), FitOptions::corrected()]
+}
+
 /// `Σ_k w_k x_k` of one weight array of vertex `v`.
 fn apply(mesh: &TriMesh, ids: &[u32], w: &[f64]) -> [f64; 3] {
     let c = mesh.position(ids[0] as usize);
@@ -47,13 +54,16 @@ fn apply(mesh: &TriMesh, ids: &[u32], w: &[f64]) -> [f64; 3] {
 /// every cubic fit, in both layouts.
 #[test]
 fn consistency_identities_hold_for_every_cubic_fit() {
-    for mesh in [jittered_torus(), irregular_sphere()] {
+    for (mesh, opts) in [jittered_torus(), irregular_sphere()]
+        .into_iter()
+        .flat_map(|m| cubic_schemes().map(|o| (m.clone(), o)))
+    {
         let conn = Connectivity::build(&mesh).unwrap();
         for layout in [StencilLayout::CenterFirst, StencilLayout::SortedColumns] {
             let st = compute_stencils_with(
                 &mesh,
                 &conn,
-                &FitOptions::cubic(),
+                &opts,
                 StencilStorage {
                     layout,
                     vector_operators: true,
@@ -142,13 +152,21 @@ fn cubic_height_field_is_exact() {
     };
     let (ring, extra) = three_fold(&f);
     let nb = Neighborhood::one_ring([0.0; 3], &ring, true).with_extra(&extra);
-    for refit in [false, true] {
+    for (refit, scheme) in [false, true]
+        .into_iter()
+        .flat_map(|r| cubic_schemes().map(|o| (r, o)))
+    {
         let opts = FitOptions {
             cubic_refit: refit,
-            ..FitOptions::cubic()
+            ..scheme
         };
         let fit = fit_vertex(&nb, &opts).unwrap();
-        assert!(fit.geometry.curvature.status.is_cubic());
+        let status = fit.geometry.curvature.status;
+        let corrected = opts.scheme == quadfit_stencil::Scheme::Corrected;
+        assert!(
+            matches!(status, VertexStatus::Cubic { corrected: c, .. } if c == corrected),
+            "{status:?}"
+        );
         assert_eq!(
             fit.geometry.curvature.status.method(),
             Some(FitMethod::Cholesky)
@@ -194,10 +212,12 @@ fn quadratic_height_field_is_exact() {
     .flat_map(|&(r, d)| [at(r, d), at(r, d + 180.0)])
     .collect();
     let nb = Neighborhood::one_ring([0.0; 3], &ring, true).with_extra(&extra);
-    let fit = fit_vertex(&nb, &FitOptions::cubic()).unwrap();
-    assert!(fit.geometry.curvature.status.is_cubic());
-    assert!((fit.mean_curvature - (a + c)).abs() < 1e-12);
-    assert!((fit.gaussian_curvature - (4.0 * a * c - b * b)).abs() < 1e-12);
+    for opts in cubic_schemes() {
+        let fit = fit_vertex(&nb, &opts).unwrap();
+        assert!(fit.geometry.curvature.status.is_cubic());
+        assert!((fit.mean_curvature - (a + c)).abs() < 1e-12);
+        assert!((fit.gaussian_curvature - (4.0 * a * c - b * b)).abs() < 1e-12);
+    }
 }
 
 fn transformed(mesh: &TriMesh, f: impl Fn([f64; 3]) -> [f64; 3]) -> TriMesh {
@@ -213,20 +233,30 @@ fn transformed(mesh: &TriMesh, f: impl Fn([f64; 3]) -> [f64; 3]) -> TriMesh {
 fn rigid_motion_and_scale_invariance() {
     let mesh = jittered_torus();
     let conn = Connectivity::build(&mesh).unwrap();
-    let opts = FitOptions::cubic();
-    let base = compute_stencils(&mesh, &conn, &opts);
+    for opts in cubic_schemes() {
+        assert_rigid_motion_and_scale_invariance(&mesh, &conn, &opts);
+    }
+}
+
+fn assert_rigid_motion_and_scale_invariance(
+    mesh: &TriMesh,
+    conn: &Connectivity,
+    opts: &FitOptions,
+) {
+    let opts = *opts;
+    let base = compute_stencils(mesh, conn, &opts);
     let (ca, sa, cb, sb) = (0.6f64.cos(), 0.6f64.sin(), 1.1f64.cos(), 1.1f64.sin());
     let rot = |p: [f64; 3]| {
         let (x, y, z) = (ca * p[0] - sa * p[1], sa * p[0] + ca * p[1], p[2]);
         [x, cb * y - sb * z, sb * y + cb * z]
     };
-    let moved = transformed(&mesh, |p| {
+    let moved = transformed(mesh, |p| {
         let r = rot(p);
         [r[0] + 3.0, r[1] - 1.0, r[2] + 0.5]
     });
-    let scaled = transformed(&mesh, |p| p.map(|x| 2.5 * x));
-    let a = compute_stencils(&moved, &conn, &opts);
-    let b = compute_stencils(&scaled, &conn, &opts);
+    let scaled = transformed(mesh, |p| p.map(|x| 2.5 * x));
+    let a = compute_stencils(&moved, conn, &opts);
+    let b = compute_stencils(&scaled, conn, &opts);
     assert_eq!(base.indices(), a.indices());
     assert_eq!(base.indices(), b.indices());
     for v in 0..mesh.vertex_count() {
@@ -246,7 +276,12 @@ fn rigid_motion_and_scale_invariance() {
     }
 }
 
-fn with_threads(mesh: &TriMesh, threads: usize, layout: StencilLayout) -> MeshStencils {
+fn with_threads(
+    mesh: &TriMesh,
+    opts: &FitOptions,
+    threads: usize,
+    layout: StencilLayout,
+) -> MeshStencils {
     let conn = Connectivity::build(mesh).unwrap();
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -256,7 +291,7 @@ fn with_threads(mesh: &TriMesh, threads: usize, layout: StencilLayout) -> MeshSt
             compute_stencils_with(
                 mesh,
                 &conn,
-                &FitOptions::cubic(),
+                opts,
                 StencilStorage {
                     layout,
                     vector_operators: true,
@@ -268,10 +303,12 @@ fn with_threads(mesh: &TriMesh, threads: usize, layout: StencilLayout) -> MeshSt
 #[test]
 fn bit_identical_for_one_two_and_four_threads() {
     let mesh = irregular_sphere();
-    for layout in [StencilLayout::CenterFirst, StencilLayout::SortedColumns] {
-        let one = with_threads(&mesh, 1, layout);
-        for threads in [2, 4] {
-            assert_same(&one, &with_threads(&mesh, threads, layout));
+    for opts in cubic_schemes() {
+        for layout in [StencilLayout::CenterFirst, StencilLayout::SortedColumns] {
+            let one = with_threads(&mesh, &opts, 1, layout);
+            for threads in [2, 4] {
+                assert_same(&one, &with_threads(&mesh, &opts, threads, layout));
+            }
         }
     }
 }
@@ -289,18 +326,19 @@ fn refresh_equals_fresh_computation() {
             p[2] * (1.0 + 0.05 * p[0]),
         ]
     });
-    for layout in [StencilLayout::CenterFirst, StencilLayout::SortedColumns] {
-        for vector_operators in [true, false] {
-            let storage = StencilStorage {
+    let storages = [StencilLayout::CenterFirst, StencilLayout::SortedColumns]
+        .into_iter()
+        .flat_map(|layout| {
+            [true, false].map(|vector_operators| StencilStorage {
                 layout,
                 vector_operators,
-            };
-            let opts = FitOptions::cubic();
-            let mut refreshed = compute_stencils_with(&mesh, &conn, &opts, storage);
-            refreshed.refresh(&moved, &conn).unwrap();
-            let fresh = compute_stencils_with(&moved, &conn, &opts, storage);
-            assert_same(&fresh, &refreshed);
-        }
+            })
+        });
+    for (storage, opts) in storages.flat_map(|s| cubic_schemes().map(|o| (s, o))) {
+        let mut refreshed = compute_stencils_with(&mesh, &conn, &opts, storage);
+        refreshed.refresh(&moved, &conn).unwrap();
+        let fresh = compute_stencils_with(&moved, &conn, &opts, storage);
+        assert_same(&fresh, &refreshed);
     }
 }
 
@@ -309,8 +347,14 @@ fn refresh_equals_fresh_computation() {
 fn boundary_vertices_fall_back_to_the_adaptive_fit() {
     let mesh = graph_grid(16, &GraphSurface::default());
     let conn = Connectivity::build(&mesh).unwrap();
-    let cubic = compute_stencils(&mesh, &conn, &FitOptions::cubic());
-    let adaptive = compute_stencils(&mesh, &conn, &FitOptions::default());
+    for opts in cubic_schemes() {
+        assert_boundary_fits_are_adaptive(&mesh, &conn, &opts);
+    }
+}
+
+fn assert_boundary_fits_are_adaptive(mesh: &TriMesh, conn: &Connectivity, opts: &FitOptions) {
+    let cubic = compute_stencils(mesh, conn, opts);
+    let adaptive = compute_stencils(mesh, conn, &FitOptions::default());
     let mut boundary = 0;
     for v in 0..mesh.vertex_count() {
         let (c, a) = (&cubic.vertices()[v], &adaptive.vertices()[v]);
@@ -438,14 +482,99 @@ fn small_two_rings_grow_to_the_three_ring() {
 fn curvature_jacobian_is_refused_for_cubic_stencils() {
     let mesh = icosphere(2, 1.0);
     let conn = Connectivity::build(&mesh).unwrap();
-    let st = compute_stencils(&mesh, &conn, &FitOptions::cubic());
-    let d = st.normals();
-    assert_eq!(
-        st.try_curvature_jacobian(&mesh, &conn, &d),
-        Err(quadfit_stencil::JacobianError::UnsupportedScheme(
-            quadfit_stencil::Scheme::Cubic
-        ))
-    );
+    for opts in cubic_schemes() {
+        let st = compute_stencils(&mesh, &conn, &opts);
+        assert_eq!(
+            st.try_curvature_jacobian(&mesh, &conn, &st.normals()),
+            Err(quadfit_stencil::JacobianError::UnsupportedScheme(
+                opts.scheme
+            ))
+        );
+    }
     let adaptive = compute_stencils(&mesh, &conn, &FitOptions::default());
-    assert!(adaptive.try_curvature_jacobian(&mesh, &conn, &d).is_ok());
+    assert!(adaptive
+        .try_curvature_jacobian(&mesh, &conn, &adaptive.normals())
+        .is_ok());
+}
+
+/// RMS error of the mean curvature of `mesh`'s fitted vertices against `surface`.
+fn h_rms(mesh: &TriMesh, opts: &FitOptions, surface: &dyn Surface) -> f64 {
+    let conn = Connectivity::build(mesh).unwrap();
+    let st = compute_stencils(mesh, &conn, opts);
+    let sum: f64 = st
+        .vertices()
+        .iter()
+        .zip(mesh.positions())
+        .map(|(v, &p)| (v.mean_curvature - surface.mean_curvature(p)).powi(2))
+        .sum();
+    (sum / mesh.vertex_count() as f64).sqrt()
+}
+
+/// On a regular mesh the corrected scheme has the one-ring's error (the adaptive scheme's,
+/// within 5%), well below the cubic scheme's wider stencil; on a jittered mesh it beats both:
+/// the adaptive fit by the cubic leak it removes, the cubic fit by its smaller stencil.
+#[test]
+fn corrected_scheme_has_the_one_ring_accuracy_and_the_cubic_exactness() {
+    let sphere = Sphere {
+        center: [0.0; 3],
+        radius: 1.0,
+    };
+    let regular = icosphere(5, 1.0);
+    let [adaptive, cubic, corrected] = [
+        FitOptions::default(),
+        FitOptions::cubic(),
+        FitOptions::corrected(),
+    ]
+    .map(|o| h_rms(&regular, &o, &sphere));
+    assert!(
+        (corrected / adaptive - 1.0).abs() < 0.05,
+        "{corrected} vs {adaptive}"
+    );
+    assert!(corrected < 0.5 * cubic, "{corrected} vs {cubic}");
+
+    let torus = Torus {
+        major: 1.0,
+        minor: 0.4,
+    };
+    let jittered = jitter(&torus_grid(96, 48, 1.0, 0.4), &torus, 0.3, 5);
+    let [adaptive, cubic, corrected] = [
+        FitOptions::default(),
+        FitOptions::cubic(),
+        FitOptions::corrected(),
+    ]
+    .map(|o| h_rms(&jittered, &o, &torus));
+    assert!(corrected < 0.2 * adaptive, "{corrected} vs {adaptive}");
+    assert!(corrected < 0.8 * cubic, "{corrected} vs {cubic}");
+}
+
+/// Vertices whose one-ring has fewer than five points get the plain cubic fit; with
+/// `corrected_max_condition = 0` every vertex does, and the result is the cubic scheme's bit
+/// for bit.
+#[test]
+fn corrected_scheme_falls_back_to_the_plain_cubic_fit() {
+    let mesh = irregular_sphere();
+    let conn = Connectivity::build(&mesh).unwrap();
+    let st = compute_stencils(&mesh, &conn, &FitOptions::corrected());
+    let (mut corrected, mut small) = (0, 0);
+    for (v, info) in st.vertices().iter().enumerate() {
+        let VertexStatus::Cubic { corrected: c, .. } = info.status else {
+            panic!("vertex {v}: {:?}", info.status);
+        };
+        if conn.one_ring(v).neighbors().len() < 5 {
+            small += 1;
+            assert!(!c, "vertex {v}");
+        }
+        corrected += usize::from(c);
+    }
+    assert!(small > 0);
+    assert!(corrected > mesh.vertex_count() * 3 / 4, "{corrected}");
+
+    let plain = FitOptions {
+        corrected_max_condition: 0.0,
+        ..FitOptions::corrected()
+    };
+    assert_same(
+        &compute_stencils(&mesh, &conn, &FitOptions::cubic()),
+        &compute_stencils(&mesh, &conn, &plain),
+    );
 }
