@@ -30,19 +30,17 @@
 //! meshes) the correction leaves the second derivatives alone and the curvatures are those of
 //! the one-ring fit.
 //!
-//! Where the one-ring cannot carry the quadratic part — fewer than five ring points, a
-//! whitened normal matrix (as in the adaptive scheme's extension test) that is rank deficient
-//! or has condition above [`FitOptions::corrected_max_condition`], or a scaled normal matrix
-//! `P⁻¹` off the Cholesky path — the vertex gets the plain cubic fit.
+//! Where the one-ring cannot carry the quadratic part — fewer than five ring points, or a
+//! scaled normal matrix `P⁻¹` that is rank deficient or has condition estimate above
+//! [`FitOptions::corrected_max_condition`] — the vertex gets the plain cubic fit.
 
 use crate::cubic::{
     cubic_basis, solve_cubic, unscaled_derivatives, write_cubic_weights, CubicCoefficients,
     CubicFit, CubicSolution, CubicStencil, Forms, Matrix9, Vector9,
 };
-use crate::fit::{pseudo_inverse, scaled_basis, scaled_normal_matrix, FitMethod};
+use crate::fit::{pseudo_inverse, scaled_basis, scaled_normal_matrix};
 use crate::geometry::FundamentalForms;
 use crate::operators::omega as quadratic_omega;
-use crate::parametrization::whiten;
 use crate::vertex::WeightSlices;
 use crate::FitOptions;
 use nalgebra::{Matrix6, Matrix6x3, SMatrix, Vector4, Vector6};
@@ -57,25 +55,9 @@ fn cubic_part(q: [f64; 2], inv_h: f64) -> Vector4<f64> {
     Vector4::new(b[5], b[6], b[7], b[8])
 }
 
-/// Whether the one-ring (`ring_params`, centre first) carries a well-posed quadratic fit: at
-/// least five ring points and a whitened normal matrix of full rank with condition at most
-/// [`FitOptions::corrected_max_condition`]. `scratch` receives the whitened copy.
-fn one_ring_well_posed(
-    ring_params: &[[f64; 2]],
-    opts: &FitOptions,
-    scratch: &mut Vec<[f64; 2]>,
-) -> bool {
-    if ring_params.len() < 6 {
-        return false;
-    }
-    scratch.clear();
-    scratch.extend_from_slice(ring_params);
-    let inv = whiten(scratch);
-    let p = pseudo_inverse(&scaled_normal_matrix(scratch, inv), opts);
-    p.method.is_full_rank() && p.condition <= opts.corrected_max_condition
-}
-
-/// The quadratic part: `P` and `Â` of step 2, `None` when `P` is not a full-rank inverse.
+/// The quadratic part: `P` and `Â` of step 2; `None` when the one-ring cannot carry it (fewer
+/// than five ring points, or a scaled normal matrix that is rank deficient or has condition
+/// estimate above [`FitOptions::corrected_max_condition`]).
 fn corrected_quadratic(
     points: &[[f64; 3]],
     ring_params: &[[f64; 2]],
@@ -83,8 +65,11 @@ fn corrected_quadratic(
     inv_h: f64,
     opts: &FitOptions,
 ) -> Option<(Matrix6<f64>, OddMoments, Matrix6x3<f64>)> {
+    if ring_params.len() < 6 {
+        return None;
+    }
     let pinv = pseudo_inverse(&scaled_normal_matrix(ring_params, inv_h), opts);
-    if pinv.method != FitMethod::Cholesky {
+    if !pinv.method.is_full_rank() || pinv.condition > opts.corrected_max_condition {
         return None;
     }
     let c = Vec3::from(points[0]);
@@ -116,8 +101,8 @@ fn corrected_omega(
 }
 
 /// The corrected fit of `st` (its points: the centre, the `ring_len` one-ring points, then the
-/// rest of the planned rings): writes the
-/// weights of all four operators into `out` (the vector operators when `out` stores them).
+/// rest of the planned rings): writes the weights of all four operators into `out` (the vector
+/// operators when `out` stores them).
 /// Gives the plain cubic fit where the one-ring cannot carry the quadratic part (see the module
 /// docs; [`CubicFit::corrected`] says which). `None` when the fit has no tangent plane.
 pub(crate) fn fit_corrected(
@@ -126,15 +111,13 @@ pub(crate) fn fit_corrected(
     opts: &FitOptions,
     params: &mut Vec<[f64; 2]>,
     weights: &mut Vec<f64>,
-    scratch: &mut Vec<[f64; 2]>,
     out: &mut WeightSlices,
 ) -> Option<CubicFit> {
     let (points, inv_h) = (st.points, 1.0 / st.h);
     let sol = solve_cubic(st, opts, params, weights)?;
     let ring_params = &params[..=ring_len];
-    let quadratic = one_ring_well_posed(ring_params, opts, scratch)
-        .then(|| corrected_quadratic(points, ring_params, &c3_of(&sol.coefficients), inv_h, opts))
-        .flatten();
+    let quadratic =
+        corrected_quadratic(points, ring_params, &c3_of(&sol.coefficients), inv_h, opts);
     let Some((p, n, a)) = quadratic else {
         let (d, ff) = (sol.derivatives, sol.forms);
         write_cubic_weights(&sol.inverse.inverse, inv_h, &d, &ff, params, weights, out);

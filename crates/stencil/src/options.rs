@@ -100,13 +100,15 @@ pub struct FitOptions {
     /// default: it adds 20–30% to the mesh pass and leaves the H RMS error on the jittered
     /// torus and ellipsoid unchanged to three digits (see `docs/design.md` §3.2).
     pub cubic_refit: bool,
-    /// [`Scheme::Corrected`]: largest condition estimate of the one-ring's whitened normal
-    /// matrix (see [`FitOptions::max_condition`]) for which the one-ring carries the quadratic
-    /// part; above it the vertex gets the plain cubic fit. Default `1e5`: on the 164k
-    /// benchmark meshes (`bench/compare`) `1e3` left 13% of the jittered and 62% of the
-    /// random-sphere vertices to the plain cubic fit, with 1.1–1.7× larger H RMS errors on
-    /// the jittered, random and valence-irregular meshes; `1e4` gave nearly the errors of
-    /// `1e5`, and `1e7` the same to three digits.
+    /// [`Scheme::Corrected`]: largest 1-norm condition estimate of the one-ring's scaled
+    /// normal matrix (module `crate::fit`) for which the one-ring carries the quadratic part;
+    /// above it, or when that matrix is rank deficient, the vertex gets the plain cubic fit.
+    /// Default `1e6`, [`FitOptions::max_cholesky_condition`]'s: every accepted one-ring takes the
+    /// Cholesky path. A test of the *whitened* matrix like the adaptive scheme's was measured
+    /// on the 164k benchmark meshes and left out: at the adaptive scheme's `1e3` it sent 13% of
+    /// the jittered and 62% of the random-sphere vertices to the plain cubic fit, with
+    /// 1.1–1.7× larger H RMS errors there; at `1e4`–`1e7`, or left out, the errors agreed to
+    /// three digits.
     pub corrected_max_condition: f64,
 }
 
@@ -151,7 +153,7 @@ impl Default for FitOptions {
             cubic_min_points: 12,
             cubic_max_condition: 1e4,
             cubic_refit: false,
-            corrected_max_condition: 1e5,
+            corrected_max_condition: 1e6,
         }
     }
 }

@@ -232,8 +232,6 @@ pub(crate) struct FitScratch {
     params: Vec<[f64; 2]>,
     points: Vec<[f64; 3]>,
     weights: Vec<f64>,
-    /// The corrected fit's whitened one-ring parameters.
-    whitened: Vec<[f64; 2]>,
 }
 
 /// Algorithm 3.1 at one vertex with the chosen scheme (see [`Scheme`]).
@@ -376,7 +374,6 @@ pub(crate) fn cubic_plan_ok(
         params,
         points,
         weights,
-        ..
     } = scratch;
     gather_points(nb, true, points);
     cubic_well_posed(points, nb.normals, n0, nb.ring[0], opts, params, weights)
@@ -434,7 +431,6 @@ pub(crate) fn fit_planned(
         params,
         points,
         weights,
-        whitened,
     } = scratch;
     gather_points(nb, plan.extended(), points);
     let h = radius(nb.center, points);
@@ -452,7 +448,7 @@ pub(crate) fn fit_planned(
             h,
         };
         let fit = if opts.scheme == Scheme::Corrected {
-            fit_corrected(&st, nb.ring.len(), opts, params, weights, whitened, out)
+            fit_corrected(&st, nb.ring.len(), opts, params, weights, out)
         } else {
             fit_cubic(&st, opts, params, weights, out)
         }
