@@ -47,8 +47,9 @@
 //!
 //! - `assemble_scalar`: `Operators::assemble_scalar` — Δ and □ (the stencil pass, sorted CSR);
 //! - `assemble`: `Operators::assemble` — Δ, □, ∇ and ◇;
-//! - `curvature`: `compute_stencils_with` without the vector operators — the per-vertex fits
-//!   giving normals, `H`, `K`, `k1`, `k2` (and the Δ and □ weights);
+//! - `curvature`: `compute_curvatures` — the per-vertex fits giving normals, `H`, `K`, `k1`,
+//!   `k2`, weights not kept (what `quadfit curvature` runs; until 2026-12-17 this job timed
+//!   `compute_stencils_with` without ∇ and ◇, which also stores the Δ and □ weights);
 //! - `connectivity`: `Connectivity::build` — the ordered one-rings the passes above need, which
 //!   libigl's functions build internally from `V, F`; the report adds it to them;
 //! - `mcf_lu`, `mcf_bicgstab`: one step of mean curvature flow `(I − τΔ)x' = x` at τ = 1e-3 with
@@ -79,7 +80,7 @@ use quadfit::mesh::shapes::{
     Sphere, Surface, Torus,
 };
 use quadfit::mesh::{Connectivity, TriMesh};
-use quadfit::stencil::{compute_stencils_with, FitOptions, StencilLayout, StencilStorage};
+use quadfit::stencil::{compute_curvatures, FitOptions};
 use quadfit_assembly::Operators;
 use std::error::Error;
 use std::fmt::Write as _;
@@ -641,14 +642,6 @@ impl Stepper {
     }
 }
 
-/// What the curvature pass stores: Δ and □ weights (always computed by the fit), no ∇ and ◇.
-fn curvature_storage() -> StencilStorage {
-    StencilStorage {
-        layout: StencilLayout::CenterFirst,
-        vector_operators: false,
-    }
-}
-
 /// The whole `quadfit` command as a user runs it, on `DIR/NAME.ply` (written by `generate`),
 /// timed from spawn to exit (read, connectivity, fit, write), output into `DIR`:
 /// `cli_curvature` is `quadfit curvature NAME.ply -o OUT.ply`, `cli_curvature_csv` the same with
@@ -745,13 +738,10 @@ fn measure(stem: &Path, method: &str, reps: usize, scheme: &str) -> Result<()> {
                     time_runs(reps, || timed(|| Operators::assemble(&mesh, &conn, &opts)))?
                 }
                 "connectivity" => time_runs(reps, || timed(|| Connectivity::build(&mesh)))?,
-                _ => time_runs(reps, || {
-                    timed(|| compute_stencils_with(&mesh, &conn, &opts, curvature_storage()))
-                })?,
+                _ => time_runs(reps, || timed(|| compute_curvatures(&mesh, &conn, &opts)))?,
             };
             if method == "curvature" {
-                let st = compute_stencils_with(&mesh, &conn, &opts, curvature_storage());
-                let v = st.vertices();
+                let v = compute_curvatures(&mesh, &conn, &opts);
                 let (h_max, h_rms) = errors(
                     v.iter().map(|c| c.mean_curvature),
                     exact.iter().map(|e| e[0]),

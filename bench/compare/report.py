@@ -21,7 +21,7 @@ from collections import defaultdict
 QUADFIT_LABELS = {
     "assemble_scalar": "Δ+□ assembly (assemble_scalar)",
     "assemble": "Δ, □, ∇, ◇ assembly (assemble)",
-    "curvature": "curvature pass (compute_stencils_with, no ∇/◇)",
+    "curvature": "curvature pass (compute_curvatures)",
     "connectivity": "connectivity (Connectivity::build)",
     "mcf_lu": "MCF step, LU",
     "mcf_bicgstab": "MCF step, BiCGStab-ILU(1)",

@@ -16,10 +16,8 @@ use std::path::PathBuf;
 
 use clap::ValueEnum;
 use quadfit_mesh::io::{write_ply, PlyEncoding, VertexAttributes};
-use quadfit_mesh::{Connectivity, TriMesh};
-use quadfit_stencil::{
-    compute_stencils_with, FitOptions, StencilStorage, VertexCurvature, VertexStatus,
-};
+use quadfit_mesh::{Connectivity, TriMesh, VertexKind};
+use quadfit_stencil::{compute_curvatures, FitOptions, VertexCurvature, VertexStatus};
 use rayon::prelude::*;
 
 use crate::error::CliError;
@@ -157,19 +155,17 @@ pub fn run(args: &CurvatureArgs) -> Result<(), CliError> {
         })?;
         (None, read.mesh, conn)
     };
-    // Only Δ and □ are needed for the curvatures: no ∇, ◇ weights (6 of the 8 arrays).
-    let stencils = compute_stencils_with(
+    // Only the per-vertex records: no weight arrays are kept (`compute_curvatures`).
+    let mut values: Vec<VertexCurvature> = compute_curvatures(
         &fit_mesh,
         &conn,
         &FitOptions::default().with_scheme(args.scheme.scheme()),
-        StencilStorage {
-            vector_operators: false,
-            ..StencilStorage::default()
-        },
     );
-    let boundary = stencils.is_boundary()[..n].iter().filter(|&&b| b).count();
+    let boundary = conn.vertex_kinds()[..n]
+        .iter()
+        .filter(|&&k| k == VertexKind::Boundary)
+        .count();
     drop(conn);
-    let mut values: Vec<VertexCurvature> = stencils.into_vertices();
     values.truncate(n);
     let mut summary = Summary {
         boundary,

@@ -2,9 +2,8 @@
 
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
-use quadfit_stencil::{
-    compute_stencils_with, FitOptions, StencilLayout, StencilStorage, VertexCurvature, VertexStatus,
-};
+use quadfit_mesh::VertexKind;
+use quadfit_stencil::{compute_curvatures, FitOptions, VertexCurvature, VertexStatus};
 use rayon::prelude::*;
 
 use crate::arrays::rows3;
@@ -115,17 +114,17 @@ pub fn curvature<'py>(
     let mesh = input::mesh(v, f)?;
     let c = detached(py, move || {
         let conn = input::connectivity(&mesh)?;
-        // Without the vector operators ∇ and ◇, which the curvatures do not need (six of the
-        // eight weight arrays); the fits, and so every value, are those of `quadfit curvature`
-        // (asserted bit for bit by tests/test_cli_agreement.py).
-        let storage = StencilStorage {
-            layout: StencilLayout::CenterFirst,
-            vector_operators: false,
-        };
-        let stencils = compute_stencils_with(&mesh, &conn, &options, storage);
+        // Only the per-vertex records, no weights (`compute_curvatures`): the fits, and so
+        // every value, are those of `quadfit curvature` (asserted bit for bit by
+        // tests/test_cli_agreement.py).
+        let boundary = conn
+            .vertex_kinds()
+            .iter()
+            .map(|k| *k == VertexKind::Boundary)
+            .collect();
         Ok(Columns::of(
-            stencils.vertices(),
-            stencils.is_boundary().to_vec(),
+            &compute_curvatures(&mesh, &conn, &options),
+            boundary,
         ))
     })?;
     Ok((

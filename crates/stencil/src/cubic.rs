@@ -123,6 +123,7 @@ fn cubic_normal_matrix(params: &[[f64; 2]], weights: &[f64], inv_h: f64) -> Matr
 /// `M⁻¹` (or the equilibrated pseudo-inverse `S M_s⁺ S`), how it was obtained, and the
 /// condition estimate of the equilibrated matrix `M_s` (`‖M_s‖₁‖M_s⁻¹‖₁` on the Cholesky path,
 /// `σ_max/σ_min` on the SVD path, infinite when singular).
+#[derive(Debug, Clone, Copy)]
 pub(crate) struct CubicInverse {
     pub inverse: Matrix9,
     pub method: FitMethod,
@@ -184,8 +185,9 @@ pub(crate) fn equilibrated_inverse(m: &Matrix9, opts: &FitOptions) -> CubicInver
 
 /// Whether the cubic fit of `points` (centre first) is well posed: at least
 /// [`FitOptions::cubic_min_points`] points with positive weight and an equilibrated normal
-/// matrix of full rank with condition at most [`FitOptions::cubic_max_condition`]. `params`
-/// and `weights` are scratch buffers.
+/// matrix of full rank with condition at most [`FitOptions::cubic_max_condition`]. Returns that
+/// matrix's inverse when it is (the fit's own first solve would compute it again, bit for bit:
+/// [`CubicStencil::planned`]). `params` and `weights` are scratch buffers.
 pub(crate) fn cubic_well_posed(
     points: &[[f64; 3]],
     normals: &[[f64; 3]],
@@ -194,20 +196,21 @@ pub(crate) fn cubic_well_posed(
     opts: &FitOptions,
     params: &mut Vec<[f64; 2]>,
     weights: &mut Vec<f64>,
-) -> bool {
+) -> Option<CubicInverse> {
     let h = radius(points);
     if !(h > 0.0 && h.is_finite()) {
-        return false;
+        return None;
     }
     let kept = row_weights(points, normals, n0, h, weights);
     if kept < opts.cubic_min_points {
-        return false;
+        return None;
     }
     params.clear();
     params.push([0.0, 0.0]);
     tangent_projection_params(points[0], n0, first, &points[1..], params);
     let p = equilibrated_inverse(&cubic_normal_matrix(params, weights, 1.0 / h), opts);
-    p.method.has_full_rank(CUBIC_COLUMNS as u8) && p.condition <= opts.cubic_max_condition
+    (p.method.has_full_rank(CUBIC_COLUMNS as u8) && p.condition <= opts.cubic_max_condition)
+        .then_some(p)
 }
 
 /// `h = max_k |x_k − x_0|` of a stencil, centre first.
@@ -223,9 +226,11 @@ pub(crate) fn radius(points: &[[f64; 3]]) -> f64 {
 /// positions `x_k − x_0`.
 pub(crate) type CubicCoefficients = SMatrix<f64, CUBIC_COLUMNS, 3>;
 
-/// One solve of the cubic fit in the frame of `n`: fills `params` and returns the inverse and
-/// the scaled coefficients `C = M⁻¹ Σ_k W_k b_k (x_k − x_0)ᵀ`.
-pub(crate) fn solve_in_frame(
+/// One solve of the cubic fit in the frame of `n`: fills `params` and returns the inverse (or
+/// takes `known`, that inverse computed before) and the scaled coefficients
+/// `C = M⁻¹ Σ_k W_k b_k (x_k − x_0)ᵀ`.
+#[allow(clippy::too_many_arguments)]
+fn solve_in_frame(
     points: &[[f64; 3]],
     weights: &[f64],
     n: Vec3,
@@ -233,11 +238,14 @@ pub(crate) fn solve_in_frame(
     inv_h: f64,
     opts: &FitOptions,
     params: &mut Vec<[f64; 2]>,
+    known: Option<CubicInverse>,
 ) -> (CubicInverse, CubicCoefficients) {
     params.clear();
     params.push([0.0, 0.0]);
     tangent_projection_params(points[0], n, first, &points[1..], params);
-    let pinv = equilibrated_inverse(&cubic_normal_matrix(params, weights, inv_h), opts);
+    let pinv = known.unwrap_or_else(|| {
+        equilibrated_inverse(&cubic_normal_matrix(params, weights, inv_h), opts)
+    });
     let c = Vec3::from(points[0]);
     let mut r = CubicCoefficients::zeros();
     for ((&q, &w), &p) in params.iter().zip(weights).zip(points).skip(1) {
@@ -302,6 +310,9 @@ pub(crate) struct CubicStencil<'a> {
     pub first: [f64; 3],
     /// The stencil radius ([`radius`]).
     pub h: f64,
+    /// The inverse of the normal matrix in the frame of `n0`, when the plan already computed it
+    /// for these very points ([`cubic_well_posed`]); `None`: computed here.
+    pub planned: Option<CubicInverse>,
 }
 
 /// Steps 1–4 in the frame of `n0`, refitted once in the fitted normal's frame with
@@ -319,15 +330,17 @@ pub(crate) fn solve_cubic(
         n0,
         first,
         h,
+        planned,
     } = *st;
     let inv_h = 1.0 / h;
     row_weights(points, normals, n0, h, weights);
-    let (mut inverse, mut x) = solve_in_frame(points, weights, n0, first, inv_h, opts, params);
+    let (mut inverse, mut x) =
+        solve_in_frame(points, weights, n0, first, inv_h, opts, params, planned);
     let mut d = cubic_derivatives(&x, inv_h);
     let mut ff = FundamentalForms::new(&d)?;
     if opts.cubic_refit {
         let n1 = Vec3::from(ff.normal);
-        (inverse, x) = solve_in_frame(points, weights, n1, first, inv_h, opts, params);
+        (inverse, x) = solve_in_frame(points, weights, n1, first, inv_h, opts, params, None);
         d = cubic_derivatives(&x, inv_h);
         ff = FundamentalForms::new(&d)?;
     }

@@ -16,7 +16,8 @@
 //! so a sphere of radius `r` has `H = −1/r`, `K = 1/r²`.
 //!
 //! Entry points: [`fit_vertex`] for one vertex given its points, [`compute_stencils`] for a
-//! whole mesh (parallel, bit-identical whatever the thread count).
+//! whole mesh (parallel, bit-identical whatever the thread count), [`compute_curvatures`] for a
+//! whole mesh's curvatures without the weights.
 //!
 //! Besides the paper's one-ring fit ([`Scheme::Paper`]) and its adaptive extension
 //! ([`Scheme::Adaptive`], the default), [`Scheme::Cubic`] fits a weighted cubic to the 2-ring
@@ -59,6 +60,7 @@
 
 mod corrected;
 mod cubic;
+mod curvature_pass;
 mod dual;
 mod fit;
 mod geometry;
@@ -70,6 +72,7 @@ mod parametrization;
 mod vertex;
 mod vertex_curvature;
 
+pub use curvature_pass::compute_curvatures;
 pub use fit::FitMethod;
 pub use geometry::{Derivatives, FundamentalForms};
 pub use jacobian::{CurvatureJacobian, JacobianError};

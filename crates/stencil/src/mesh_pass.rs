@@ -188,7 +188,7 @@ impl MeshStencils {
 
 /// Per-thread buffers of the mesh pass.
 #[derive(Default)]
-struct PassScratch {
+pub(crate) struct PassScratch {
     fit: FitScratch,
     points: PointScratch,
     sort: SortScratch,
@@ -305,7 +305,11 @@ fn visit(conn: &Connectivity, r: u32, seen: &mut Vec<u32>, out: &mut Vec<u32>) {
 /// Area-weighted fan normals ([`fan_normal`]) of every vertex, the vertex normals of the cubic
 /// scheme's backfacing cull (zero where a vertex has no fan normal); empty for the quadratic
 /// schemes. Each vertex is computed independently: deterministic for any thread count.
-fn cull_normals(mesh: &TriMesh, conn: &Connectivity, opts: &FitOptions) -> Vec<[f64; 3]> {
+pub(crate) fn cull_normals(
+    mesh: &TriMesh,
+    conn: &Connectivity,
+    opts: &FitOptions,
+) -> Vec<[f64; 3]> {
     if !opts.scheme.fits_cubics() {
         return Vec::new();
     }
@@ -326,7 +330,7 @@ fn cull_normals(mesh: &TriMesh, conn: &Connectivity, opts: &FitOptions) -> Vec<[
 /// closed fan: the cubic 2-ring fit if well posed, else the cubic 3-ring fit if well posed,
 /// else the quadratic fit of the 3-ring; every other case as [`Scheme::Adaptive`] /
 /// [`Scheme::Paper`].
-fn plan_vertex(
+pub(crate) fn plan_vertex(
     mesh: &TriMesh,
     conn: &Connectivity,
     v: usize,
@@ -537,17 +541,31 @@ fn fill_block(
             ids[1 + ring.len()..].copy_from_slice(&s.points.extra_ids);
         }
         let mut slices = weights.range(r);
-        let nb = s.points.neighborhood(mesh, conn, v);
-        *result = match fit_planned(&nb, opts, &plan, &mut s.fit, &mut slices) {
-            Ok(g) => g.curvature,
-            Err(reason) => {
-                slices.clear();
-                let normal = fan_normal(&nb).map_or([0.0; 3], Into::into);
-                VertexCurvature::unfitted(normal, VertexStatus::Unfittable { reason })
-            }
-        };
+        *result = fit_gathered(mesh, conn, v, opts, &plan, s, &mut slices);
         if layout == StencilLayout::SortedColumns {
             sort_row(ids, &mut slices, &mut s.sort);
+        }
+    }
+}
+
+/// The fit of vertex `v` as planned, on the points gathered in `s.points`, its weights into
+/// `slices`; an unfittable vertex gets zero weights, zero curvature and its fan normal.
+pub(crate) fn fit_gathered(
+    mesh: &TriMesh,
+    conn: &Connectivity,
+    v: usize,
+    opts: &FitOptions,
+    plan: &FitPlan,
+    s: &mut PassScratch,
+    slices: &mut WeightSlices,
+) -> VertexCurvature {
+    let nb = s.points.neighborhood(mesh, conn, v);
+    match fit_planned(&nb, opts, plan, &mut s.fit, slices) {
+        Ok(g) => g.curvature,
+        Err(reason) => {
+            slices.clear();
+            let normal = fan_normal(&nb).map_or([0.0; 3], Into::into);
+            VertexCurvature::unfitted(normal, VertexStatus::Unfittable { reason })
         }
     }
 }

@@ -1,7 +1,7 @@
 //! One vertex: Algorithm 3.1 from its points to weights and curvatures.
 
 use crate::corrected::fit_corrected;
-use crate::cubic::{cubic_well_posed, fit_cubic, CubicStencil};
+use crate::cubic::{cubic_well_posed, fit_cubic, CubicInverse, CubicStencil};
 use crate::fit::{pseudo_inverse, scaled_basis, scaled_normal_matrix, PseudoInverse};
 use crate::geometry::{principal_curvatures, principal_directions, Derivatives, FundamentalForms};
 use crate::operators::{OperatorForms, PointWeights};
@@ -232,6 +232,9 @@ pub(crate) struct FitScratch {
     params: Vec<[f64; 2]>,
     points: Vec<[f64; 3]>,
     weights: Vec<f64>,
+    /// The last well-posed cubic plan's inverse and its stencil length, which the fit right
+    /// after it (same points) takes instead of recomputing it; consumed by every fit.
+    planned: Option<(CubicInverse, usize)>,
 }
 
 /// Algorithm 3.1 at one vertex with the chosen scheme (see [`Scheme`]).
@@ -359,11 +362,13 @@ pub(crate) fn plan_rings(ring_len: usize, rings: u8, extra_len: usize, cubic: bo
 
 /// Whether the cubic fit of the one-ring plus all extra points of `nb` is well posed (see
 /// [`crate::cubic::cubic_well_posed`]); `false` for open fans and when there is no fan normal.
+/// When it is, the scratch keeps the normal matrix's inverse for the fit of the same points.
 pub(crate) fn cubic_plan_ok(
     nb: &Neighborhood,
     opts: &FitOptions,
     scratch: &mut FitScratch,
 ) -> bool {
+    scratch.planned = None;
     if !nb.closed || nb.ring.is_empty() {
         return false;
     }
@@ -374,9 +379,13 @@ pub(crate) fn cubic_plan_ok(
         params,
         points,
         weights,
+        planned,
     } = scratch;
     gather_points(nb, true, points);
-    cubic_well_posed(points, nb.normals, n0, nb.ring[0], opts, params, weights)
+    let normals = nb.normals;
+    let well_posed = cubic_well_posed(points, normals, n0, nb.ring[0], opts, params, weights);
+    *planned = well_posed.map(|p| (p, points.len()));
+    planned.is_some()
 }
 
 /// `points` ← the centre, the one-ring and, when `extended`, the extra (2- or 3-ring) points.
@@ -431,7 +440,9 @@ pub(crate) fn fit_planned(
         params,
         points,
         weights,
+        planned,
     } = scratch;
+    let planned = planned.take();
     gather_points(nb, plan.extended(), points);
     let h = radius(nb.center, points);
     if !(h > 0.0 && h.is_finite()) {
@@ -446,6 +457,7 @@ pub(crate) fn fit_planned(
             n0,
             first: nb.ring[0],
             h,
+            planned: planned.and_then(|(p, len)| (len == points.len()).then_some(p)),
         };
         let fit = if opts.scheme == Scheme::Corrected {
             fit_corrected(&st, nb.ring.len(), opts, params, weights, out)

@@ -6,7 +6,8 @@ use quadfit_mesh::shapes::{
 };
 use quadfit_mesh::{Connectivity, TriMesh};
 use quadfit_stencil::{
-    compute_stencils, fit_vertex, FitOptions, MeshStencils, Neighborhood, VertexStatus,
+    compute_curvatures, compute_stencils, fit_vertex, FitOptions, MeshStencils, Neighborhood,
+    VertexStatus,
 };
 
 fn irregular_sphere() -> TriMesh {
@@ -293,6 +294,67 @@ fn scalar_only_storage_keeps_laplace_and_gh() {
         if layout == StencilLayout::CenterFirst {
             assert_eq!(bits(all.laplace_weights()), bits(scalar.laplace_weights()));
             assert_eq!(bits(all.gh_weights()), bits(scalar.gh_weights()));
+        }
+    }
+}
+
+/// The bits of every field of every vertex record (statuses compared as values).
+fn record_bits(v: &[quadfit_stencil::VertexCurvature]) -> Vec<(Vec<u64>, VertexStatus)> {
+    v.iter()
+        .map(|r| {
+            let floats = [r.mean_curvature, r.gaussian_curvature]
+                .into_iter()
+                .chain(r.normal)
+                .chain(r.principal_curvatures)
+                .chain(r.principal_directions.into_iter().flatten())
+                .collect::<Vec<_>>();
+            (bits(&floats), r.status)
+        })
+        .collect()
+}
+
+/// The curvature-only pass gives the mesh pass's records bit for bit, for every scheme, on a
+/// valence-irregular sphere (2- and 3-ring growth, corrected and plain cubic fits), an open
+/// patch (boundary fallbacks) and a fan with a coincident and an isolated vertex; and on 1 and
+/// 4 threads alike.
+#[test]
+fn curvature_pass_equals_the_mesh_pass_records() {
+    let mut fan = vec![[0.0, 0.0, 0.0]];
+    for k in 0..6 {
+        let t = std::f64::consts::TAU * k as f64 / 6.0;
+        fan.push([t.cos(), t.sin(), 0.1 * t.cos()]);
+    }
+    fan[3] = [0.0, 0.0, 0.0];
+    fan.push([5.0, 5.0, 5.0]);
+    let faces: Vec<[u32; 3]> = (0..6).map(|k| [0, 1 + k, 1 + (k + 1) % 6]).collect();
+    let meshes = [
+        irregular_sphere(),
+        graph_grid(12, &GraphSurface::default()),
+        TriMesh::new(fan, faces).unwrap(),
+    ];
+    let schemes = [
+        FitOptions::paper(),
+        FitOptions::default(),
+        FitOptions::cubic(),
+        FitOptions::corrected(),
+    ];
+    for mesh in &meshes {
+        let conn = Connectivity::build(mesh).unwrap();
+        for opts in &schemes {
+            let expected = record_bits(compute_stencils(mesh, &conn, opts).vertices());
+            for threads in [1, 4] {
+                let got = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .unwrap()
+                    .install(|| compute_curvatures(mesh, &conn, opts));
+                assert_eq!(
+                    record_bits(&got),
+                    expected,
+                    "{:?}, {threads} threads",
+                    opts.scheme
+                );
+            }
         }
     }
 }
