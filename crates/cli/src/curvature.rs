@@ -60,8 +60,10 @@ pub struct CurvatureArgs {
     /// Output format [default: csv if OUTPUT ends in .csv, else ply].
     #[arg(long, value_enum)]
     pub format: Option<OutputFormat>,
-    /// Fitting scheme.
-    #[arg(long, value_enum, default_value = "adaptive")]
+    /// Fitting scheme. The default, corrected, has second-order H and K on every mesh tried
+    /// (regular, jittered, valence-irregular, random) at about 3× the adaptive scheme's fitting
+    /// time; adaptive is the fastest second-order scheme on regular meshes.
+    #[arg(long, value_enum, default_value = "corrected")]
     pub scheme: SchemeArg,
     /// Repair first: drop zero-area and duplicated faces, split non-manifold vertices/edges
     /// into manifold fans (a split vertex gets its largest fan's values), re-orient faces.

@@ -181,9 +181,18 @@ fn shared_meshes_fair() {
             }
             if flow != "willmore" {
                 // The area flows observe H by a fresh fit of every state (docs/design.md 4.4):
-                // the log's last max |H| is what `quadfit curvature` finds on the output.
+                // the log's last max |H| is what `quadfit curvature` finds on the output with
+                // `fair`'s scheme (adaptive; `curvature`'s default is corrected).
                 let csv = out_dir.path().join(format!("{flow}-{name}-curvature.csv"));
-                let out = quadfit(&["curvature", s(&out_path), "-o", s(&csv)]);
+                let args = [
+                    "curvature",
+                    s(&out_path),
+                    "-o",
+                    s(&csv),
+                    "--scheme",
+                    "adaptive",
+                ];
+                let out = quadfit(&args);
                 assert_eq!(out.status.code(), Some(0), "{name}: {}", stderr(&out));
                 let max_h = log_column(&csv, "H")
                     .iter()

@@ -123,7 +123,7 @@ def test_topology_errors_are_value_errors_with_the_repair_hint():
 @pytest.mark.parametrize("function", [quadfit.curvature, quadfit.laplace_beltrami,
                                       quadfit.giaquinta_hildebrandt, quadfit.gradient, quadfit.diamond])
 def test_unknown_scheme(function):
-    with pytest.raises(ValueError, match=r'scheme must be one of "adaptive", "paper", "cubic"; got "quartic"'):
+    with pytest.raises(ValueError, match=r'scheme must be one of "adaptive", "paper", "cubic", "corrected"; got "quartic"'):
         function(V0, F0, scheme="quartic")
     with pytest.raises(TypeError):
         function(V0, F0, scheme=3)

@@ -50,7 +50,20 @@ def mesh_file(name: str, tmp_path: Path) -> Path:
     return path
 
 
-@pytest.mark.parametrize("scheme", ["adaptive", "paper", "cubic"])
+@pytest.mark.parametrize("name", MESHES)
+def test_default_schemes_agree_with_the_cli(quadfit_cli, tmp_path, name):
+    """``quadfit curvature`` and ``quadfit.curvature`` share their default scheme (corrected)."""
+    mesh = mesh_file(name, tmp_path)
+    out = tmp_path / "c.csv"
+    run_cli(quadfit_cli, "curvature", str(mesh), "-o", str(out), "--format", "csv")
+    cli = read_csv(out)
+    V, F = quadfit.read_mesh(mesh)
+    for c in (quadfit.curvature(V, F), quadfit.curvature(V, F, scheme="corrected")):
+        np.testing.assert_array_equal(bits(c.H), bits(cli["H"]))
+        np.testing.assert_array_equal(bits(c.K), bits(cli["K"]))
+
+
+@pytest.mark.parametrize("scheme", ["adaptive", "paper", "cubic", "corrected"])
 @pytest.mark.parametrize("name", MESHES)
 def test_curvature_matches_cli_csv_bit_for_bit(quadfit_cli, tmp_path, name, scheme):
     mesh = mesh_file(name, tmp_path)

@@ -30,7 +30,7 @@ def test_layout_is_csr_with_int32_sorted_indices(sphere, op):
     assert np.isfinite(A.data).all()
 
 
-@pytest.mark.parametrize("scheme", ["adaptive", "paper", "cubic"])
+@pytest.mark.parametrize("scheme", ["adaptive", "paper", "cubic", "corrected"])
 def test_laplace_of_positions_is_twice_h_times_normal(spot_path, scheme):
     V, F = quadfit.read_mesh(spot_path)
     c = quadfit.curvature(V, F, scheme=scheme)
@@ -50,7 +50,9 @@ def test_sphere_curvature_is_minus_one_and_one():
     c = quadfit.curvature(V, F)
     np.testing.assert_allclose(c.H, -1.0, atol=2e-3)
     np.testing.assert_allclose(c.K, 1.0, atol=4e-3)
-    np.testing.assert_allclose(c.normals, V, atol=1e-6)
+    # The default (corrected) scheme's normal is third order: 2.9e-5 at this level.
+    np.testing.assert_allclose(c.normals, V, atol=1e-4)
+    np.testing.assert_allclose(quadfit.curvature(V, F, scheme="adaptive").normals, V, atol=1e-6)
     assert (c.k1 >= c.k2).all()
     np.testing.assert_allclose(c.H, (c.k1 + c.k2) / 2, atol=1e-12)
     L = quadfit.laplace_beltrami(V, F)
@@ -61,7 +63,7 @@ def test_gradient_of_positions_is_the_tangent_projector(spot_path):
     V, F = quadfit.read_mesh(spot_path)
     n = len(V)
     G = quadfit.gradient(V, F)
-    normals = quadfit.curvature(V, F).normals
+    normals = quadfit.curvature(V, F, scheme="adaptive").normals  # the operators' scheme
     # grad[c, i, d] = component c of ∇ x_d at vertex i.
     grad = (G @ V).reshape(3, n, 3)
     expected = np.eye(3)[:, None, :] - normals.T[:, :, None] * normals[None, :, :]
@@ -121,7 +123,7 @@ def test_scipy_solves_implicit_mean_curvature_step():
 
 def test_open_mesh_operators_and_boundary_flags():
     V, F = grid(12)
-    c = quadfit.curvature(V, F)
+    c = quadfit.curvature(V, F, scheme="adaptive")  # the operators' default scheme
     boundary = (np.abs(V[:, 0]) == 0.5) | (np.abs(V[:, 1]) == 0.5)
     np.testing.assert_array_equal(c.boundary, boundary)
     # z = (x² + y²)/2: H = 1 (upward normal), K = 1 at the apex.

@@ -578,3 +578,82 @@ fn corrected_scheme_falls_back_to_the_plain_cubic_fit() {
         &compute_stencils(&mesh, &conn, &plain),
     );
 }
+
+/// The torus `R = 1, r = 0.4` sampled on an `n × n/2` grid whose quads are split along
+/// alternating diagonals (valences 4 and 8), the grid's `u` index shifted by `twist` per turn
+/// around the tube (`twist = 0`: grid lines along the principal directions).
+fn four_eight_torus(n: usize, twist: usize) -> TriMesh {
+    let (nu, nv) = (n, n / 2);
+    let tau = std::f64::consts::TAU;
+    let mut positions = Vec::with_capacity(nu * nv);
+    for i in 0..nu {
+        for j in 0..nv {
+            let u = tau * (i as f64 + (j * twist) as f64 / nv as f64) / nu as f64;
+            let v = tau * j as f64 / nv as f64;
+            let rho = 1.0 + 0.4 * v.cos();
+            positions.push([rho * u.cos(), rho * u.sin(), 0.4 * v.sin()]);
+        }
+    }
+    let index = |a: usize, b: usize| (((a + (b / nv) * twist) % nu) * nv + b % nv) as u32;
+    let mut faces = Vec::with_capacity(2 * nu * nv);
+    for a in 0..nu {
+        for b in 0..nv {
+            let (p00, p10, p11, p01) = (
+                index(a, b),
+                index(a + 1, b),
+                index(a + 1, b + 1),
+                index(a, b + 1),
+            );
+            if (a + b) % 2 == 0 {
+                faces.extend([[p00, p10, p11], [p00, p11, p01]]);
+            } else {
+                faces.extend([[p00, p10, p01], [p10, p11, p01]]);
+            }
+        }
+    }
+    TriMesh::new(positions, faces).unwrap()
+}
+
+/// On the alternating-valence (4/8) torus the paper scheme's minimum-norm valence-4 fits drop
+/// the `uv` term, which is zero only where the grid follows the principal directions: it is the
+/// most accurate scheme on the aligned grid and does not converge at all on a twisted one. The
+/// schemes that fit every term from data converge on both, the corrected one with the smallest
+/// error of them (measured at 161k vertices, H RMS paper / adaptive / cubic / corrected:
+/// aligned 2.6e-4 / 6.3e-4 / 5.4e-4 / 3.9e-4, twisted 0.53 / 6.1e-4 / 5.3e-4 / 3.8e-4).
+#[test]
+fn alternating_valence_torus_paper_scheme_needs_an_aligned_grid() {
+    let torus = Torus {
+        major: 1.0,
+        minor: 0.4,
+    };
+    let levels = [48, 96, 192];
+    let errors = |twist: bool, opts: FitOptions| -> Vec<f64> {
+        levels
+            .iter()
+            .map(|&n| {
+                h_rms(
+                    &four_eight_torus(n, if twist { n / 4 } else { 0 }),
+                    &opts,
+                    &torus,
+                )
+            })
+            .collect()
+    };
+    let order = |e: &[f64]| (e[0] / e[2]).log2() / 2.0;
+    for twist in [false, true] {
+        let corrected = errors(twist, FitOptions::corrected());
+        let adaptive = errors(twist, FitOptions::default());
+        assert!(order(&corrected) > 1.8, "{corrected:?}");
+        assert!(order(&adaptive) > 1.8, "{adaptive:?}");
+        assert!(
+            corrected[2] < 0.8 * adaptive[2],
+            "{corrected:?} {adaptive:?}"
+        );
+        let paper = errors(twist, FitOptions::paper());
+        if twist {
+            assert!(paper.iter().all(|&e| e > 0.1), "{paper:?}");
+        } else {
+            assert!(order(&paper) > 1.8 && paper[2] < corrected[2], "{paper:?}");
+        }
+    }
+}

@@ -11,7 +11,7 @@ from . import _quadfit
 
 #: Names of the codes in ``Curvature.status``: ``status[i] == 0`` is ``"one_ring"`` (the
 #: paper's fit of the one-ring), 1 ``"extended"`` (adaptive scheme: 2-ring added), 2
-#: ``"cubic"`` (cubic scheme), 3 ``"unfittable"`` (no fit possible: zeros), 4 ``"isolated"``
+#: ``"cubic"`` (cubic and corrected schemes), 3 ``"unfittable"`` (no fit possible: zeros), 4 ``"isolated"``
 #: (in no face: zeros).
 STATUS_NAMES: Tuple[str, ...] = ("one_ring", "extended", "cubic", "unfittable", "isolated")
 
@@ -45,17 +45,20 @@ class Curvature(NamedTuple):
 
 
 def curvature(
-    V: npt.NDArray[Any], F: npt.NDArray[Any], scheme: str = "adaptive"
+    V: npt.NDArray[Any], F: npt.NDArray[Any], scheme: str = "corrected"
 ) -> Curvature:
     """Mean, Gaussian and principal curvatures, normals and principal directions of every
     vertex, from the quadratic fit of its neighbourhood (what ``quadfit curvature`` writes,
     bit for bit).
 
     ``V``: float64/float32 array (N, 3); ``F``: integer array (M, 3); the mesh must be an
-    oriented manifold (with or without boundary). ``scheme``: ``"adaptive"`` (default: the
-    paper's one-ring fit, plus the 2-ring where that is rank deficient or ill-conditioned),
-    ``"paper"`` (Algorithm 3.1 exactly) or ``"cubic"`` (weighted cubic fit of the 2-ring:
-    second-order H and K on irregular meshes, about 2.3x the cost).
+    oriented manifold (with or without boundary). ``scheme``: ``"corrected"`` (default, as
+    ``quadfit curvature``: the one-ring quadratic fit corrected for the cubic terms by the cubic
+    fit of the 2-ring; second-order H and K on regular, jittered, valence-irregular and random
+    meshes, about 3x the adaptive scheme's time), ``"adaptive"`` (the paper's one-ring fit,
+    plus the 2-ring where that is rank deficient or ill-conditioned; first order on jittered
+    non-spherical meshes), ``"paper"`` (Algorithm 3.1 exactly) or ``"cubic"`` (weighted cubic
+    fit of the 2-ring: second order everywhere, a larger error than ``"corrected"``).
 
     Returns a :class:`Curvature` (H, K, k1, k2 float64 (N,); normals, d1, d2 float64 (N, 3);
     status uint8 (N,); rank_deficient, boundary bool (N,)).

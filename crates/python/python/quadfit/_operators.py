@@ -25,7 +25,9 @@ def laplace_beltrami(
     """The Laplace–Beltrami operator Δ of the quadratic fit, shape (N, N): ``(L @ f)[i]``
     approximates ``Δf(x_i)``; ``L @ V`` gives ``2 H n`` per vertex. Rows sum to zero; not
     symmetric. ``V``: float64/float32 (N, 3); ``F``: integer (M, 3), an oriented manifold;
-    ``scheme``: ``"adaptive"``, ``"paper"`` or ``"cubic"`` (see :func:`curvature`).
+    ``scheme``: ``"adaptive"`` (default: the narrowest stencils), ``"paper"``, ``"cubic"`` or
+    ``"corrected"`` (see :func:`curvature`; the last two have 2-ring stencils, about 19 entries
+    a row).
 
     Returns a ``scipy.sparse.csr_matrix`` of float64 with sorted column indices (int32 when
     the matrix fits, else int64), written straight from the assembly's arrays. Raises
