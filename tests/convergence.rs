@@ -250,7 +250,7 @@ fn cubic_scheme_is_second_order_on_every_family() {
 /// family, and than the adaptive scheme everywhere but the regular torus grid, whose symmetric
 /// one-ring already cancels the cubic leak and where the normalized-angle parameters of the
 /// adaptive scheme's one-ring fit do better than tangent projection. Measured (default levels):
-/// H, K max 1.71–2.05, RMS 2.00–2.18; Δf, □f max 1.51–2.03; the normal and ∇f 2.70–4.06.
+/// H, K max 1.76–2.05, RMS 2.00–2.18; Δf, □f max 1.51–2.03; the normal and ∇f 2.60–4.06.
 /// H RMS at the finest level (`cargo run --release --example convergence`) over the cubic
 /// scheme's: 0.29–0.44; over the adaptive's: 0.99 on
 /// the regular sphere (the same one-ring fit but for the parameters), 0.03–0.64 elsewhere,
