@@ -7,8 +7,10 @@
 # jittered torus (161 312) and a valence-irregular sphere (163 842); Willmore steps up to 200k
 # vertices (--willmore-655k adds the 655k one: ~75 s and 12 GB per step); for the accuracy table
 # only (curvature and assembly passes, no flow steps), a jittered ellipsoid and random-point
-# sphere and ellipsoid (163 842 each). quadfit's curvature pass runs with the paper, adaptive and
-# cubic schemes, assemble_scalar with adaptive and cubic. Needs the two cores quiet. --quick: only
+# sphere and ellipsoid (163 842 each). quadfit's curvature pass runs with the paper, adaptive,
+# cubic and corrected schemes, assemble_scalar with adaptive, cubic and corrected, and the
+# `quadfit curvature` command with its default (corrected) and with --scheme adaptive. Needs the
+# two cores quiet. --quick: only
 # 10k-vertex meshes (icosphere 5, small jittered torus, irregular sphere, jittered ellipsoid,
 # random-point sphere and ellipsoid), about two to three minutes, to check the pipeline.
 #
