@@ -39,10 +39,11 @@ pub enum FlowError {
         first: usize,
     },
     /// The energy steps of the curvature energies (Willmore, Helfrich, total curvature) need
-    /// the derivatives of the fitted curvatures, which the fitting scheme does not provide
-    /// (`quadfit_stencil::Scheme::Cubic` and `Corrected`; see `Scheme::has_curvature_jacobian`).
-    /// Use the adaptive or paper scheme, or the semi-implicit stepping.
-    #[error("the {flow} energy step needs the curvature Jacobian, which the {scheme:?} fitting scheme does not provide; use the adaptive or paper scheme")]
+    /// the derivatives of the fitted curvatures, which are not implemented for the cubic fits
+    /// refitted in the fitted normal's frame (`quadfit_stencil::FitOptions::cubic_refit`; see
+    /// `FitOptions::has_curvature_jacobian`). Turn the refit off, or use the semi-implicit
+    /// stepping.
+    #[error("the {flow} energy step needs the curvature Jacobian, which is not implemented for the {scheme:?} fit with cubic_refit; turn cubic_refit off")]
     UnsupportedScheme {
         /// The flow asked for.
         flow: &'static str,

@@ -260,8 +260,9 @@ enum StepOutcome {
 
 impl EnergyFlow {
     /// Prepares the flow; `boundary` says which vertices keep their positions. A curvature
-    /// energy with a fitting scheme that has no curvature Jacobian
-    /// (`quadfit_stencil::Scheme::has_curvature_jacobian`) is [`FlowError::UnsupportedScheme`].
+    /// energy with fit options that have no curvature Jacobian (the cubic fits with
+    /// `cubic_refit`; `quadfit_stencil::FitOptions::has_curvature_jacobian`) is
+    /// [`FlowError::UnsupportedScheme`].
     pub fn new(
         mesh: TriMesh,
         objective: Objective,
@@ -270,7 +271,7 @@ impl EnergyFlow {
         fit: &FitOptions,
     ) -> Result<Self, FlowError> {
         if let Objective::Curvature(f) = &objective {
-            if !fit.scheme.has_curvature_jacobian() {
+            if !fit.has_curvature_jacobian() {
                 return Err(FlowError::UnsupportedScheme {
                     flow: f.name(),
                     scheme: fit.scheme,

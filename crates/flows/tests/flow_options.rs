@@ -174,61 +174,59 @@ fn zero_area_input_faces_are_refused() {
     }
 }
 
-/// The energy steps of the curvature energies need the curvature Jacobian, which the cubic
-/// and corrected fitting schemes do not provide: refused with a typed error, not silently
-/// approximated. The area flows and the semi-implicit schemes only need the operators and
-/// accept them.
+/// The cubic and corrected schemes drive every flow and stepping, the energy steps of the
+/// curvature energies included (their curvature Jacobian is differentiated too). Only with
+/// `cubic_refit`, whose frame is not differentiated, are those energy steps refused, with a
+/// typed error rather than a silently different derivative.
 #[test]
-fn cubic_schemes_are_refused_by_the_curvature_energy_steps_only() {
+fn cubic_schemes_drive_every_flow_and_refits_are_refused_by_the_curvature_energy_steps() {
     use quadfit_stencil::FitOptions;
-    for cubic in [FitOptions::cubic(), FitOptions::corrected()] {
-        assert_cubic_scheme_refused_by_curvature_energy_steps(cubic);
-    }
-}
-
-fn assert_cubic_scheme_refused_by_curvature_energy_steps(cubic: quadfit_stencil::FitOptions) {
     let mesh = icosphere(2, 1.0);
-    for kind in [
+    let curvature_kinds = [
         FlowKind::Willmore,
         FlowKind::TotalCurvature,
         FlowKind::Helfrich {
             spontaneous_curvature: -1.0,
         },
-    ] {
-        let mut o = FlowOptions::new(kind, 1e-3);
-        o.fit = cubic;
-        let Err(err) = Flow::new(mesh.clone(), o) else {
-            panic!("{kind:?} with the cubic scheme was accepted");
-        };
-        assert!(
-            matches!(
-                err,
-                FlowError::UnsupportedScheme { scheme, .. } if scheme == cubic.scheme
-            ),
-            "{err:?}"
-        );
-        assert!(err.to_string().contains("Jacobian"), "{err}");
-    }
-    for (kind, stepping) in [
-        (FlowKind::MeanCurvature, Stepping::Energy),
-        (FlowKind::SurfaceDiffusion, Stepping::Energy),
-        (FlowKind::MeanCurvature, Stepping::SemiImplicit),
-        (FlowKind::Willmore, Stepping::SemiImplicit),
-    ] {
-        let mut o = FlowOptions::new(kind, 1e-4);
-        o.fit = cubic;
-        o.stepping = stepping;
-        let mut flow = Flow::new(mesh.clone(), o).unwrap();
-        if kind == FlowKind::Willmore {
-            continue; // accepted at construction; its steps are not what this test checks
-        }
-        flow.step()
-            .unwrap_or_else(|e| panic!("{kind:?} {stepping:?}: {e}"));
-        assert!(flow
-            .mesh()
-            .positions()
+    ];
+    for cubic in [FitOptions::cubic(), FitOptions::corrected()] {
+        for (kind, stepping) in curvature_kinds
             .iter()
-            .flatten()
-            .all(|x| x.is_finite()));
+            .map(|&k| (k, Stepping::Energy))
+            .chain([
+                (FlowKind::MeanCurvature, Stepping::Energy),
+                (FlowKind::SurfaceDiffusion, Stepping::Energy),
+                (FlowKind::MeanCurvature, Stepping::SemiImplicit),
+            ])
+        {
+            let mut o = FlowOptions::new(kind, 1e-4);
+            o.fit = cubic;
+            o.stepping = stepping;
+            let mut flow = Flow::new(mesh.clone(), o).unwrap();
+            flow.step()
+                .unwrap_or_else(|e| panic!("{kind:?} {stepping:?} {:?}: {e}", cubic.scheme));
+            assert!(flow
+                .mesh()
+                .positions()
+                .iter()
+                .flatten()
+                .all(|x| x.is_finite()));
+        }
+        let refit = FitOptions {
+            cubic_refit: true,
+            ..cubic
+        };
+        for kind in curvature_kinds {
+            let mut o = FlowOptions::new(kind, 1e-3);
+            o.fit = refit;
+            let Err(err) = Flow::new(mesh.clone(), o) else {
+                panic!("{kind:?} with a refitted cubic scheme was accepted");
+            };
+            assert!(
+                matches!(err, FlowError::UnsupportedScheme { scheme, .. } if scheme == cubic.scheme),
+                "{err:?}"
+            );
+            assert!(err.to_string().contains("Jacobian"), "{err}");
+        }
     }
 }

@@ -146,7 +146,6 @@ BAD_FAIR = [
     (dict(dt=1e-3, scheme="x"), ValueError, "scheme must be one of"),
     (dict(dt=1e-3, energy_tolerance=-1.0), ValueError, "energy_tolerance must be a non-negative number"),
     (dict(dt=1e-3, preserve="volume", fix_boundary="c0"), ValueError, "cannot be combined with fixed boundary"),
-    (dict(dt=1e-3, flow="willmore", scheme="cubic"), ValueError, "needs the curvature Jacobian"),
     (dict(dt=1e-3, callback=3), TypeError, "not callable"),
 ]
 

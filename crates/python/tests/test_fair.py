@@ -80,6 +80,15 @@ def test_energy_steps_never_raise_the_energy(spot, flow):
         np.testing.assert_allclose(log["volume"], log["volume"][0], rtol=1e-9)
 
 
+@pytest.mark.parametrize("scheme", ["cubic", "corrected"])
+def test_willmore_energy_steps_with_the_cubic_schemes(spot, scheme):
+    V, F = spot
+    V2, log = quadfit.fair(V, F, flow="willmore", steps=3, dt=1e-6, relative_dt=True,
+                           scheme=scheme)
+    assert (np.diff(log["energy"]) <= 0).all() and log["energy"][-1] < log["energy"][0]
+    assert np.isfinite(V2).all()
+
+
 def test_relative_dt_scales_with_the_area():
     V, F = icosphere(3)
     _, log1 = quadfit.fair(V, F, steps=1, dt=1e-3, relative_dt=True)

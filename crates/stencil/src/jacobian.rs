@@ -19,18 +19,24 @@
 //! The scale `h` only scales the basis (Remark 3.1), which leaves a full-rank fit unchanged, so it
 //! is held constant.
 //!
-//! Only the quadratic schemes are supported: stencils of [`crate::Scheme::Cubic`] give
-//! [`JacobianError::UnsupportedScheme`] ([`MeshStencils::try_curvature_jacobian`]).
+//! The cubic fits of [`crate::Scheme::Cubic`] and [`crate::Scheme::Corrected`] are
+//! differentiated the same way ([`crate::jacobian_cubic`]), their 0/1 choices (which points the
+//! backfacing cull keeps, corrected or plain cubic) held at the mesh pass's like the plan;
+//! with [`crate::FitOptions::cubic_refit`] on they give [`JacobianError::CubicRefit`]
+//! ([`MeshStencils::try_curvature_jacobian`]).
 //!
 //! Rank-deficient fits (the minimum-norm solution of Remark 3.1, rank < 6) are not smooth in
 //! this sense; there the derivative is a central difference of the fit (step `1e-6 h`), and the
 //! count of such vertices is reported. Unfitted vertices have `H = K = 0` and zero derivatives.
 
+use crate::cubic::row_weights;
 use crate::dual::{cross, dot, norm, scale, sub, DualN, Real};
-use crate::mesh_pass::{k_ring, MeshStencils};
+use crate::jacobian_cubic::cubic_curvature;
+use crate::mesh_pass::{cull_normals, k_ring, MeshStencils};
 use crate::parametrization::COINCIDENT_RELATIVE;
-use crate::vertex::{fit_planned, FitPlan, FitScratch, Neighborhood, WeightSlices};
-use crate::{Scheme, StencilLayout};
+use crate::vertex::{fan_normal, fit_planned, FitPlan, FitScratch, Neighborhood, WeightSlices};
+use crate::vertex_curvature::VertexStatus;
+use crate::StencilLayout;
 use quadfit_mesh::{Connectivity, TriMesh};
 use rayon::prelude::*;
 
@@ -49,23 +55,32 @@ pub struct CurvatureJacobian {
 /// Why [`MeshStencils::try_curvature_jacobian`] cannot differentiate the fit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
 pub enum JacobianError {
-    /// The stencils were computed with a scheme whose fit is not differentiated (the cubic fit
-    /// of [`Scheme::Cubic`]; see [`Scheme::has_curvature_jacobian`]).
-    #[error("the curvature Jacobian is not implemented for the {0:?} scheme (use the adaptive or paper scheme)")]
-    UnsupportedScheme(Scheme),
+    /// The stencils were computed with [`crate::FitOptions::cubic_refit`] on for a scheme that
+    /// fits cubics: the refit's frame is not differentiated (see
+    /// [`crate::FitOptions::has_curvature_jacobian`]).
+    #[error("the curvature Jacobian is not implemented for the cubic fits with cubic_refit (turn it off)")]
+    CubicRefit,
 }
 
-/// The stencil points of one vertex in fit order: centre, one-ring, used 2-ring.
-struct OrderedStencil {
+/// The stencil points of one vertex in fit order: centre, one-ring, used 2-ring (cubic plans:
+/// 2- or 3-ring), and for cubic plans the vertex normals of the backfacing cull.
+pub(crate) struct OrderedStencil {
     ids: Vec<u32>,
     points: Vec<[f64; 3]>,
-    ring_len: usize,
+    pub(crate) ring_len: usize,
     closed: bool,
     extended: bool,
+    normals: Vec<[f64; 3]>,
 }
 
 impl OrderedStencil {
-    fn gather(mesh: &TriMesh, conn: &Connectivity, v: usize, plan: FitPlan) -> Self {
+    fn gather(
+        mesh: &TriMesh,
+        conn: &Connectivity,
+        v: usize,
+        plan: FitPlan,
+        cull_normals: &[[f64; 3]],
+    ) -> Self {
         let ring = conn.one_ring(v).neighbors();
         let mut ids = Vec::with_capacity(plan.len);
         ids.push(v as u32);
@@ -75,16 +90,32 @@ impl OrderedStencil {
             k_ring(conn, v, plan.rings, &mut seen, &mut ids);
         }
         let p = mesh.positions();
+        let normals = if cull_normals.is_empty() {
+            Vec::new()
+        } else {
+            ids[1..].iter().map(|&j| cull_normals[j as usize]).collect()
+        };
         Self {
             points: ids.iter().map(|&j| p[j as usize]).collect(),
             ids,
             ring_len: ring.len(),
             closed: conn.one_ring(v).is_closed(),
             extended: plan.extended(),
+            normals,
         }
     }
 
-    fn radius(&self) -> f64 {
+    /// Which points the mesh pass's cubic fit keeps (positive row weight; index 0, the centre,
+    /// `false`), by the mesh pass's own rule ([`crate::cubic`]'s `row_weights`).
+    fn kept(&self) -> Option<Vec<bool>> {
+        let ring = &self.points[1..=self.ring_len];
+        let n0 = fan_normal(&Neighborhood::one_ring(self.points[0], ring, self.closed))?;
+        let mut w = Vec::new();
+        row_weights(&self.points, &self.normals, n0, self.radius(), &mut w);
+        Some(w.iter().map(|&x| x > 0.0).collect())
+    }
+
+    pub(crate) fn radius(&self) -> f64 {
         let c = self.points[0];
         self.points
             .iter()
@@ -142,7 +173,7 @@ fn angle_parameters<T: Real>(s: &OrderedStencil, x: &[[T; 3]], h: f64) -> Vec<[T
 
 /// Tangent projection onto the plane of the area-weighted fan normal (the adaptive scheme's
 /// extended neighbourhoods; see `vertex::fan_normal` and `tangent_projection_params`).
-fn tangent_parameters<T: Real>(s: &OrderedStencil, x: &[[T; 3]]) -> Option<Vec<[T; 2]>> {
+pub(crate) fn tangent_parameters<T: Real>(s: &OrderedStencil, x: &[[T; 3]]) -> Option<Vec<[T; 2]>> {
     let zero = T::constant(0.0);
     let c = x[0];
     let ring = &x[1..=s.ring_len];
@@ -183,25 +214,28 @@ fn normalized<T: Real>(a: [T; 3]) -> Option<[T; 3]> {
     (l.value() > 0.0 && l.value().is_finite()).then(|| scale(a, T::constant(1.0) / l))
 }
 
-/// Solves `M X = R` (6×6 SPD, three right-hand sides) by Cholesky; `None` when a pivot is not
-/// positive.
-fn cholesky_solve<T: Real>(m: &[[T; 6]; 6], r: &[[T; 3]; 6]) -> Option<[[T; 3]; 6]> {
+/// Solves `M X = R` (`N×N` SPD, three right-hand sides) by Cholesky; `None` when a pivot is
+/// not positive.
+pub(crate) fn cholesky_solve<T: Real, const N: usize>(
+    m: &[[T; N]; N],
+    r: &[[T; 3]; N],
+) -> Option<[[T; 3]; N]> {
     let zero = T::constant(0.0);
-    let mut l = [[zero; 6]; 6];
-    for j in 0..6 {
+    let mut l = [[zero; N]; N];
+    for j in 0..N {
         let d = l[j][..j].iter().fold(m[j][j], |d, &x| d - x * x);
         if !(d.value() > 0.0 && d.value().is_finite()) {
             return None;
         }
         let ljj = d.sqrt();
         l[j][j] = ljj;
-        for i in j + 1..6 {
+        for i in j + 1..N {
             let s = (0..j).fold(m[i][j], |s, k| s - l[i][k] * l[j][k]);
             l[i][j] = s / ljj;
         }
     }
-    let mut y = [[zero; 3]; 6];
-    for i in 0..6 {
+    let mut y = [[zero; 3]; N];
+    for i in 0..N {
         for c in 0..3 {
             let mut s = r[i][c];
             for k in 0..i {
@@ -210,11 +244,11 @@ fn cholesky_solve<T: Real>(m: &[[T; 6]; 6], r: &[[T; 3]; 6]) -> Option<[[T; 3]; 
             y[i][c] = s / l[i][i];
         }
     }
-    let mut x = [[zero; 3]; 6];
-    for i in (0..6).rev() {
+    let mut x = [[zero; 3]; N];
+    for i in (0..N).rev() {
         for c in 0..3 {
             let mut s = y[i][c];
-            for k in i + 1..6 {
+            for k in i + 1..N {
                 s = s - l[k][i] * x[k][c];
             }
             x[i][c] = s / l[i][i];
@@ -252,8 +286,24 @@ fn fitted_curvature<T: Real>(s: &OrderedStencil, x: &[[T; 3]], h: f64) -> Option
     let coef = cholesky_solve(&m, &r)?;
     let inv_h2 = inv_h * inv_h;
     let row = |i: usize, f: T| [coef[i][0] * f, coef[i][1] * f, coef[i][2] * f];
-    let (xu, xv) = (row(1, inv_h), row(2, inv_h));
-    let (xuu, xuv, xvv) = (row(3, inv_h2), row(4, inv_h2), row(5, inv_h2));
+    curvature_of_derivatives(
+        row(1, inv_h),
+        row(2, inv_h),
+        row(3, inv_h2),
+        row(4, inv_h2),
+        row(5, inv_h2),
+    )
+}
+
+/// `H` and `K` (module docs) of a fitted surface with derivatives `x_u, x_v, x_uu, x_uv, x_vv`
+/// at the centre; `None` without a tangent plane.
+pub(crate) fn curvature_of_derivatives<T: Real>(
+    xu: [T; 3],
+    xv: [T; 3],
+    xuu: [T; 3],
+    xuv: [T; 3],
+    xvv: [T; 3],
+) -> Option<(T, T)> {
     let n = normalized(cross(xu, xv))?;
     let (g11, g12, g22) = (dot(xu, xu), dot(xu, xv), dot(xv, xv));
     let det = g11 * g22 - g12 * g12;
@@ -270,9 +320,13 @@ fn fitted_curvature<T: Real>(s: &OrderedStencil, x: &[[T; 3]], h: f64) -> Option
 const LANES: usize = 8;
 
 /// `(∂H/∂s_k, ∂K/∂s_k)` for every stencil point `k` of one vertex (fit order), by dual numbers,
-/// `LANES` points per evaluation; `None` when the fit is not smooth there (module docs).
-fn dual_derivatives(s: &OrderedStencil, directions: &[[f64; 3]]) -> Option<Vec<(f64, f64)>> {
-    let h = s.radius();
+/// `LANES` points per evaluation of `fit` (the points to `(H, K)`); `None` when the fit is not
+/// smooth there (module docs).
+fn dual_derivatives(
+    s: &OrderedStencil,
+    directions: &[[f64; 3]],
+    fit: impl Fn(&[[DualN<LANES>; 3]]) -> Option<(DualN<LANES>, DualN<LANES>)>,
+) -> Option<Vec<(f64, f64)>> {
     let mut out = Vec::with_capacity(s.ids.len());
     for first in (0..s.ids.len()).step_by(LANES) {
         let x: Vec<[DualN<LANES>; 3]> = s
@@ -291,7 +345,7 @@ fn dual_derivatives(s: &OrderedStencil, directions: &[[f64; 3]]) -> Option<Vec<(
                 })
             })
             .collect();
-        let (mean, gauss) = fitted_curvature(s, &x, h)?;
+        let (mean, gauss) = fit(&x)?;
         let count = LANES.min(s.ids.len() - first);
         out.extend((0..count).map(|l| (mean.d[l], gauss.d[l])));
     }
@@ -323,7 +377,9 @@ fn difference_derivatives(
         } else {
             &[]
         };
-        let nb = Neighborhood::one_ring(points[0], ring, s.closed).with_extra(extra);
+        let nb = Neighborhood::one_ring(points[0], ring, s.closed)
+            .with_extra(extra)
+            .with_normals(&s.normals);
         fit_planned(&nb, opts, &plan, &mut scratch, &mut slices).map_or((0.0, 0.0), |g| {
             (g.curvature.mean_curvature, g.curvature.gaussian_curvature)
         })
@@ -353,7 +409,8 @@ impl MeshStencils {
     ///
     /// # Panics
     /// If `directions` or `mesh` do not have this stencil set's vertex count, or if the
-    /// stencils use [`Scheme::Cubic`] (see [`MeshStencils::try_curvature_jacobian`]).
+    /// stencils fit cubics with [`crate::FitOptions::cubic_refit`] on (see
+    /// [`MeshStencils::try_curvature_jacobian`]).
     pub fn curvature_jacobian(
         &self,
         mesh: &TriMesh,
@@ -366,8 +423,9 @@ impl MeshStencils {
         }
     }
 
-    /// [`MeshStencils::curvature_jacobian`], or [`JacobianError::UnsupportedScheme`] for
-    /// stencils of [`Scheme::Cubic`] (instead of silently differentiating a different fit).
+    /// [`MeshStencils::curvature_jacobian`], or [`JacobianError::CubicRefit`] for cubic fits
+    /// refitted in the fitted normal's frame (instead of silently differentiating a different
+    /// fit).
     ///
     /// # Panics
     /// If `directions` or `mesh` do not have this stencil set's vertex count.
@@ -377,16 +435,17 @@ impl MeshStencils {
         conn: &Connectivity,
         directions: &[[f64; 3]],
     ) -> Result<CurvatureJacobian, JacobianError> {
-        let scheme = self.options().scheme;
-        if !scheme.has_curvature_jacobian() {
-            return Err(JacobianError::UnsupportedScheme(scheme));
+        let options = self.options();
+        if !options.has_curvature_jacobian() {
+            return Err(JacobianError::CubicRefit);
         }
         let n = self.vertex_count();
         assert_eq!(directions.len(), n, "one direction per vertex");
         assert_eq!(mesh.vertex_count(), n, "the stencils' mesh");
+        let cull = cull_normals(mesh, conn, options);
         let rows: Vec<(Vec<(f64, f64)>, bool)> = (0..n)
             .into_par_iter()
-            .map(|v| self.vertex_jacobian(mesh, conn, v, directions))
+            .map(|v| self.vertex_jacobian(mesh, conn, v, directions, &cull))
             .collect();
         let total = self.indices().len();
         let (mut mean, mut gaussian) = (Vec::with_capacity(total), Vec::with_capacity(total));
@@ -410,6 +469,7 @@ impl MeshStencils {
         conn: &Connectivity,
         v: usize,
         directions: &[[f64; 3]],
+        cull: &[[f64; 3]],
     ) -> (Vec<(f64, f64)>, bool) {
         let stored = &self.indices()[self.offsets()[v]..self.offsets()[v + 1]];
         let mut row = vec![(0.0, 0.0); stored.len()];
@@ -419,12 +479,17 @@ impl MeshStencils {
         if !self.vertices()[v].status.is_fitted() {
             return (row, false);
         }
-        let s = OrderedStencil::gather(mesh, conn, v, plan);
-        let rank_deficient = self.vertices()[v].status.is_rank_deficient();
-        let dual = if rank_deficient {
+        let status = self.vertices()[v].status;
+        let s = OrderedStencil::gather(mesh, conn, v, plan, if plan.cubic { cull } else { &[] });
+        let dual = if status.is_rank_deficient() {
             None
+        } else if let VertexStatus::Cubic { corrected, .. } = status {
+            s.kept().and_then(|kept| {
+                dual_derivatives(&s, directions, |x| cubic_curvature(&s, x, &kept, corrected))
+            })
         } else {
-            dual_derivatives(&s, directions)
+            let h = s.radius();
+            dual_derivatives(&s, directions, |x| fitted_curvature(&s, x, h))
         };
         let fd = dual.is_none();
         let values =

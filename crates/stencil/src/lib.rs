@@ -65,6 +65,7 @@ mod dual;
 mod fit;
 mod geometry;
 mod jacobian;
+mod jacobian_cubic;
 mod mesh_pass;
 mod operators;
 mod options;

@@ -36,8 +36,9 @@ pub enum Scheme {
     /// * boundary vertices (open fans) get exactly the [`Scheme::Adaptive`] fit.
     ///
     /// The operators ∇, ◇, Δ, □ are built from the one fitted surface as in the paper, so
-    /// `Δx = 2Hn`, `□x = 2Kn`, `∇x = I − nnᵀ` and zero row sums hold exactly. Not supported by
-    /// [`crate::MeshStencils::curvature_jacobian`] (the energy-step curvature flows).
+    /// `Δx = 2Hn`, `□x = 2Kn`, `∇x = I − nnᵀ` and zero row sums hold exactly. The curvature
+    /// Jacobian of the energy-step curvature flows differentiates this fit too (not with
+    /// [`FitOptions::cubic_refit`]: [`FitOptions::has_curvature_jacobian`]).
     Cubic,
     /// The one-ring quadratic fit of [`Scheme::Paper`], corrected for the surface's cubic terms
     /// by the cubic fit of [`Scheme::Cubic`] (same neighbourhoods, frame and weights; formulas in
@@ -47,17 +48,11 @@ pub enum Scheme {
     /// meshes. Where the one-ring is too small or ill-conditioned for a quadratic fit (the
     /// adaptive scheme's extension test), the plain cubic fit; boundary vertices get the
     /// [`Scheme::Adaptive`] fit. The stencil is the cubic scheme's. The consistency identities
-    /// hold exactly. Not supported by [`crate::MeshStencils::curvature_jacobian`].
+    /// hold exactly.
     Corrected,
 }
 
 impl Scheme {
-    /// Whether [`crate::MeshStencils::curvature_jacobian`] supports stencils of this scheme
-    /// (the quadratic ones: all but [`Scheme::Cubic`] and [`Scheme::Corrected`]).
-    pub fn has_curvature_jacobian(&self) -> bool {
-        !self.fits_cubics()
-    }
-
     /// Whether the scheme fits cubics on closed fans ([`Scheme::Cubic`], [`Scheme::Corrected`]):
     /// their stencils are the 2-ring (3-ring where needed) with the backfacing cull.
     pub fn fits_cubics(&self) -> bool {
@@ -113,6 +108,13 @@ pub struct FitOptions {
 }
 
 impl FitOptions {
+    /// Whether [`crate::MeshStencils::curvature_jacobian`] supports stencils fitted with these
+    /// options: every scheme, except the cubic fits ([`Scheme::Cubic`], [`Scheme::Corrected`])
+    /// with [`FitOptions::cubic_refit`] on.
+    pub fn has_curvature_jacobian(&self) -> bool {
+        !(self.scheme.fits_cubics() && self.cubic_refit)
+    }
+
     /// The paper's scheme with its thresholds.
     pub fn paper() -> Self {
         Self {

@@ -477,24 +477,27 @@ fn small_two_rings_grow_to_the_three_ring() {
     }
 }
 
-/// The curvature Jacobian is refused for cubic stencils with a typed error.
+/// The curvature Jacobian of the cubic fits (plain and corrected) is refused only with
+/// `cubic_refit`, with a typed error.
 #[test]
-fn curvature_jacobian_is_refused_for_cubic_stencils() {
+fn curvature_jacobian_is_refused_for_refitted_cubic_stencils_only() {
     let mesh = icosphere(2, 1.0);
     let conn = Connectivity::build(&mesh).unwrap();
     for opts in cubic_schemes() {
         let st = compute_stencils(&mesh, &conn, &opts);
+        assert!(st
+            .try_curvature_jacobian(&mesh, &conn, &st.normals())
+            .is_ok());
+        let refit = FitOptions {
+            cubic_refit: true,
+            ..opts
+        };
+        let st = compute_stencils(&mesh, &conn, &refit);
         assert_eq!(
             st.try_curvature_jacobian(&mesh, &conn, &st.normals()),
-            Err(quadfit_stencil::JacobianError::UnsupportedScheme(
-                opts.scheme
-            ))
+            Err(quadfit_stencil::JacobianError::CubicRefit)
         );
     }
-    let adaptive = compute_stencils(&mesh, &conn, &FitOptions::default());
-    assert!(adaptive
-        .try_curvature_jacobian(&mesh, &conn, &adaptive.normals())
-        .is_ok());
 }
 
 /// RMS error of the mean curvature of `mesh`'s fitted vertices against `surface`.

@@ -115,3 +115,26 @@ fn jacobian_of_an_open_patch_matches_central_differences() {
     let (rel, _) = check(&mesh, FitOptions::default(), StencilLayout::CenterFirst);
     assert!(rel < 1e-6, "relative error {rel:e}");
 }
+
+/// The cubic fits' Jacobian (dual numbers through the frame, the row weights and both solves)
+/// against central differences of the mesh pass, on a valence-irregular sphere (2- and 3-ring
+/// stencils; the corrected scheme's corrected and plain cubic fits) and a jittered torus.
+#[test]
+fn dual_jacobian_of_the_cubic_fits_matches_central_differences() {
+    let torus = quadfit_mesh::shapes::Torus {
+        major: 1.0,
+        minor: 0.4,
+    };
+    let jittered = quadfit_mesh::shapes::jitter(
+        &quadfit_mesh::shapes::torus_grid(24, 12, 1.0, 0.4),
+        &torus,
+        0.3,
+        3,
+    );
+    for mesh in [irregular_sphere(3, 5), jittered] {
+        for opts in [FitOptions::cubic(), FitOptions::corrected()] {
+            let (rel, _) = check(&mesh, opts, StencilLayout::SortedColumns);
+            assert!(rel < 1e-6, "relative error {rel:e} ({:?})", opts.scheme);
+        }
+    }
+}

@@ -78,8 +78,8 @@ def fair(
       step to keep it.
     * ``adaptive``: halve τ and retry when a step fails (down to τ/1024).
     * ``energy_tolerance``: largest relative energy increase a step may cause.
-    * ``scheme``: fitting scheme, ``"adaptive"``, ``"paper"``, ``"cubic"`` or ``"corrected"``
-      (the last two not for the energy steps of willmore, helfrich and total-curvature).
+    * ``scheme``: fitting scheme, ``"adaptive"`` (default), ``"paper"``, ``"cubic"`` or
+      ``"corrected"`` (2-ring stencils: each step's solve costs more).
     * ``solver``: ``"auto"``, ``"lu"`` or ``"bicgstab"`` (the semi-implicit schemes).
     * ``callback``: called after every step as ``callback(step, V, observation)``, ``V`` a
       fresh float64 (N, 3) copy of the positions and ``observation`` a dict of that step's
