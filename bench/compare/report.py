@@ -93,8 +93,12 @@ def key_of(rec):
     """(tool, method label key) of a record; quadfit single-thread runs and schemes other than
     the default get their own keys."""
     method = rec["method"]
-    if rec["tool"] == "quadfit" and rec.get("scheme") in SCHEMES:
-        method += "@" + rec["scheme"]
+    scheme = rec.get("scheme")
+    # The library jobs record "adaptive" when run with the default; only the command's runs
+    # with an explicit `--scheme adaptive` are a scheme of their own.
+    explicit = scheme != "adaptive" or method.startswith("cli_")
+    if rec["tool"] == "quadfit" and scheme in SCHEMES and explicit:
+        method += "@" + scheme
     if rec["tool"] == "quadfit" and rec.get("env", {}).get("RAYON_NUM_THREADS") == "1":
         method += "@1t"
     return rec["tool"], method
