@@ -108,13 +108,24 @@ pub(crate) fn row_weights(
     kept
 }
 
-/// `M = Σ_k W_k b_k b_kᵀ` (centre excluded: `q_0 = 0` gives `b_0 = 0`).
+/// `M = Σ_k W_k b_k b_kᵀ` (centre excluded: `q_0 = 0` gives `b_0 = 0`). The lower triangle is
+/// accumulated as nalgebra's `ger` would (`m_ij += (W b_j) b_i`) and mirrored: half the work.
 fn cubic_normal_matrix(params: &[[f64; 2]], weights: &[f64], inv_h: f64) -> Matrix9 {
     let mut m = Matrix9::zeros();
     for (&q, &w) in params.iter().zip(weights).skip(1) {
         if w > 0.0 {
             let b = cubic_basis(q, inv_h);
-            m.ger(w, &b, &b, 1.0);
+            for j in 0..CUBIC_COLUMNS {
+                let a = w * b[j];
+                for i in j..CUBIC_COLUMNS {
+                    m[(i, j)] += a * b[i];
+                }
+            }
+        }
+    }
+    for j in 0..CUBIC_COLUMNS {
+        for i in j + 1..CUBIC_COLUMNS {
+            m[(j, i)] = m[(i, j)];
         }
     }
     m
@@ -227,8 +238,8 @@ pub(crate) fn radius(points: &[[f64; 3]]) -> f64 {
 pub(crate) type CubicCoefficients = SMatrix<f64, CUBIC_COLUMNS, 3>;
 
 /// One solve of the cubic fit in the frame of `n`: fills `params` and returns the inverse (or
-/// takes `known`, that inverse computed before) and the scaled coefficients
-/// `C = M⁻¹ Σ_k W_k b_k (x_k − x_0)ᵀ`.
+/// takes `known`, that inverse computed before with the parameters already in `params`) and
+/// the scaled coefficients `C = M⁻¹ Σ_k W_k b_k (x_k − x_0)ᵀ`.
 #[allow(clippy::too_many_arguments)]
 fn solve_in_frame(
     points: &[[f64; 3]],
@@ -238,14 +249,17 @@ fn solve_in_frame(
     inv_h: f64,
     opts: &FitOptions,
     params: &mut Vec<[f64; 2]>,
-    known: Option<CubicInverse>,
+    known: Option<&CubicInverse>,
 ) -> (CubicInverse, CubicCoefficients) {
-    params.clear();
-    params.push([0.0, 0.0]);
-    tangent_projection_params(points[0], n, first, &points[1..], params);
-    let pinv = known.unwrap_or_else(|| {
-        equilibrated_inverse(&cubic_normal_matrix(params, weights, inv_h), opts)
-    });
+    let pinv = match known {
+        Some(p) => *p,
+        None => {
+            params.clear();
+            params.push([0.0, 0.0]);
+            tangent_projection_params(points[0], n, first, &points[1..], params);
+            equilibrated_inverse(&cubic_normal_matrix(params, weights, inv_h), opts)
+        }
+    };
     let c = Vec3::from(points[0]);
     let mut r = CubicCoefficients::zeros();
     for ((&q, &w), &p) in params.iter().zip(weights).zip(points).skip(1) {
@@ -311,8 +325,9 @@ pub(crate) struct CubicStencil<'a> {
     /// The stencil radius ([`radius`]).
     pub h: f64,
     /// The inverse of the normal matrix in the frame of `n0`, when the plan already computed it
-    /// for these very points ([`cubic_well_posed`]); `None`: computed here.
-    pub planned: Option<CubicInverse>,
+    /// for these very points ([`cubic_well_posed`]), which also left their row weights and
+    /// parameters in the buffers passed to [`solve_cubic`]; `None`: all computed here.
+    pub planned: Option<&'a CubicInverse>,
 }
 
 /// Steps 1–4 in the frame of `n0`, refitted once in the fitted normal's frame with
@@ -333,7 +348,10 @@ pub(crate) fn solve_cubic(
         planned,
     } = *st;
     let inv_h = 1.0 / h;
-    row_weights(points, normals, n0, h, weights);
+    let planned = planned.filter(|_| params.len() == points.len() && weights.len() == points.len());
+    if planned.is_none() {
+        row_weights(points, normals, n0, h, weights);
+    }
     let (mut inverse, mut x) =
         solve_in_frame(points, weights, n0, first, inv_h, opts, params, planned);
     let mut d = cubic_derivatives(&x, inv_h);

@@ -118,9 +118,17 @@ pub(crate) fn cholesky_inverse<const N: usize>(
             li[i][j] = -s / l[i][i];
         }
     }
-    Some(SMatrix::<f64, N, N>::from_fn(|i, j| {
-        (i.max(j)..N).map(|k| li[k][i] * li[k][j]).sum()
-    }))
+    // M⁻¹ = L⁻ᵀ L⁻¹ is symmetric, and entry (i, j) and (j, i) are the same sum of the same
+    // products: the lower triangle is computed and mirrored.
+    let mut inv = SMatrix::<f64, N, N>::zeros();
+    for j in 0..N {
+        for i in j..N {
+            let x: f64 = (i..N).map(|k| li[k][i] * li[k][j]).sum();
+            inv[(i, j)] = x;
+            inv[(j, i)] = x;
+        }
+    }
+    Some(inv)
 }
 
 /// Remark 3.1: `M⁺ = V Σ⁺ Uᵀ` with singular values below `threshold` dropped.

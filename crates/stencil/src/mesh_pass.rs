@@ -273,7 +273,6 @@ pub(crate) fn k_ring(
     seen.clear();
     seen.push(v as u32);
     seen.extend_from_slice(ring);
-    seen.sort_unstable();
     let start = out.len();
     let mut layer = start..start;
     for l in 2..=depth {
@@ -292,11 +291,13 @@ pub(crate) fn k_ring(
     }
 }
 
-/// Appends the unseen one-ring neighbours of `r` to `out` (and marks them seen).
+/// Appends the unseen one-ring neighbours of `r` to `out` (and marks them seen). `seen` is a
+/// plain list: a k-ring has a few dozen vertices, for which a linear scan is cheaper than
+/// keeping it sorted (`k_ring` went from 9% to 7% of the cubic pass in `perf`).
 fn visit(conn: &Connectivity, r: u32, seen: &mut Vec<u32>, out: &mut Vec<u32>) {
     for &s in conn.one_ring(r as usize).neighbors() {
-        if let Err(pos) = seen.binary_search(&s) {
-            seen.insert(pos, s);
+        if !seen.contains(&s) {
+            seen.push(s);
             out.push(s);
         }
     }

@@ -457,7 +457,9 @@ pub(crate) fn fit_planned(
             n0,
             first: nb.ring[0],
             h,
-            planned: planned.and_then(|(p, len)| (len == points.len()).then_some(p)),
+            planned: planned
+                .as_ref()
+                .and_then(|(p, len)| (*len == points.len()).then_some(p)),
         };
         let fit = if opts.scheme == Scheme::Corrected {
             fit_corrected(&st, nb.ring.len(), opts, params, weights, out)
