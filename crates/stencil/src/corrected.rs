@@ -35,16 +35,15 @@
 //! [`FitOptions::corrected_max_condition`] — the vertex gets the plain cubic fit.
 
 use crate::cubic::{
-    cubic_basis, solve_cubic, unscaled_derivatives, write_cubic_weights, CubicCoefficients,
-    CubicFit, CubicSolution, CubicStencil, Forms, Matrix9, Vector9,
+    cubic_basis, solve_cubic, write_cubic_weights, CubicCoefficients, CubicFit, CubicSolution,
+    CubicStencil, Matrix9, Vector9,
 };
-use crate::fit::{pseudo_inverse, scaled_basis, scaled_normal_matrix};
-use crate::geometry::FundamentalForms;
-use crate::operators::omega as quadratic_omega;
+use crate::fit::{pseudo_inverse, scaled_basis, scaled_moments, scaled_normal_matrix};
+use crate::geometry::{Derivatives, FundamentalForms};
+use crate::operators::{omega as quadratic_omega, Forms};
 use crate::vertex::WeightSlices;
 use crate::FitOptions;
 use nalgebra::{Matrix6, Matrix6x3, SMatrix, Vector4, Vector6};
-use quadfit_mesh::Vec3;
 
 /// `N = Σ_{k=1}^m b̂_k c(q_k)ᵀ` (6×4).
 type OddMoments = SMatrix<f64, 6, 4>;
@@ -72,14 +71,10 @@ fn corrected_quadratic(
     if !pinv.method.is_full_rank() || pinv.condition > opts.corrected_max_condition {
         return None;
     }
-    let c = Vec3::from(points[0]);
-    let mut r = Matrix6x3::<f64>::zeros();
+    let r = scaled_moments(ring_params, points, inv_h);
     let mut n = OddMoments::zeros();
-    for (&q, &p) in ring_params.iter().zip(points).skip(1) {
-        let b = scaled_basis(q, inv_h);
-        let d = Vec3::from(p) - c;
-        r += b * nalgebra::RowVector3::new(d.0[0], d.0[1], d.0[2]);
-        n += b * cubic_part(q, inv_h).transpose();
+    for &q in &ring_params[1..] {
+        n += scaled_basis(q, inv_h) * cubic_part(q, inv_h).transpose();
     }
     let a = pinv.inverse * (r - n * c3);
     Some((pinv.inverse, n, a))
@@ -123,7 +118,7 @@ pub(crate) fn fit_corrected(
         write_cubic_weights(&sol.inverse.inverse, inv_h, &d, &ff, params, weights, out);
         return Some(sol.into_fit(false));
     };
-    let d = unscaled_derivatives(|i| [a[(i + 1, 0)], a[(i + 1, 1)], a[(i + 1, 2)]], inv_h);
+    let d = Derivatives::from_scaled_rows(|i| [a[(i + 1, 0)], a[(i + 1, 1)], a[(i + 1, 2)]], inv_h);
     let ff = FundamentalForms::new(&d)?;
     let inv_m = sol.inverse.inverse;
     let forms = Forms::new(&d, &ff, out.has_vector(), |c| {

@@ -34,8 +34,7 @@
 
 use crate::fit::{cholesky_inverse, norm1, FitMethod};
 use crate::geometry::{Derivatives, FundamentalForms};
-use crate::operators::PointWeights;
-use crate::operators::{first_order_coefficients, second_order_coefficients};
+use crate::operators::Forms;
 use crate::parametrization::{tangent_projection_params, COINCIDENT_RELATIVE};
 use crate::vertex::WeightSlices;
 use crate::FitOptions;
@@ -273,23 +272,9 @@ fn solve_in_frame(
     (pinv, x)
 }
 
-/// The derivatives `x_u, …, x_vv` at the centre from the scaled coefficient rows
-/// `[h x_u, h x_v, h² x_uu, h² x_uv, h² x_vv]`, `row(i)` being row `i`.
-pub(crate) fn unscaled_derivatives(row: impl Fn(usize) -> [f64; 3], inv_h: f64) -> Derivatives {
-    let scaled = |i: usize, s: f64| row(i).map(|x| x * s);
-    let h2 = inv_h * inv_h;
-    Derivatives {
-        xu: scaled(0, inv_h),
-        xv: scaled(1, inv_h),
-        xuu: scaled(2, h2),
-        xuv: scaled(3, h2),
-        xvv: scaled(4, h2),
-    }
-}
-
 /// The derivatives of the cubic fit's coefficients `x` (rows 0–4).
 fn cubic_derivatives(x: &CubicCoefficients, inv_h: f64) -> Derivatives {
-    unscaled_derivatives(|i| [x[(i, 0)], x[(i, 1)], x[(i, 2)]], inv_h)
+    Derivatives::from_scaled_rows(|i| [x[(i, 0)], x[(i, 1)], x[(i, 2)]], inv_h)
 }
 
 /// Result of [`fit_cubic`] (and of the corrected fit, [`crate::corrected`]): the fitted
@@ -413,44 +398,6 @@ fn omega(inv: &Matrix9, inv_h: f64, c: [f64; 5]) -> Vector9 {
         0.0,
         0.0,
     ])
-}
-
-/// The ω vectors of Δ, □ and (when stored) ∇, ◇ per component, for a fitted surface with
-/// derivatives `d` and forms `ff`, each from `omega_of(γ)` for the operator coefficients
-/// `γ = [c_u, c_v, c_uu, c_uv, c_vv]` (eqs. (2.1)–(2.5)).
-pub(crate) struct Forms<W> {
-    pub laplace: W,
-    pub gh: W,
-    pub vector: Option<([W; 3], [W; 3])>,
-}
-
-impl<W> Forms<W> {
-    /// Builds the forms of all operators (∇ and ◇ only with `vector`).
-    pub(crate) fn new(
-        d: &Derivatives,
-        ff: &FundamentalForms,
-        vector: bool,
-        omega_of: impl Fn([f64; 5]) -> W,
-    ) -> Self {
-        let first_order = |p: [f64; 3]| {
-            let [gu, gv] = first_order_coefficients(p, d, ff.det_g);
-            [0, 1, 2].map(|c| omega_of([gu[c], gv[c], 0.0, 0.0, 0.0]))
-        };
-        Self {
-            laplace: omega_of(second_order_coefficients(ff.g, ff)),
-            gh: omega_of(second_order_coefficients(ff.b, ff)),
-            vector: vector.then(|| (first_order(ff.g), first_order(ff.b))),
-        }
-    }
-
-    /// The weights of one point, `weight(form)` being one operator's weight there.
-    pub(crate) fn point_weights(&self, weight: impl Fn(&W) -> f64) -> PointWeights {
-        let vector = self
-            .vector
-            .as_ref()
-            .map(|(g, dia)| (g.each_ref().map(&weight), dia.each_ref().map(&weight)));
-        (weight(&self.laplace), weight(&self.gh), vector)
-    }
 }
 
 /// `w_k = W_k (ω · b_k)` for Δ, □ (and ∇, ◇ per component when `out` stores them), and

@@ -9,7 +9,8 @@
 //! `M⁺ = M⁻¹` and both paths agree to rounding); otherwise an SVD of `M` with the truncation.
 
 use crate::FitOptions;
-use nalgebra::{Matrix6, SMatrix, Vector6};
+use nalgebra::{Matrix6, Matrix6x3, SMatrix, Vector6};
+use quadfit_mesh::Vec3;
 
 /// How the normal equations of one vertex were solved.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -53,6 +54,20 @@ pub(crate) fn scaled_normal_matrix(q: &[[f64; 2]], inv_h: f64) -> Matrix6<f64> {
         m += b * b.transpose();
     }
     m
+}
+
+/// `Σ_{k≥1} b_k (x_k − x_0)ᵀ` (6×3) over the parameters `q` and the points (centre first;
+/// pairs beyond the shorter of the two are ignored): the right-hand sides of the fit of the
+/// positions (eq. (3.2)).
+pub(crate) fn scaled_moments(q: &[[f64; 2]], points: &[[f64; 3]], inv_h: f64) -> Matrix6x3<f64> {
+    let c = Vec3::from(points[0]);
+    let mut r = Matrix6x3::<f64>::zeros();
+    for (&q, &p) in q.iter().zip(points).skip(1) {
+        let b = scaled_basis(q, inv_h);
+        let d = Vec3::from(p) - c;
+        r += b * nalgebra::RowVector3::new(d.0[0], d.0[1], d.0[2]);
+    }
+    r
 }
 
 /// The 1-norm of an `N×N` matrix (maximum absolute column sum).

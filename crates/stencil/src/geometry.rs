@@ -17,6 +17,22 @@ pub struct Derivatives {
     pub xvv: [f64; 3],
 }
 
+impl Derivatives {
+    /// The derivatives from the scaled coefficient rows `[h x_u, h x_v, h² x_uu, h² x_uv,
+    /// h² x_vv]` of a fit (Remark 3.1's column scaling), `row(i)` being row `i`.
+    pub(crate) fn from_scaled_rows(row: impl Fn(usize) -> [f64; 3], inv_h: f64) -> Self {
+        let scaled = |i: usize, s: f64| row(i).map(|x| x * s);
+        let h2 = inv_h * inv_h;
+        Self {
+            xu: scaled(0, inv_h),
+            xv: scaled(1, inv_h),
+            xuu: scaled(2, h2),
+            xuv: scaled(3, h2),
+            xvv: scaled(4, h2),
+        }
+    }
+}
+
 /// Fundamental forms of the fitted surface at the origin and the quantities built from them.
 ///
 /// `g_αβ = ⟨x_α, x_β⟩`, `g = det[g_αβ]`, `b_αβ = ⟨n, x_αβ⟩` with `n = x_u × x_v / |x_u × x_v|`, and the

@@ -262,6 +262,19 @@ pub(crate) fn cholesky_solve<T: Real, const N: usize>(
 fn fitted_curvature<T: Real>(s: &OrderedStencil, x: &[[T; 3]], h: f64) -> Option<(T, T)> {
     let q = parameters(s, x, h)?;
     let inv_h = T::constant(1.0 / h);
+    let coef = quadratic_fit(&q, |k| sub(x[k], x[0]), inv_h)?;
+    curvature_of_scaled_rows(std::array::from_fn(|i| coef[i + 1]), inv_h)
+}
+
+/// The scaled coefficients (6×3, rows `1, h x_u, h x_v, h² x_uu, h² x_uv, h² x_vv`) of the
+/// unweighted quadratic fit (module [`crate::fit`]) of `data(k)` at the parameters `q_k`,
+/// `k ≥ 1`, with the centre `q_0` in the normal matrix; `None` when that is not positive
+/// definite.
+pub(crate) fn quadratic_fit<T: Real>(
+    q: &[[T; 2]],
+    data: impl Fn(usize) -> [T; 3],
+    inv_h: T,
+) -> Option<[[T; 3]; 6]> {
     let half = T::constant(0.5);
     let zero = T::constant(0.0);
     let mut m = [[zero; 6]; 6];
@@ -275,7 +288,7 @@ fn fitted_curvature<T: Real>(s: &OrderedStencil, x: &[[T; 3]], h: f64) -> Option
             }
         }
         if k > 0 {
-            let d = sub(x[k], x[0]);
+            let d = data(k);
             for a in 0..6 {
                 for c in 0..3 {
                     r[a][c] = r[a][c] + b[a] * d[c];
@@ -283,21 +296,25 @@ fn fitted_curvature<T: Real>(s: &OrderedStencil, x: &[[T; 3]], h: f64) -> Option
             }
         }
     }
-    let coef = cholesky_solve(&m, &r)?;
+    cholesky_solve(&m, &r)
+}
+
+/// `H` and `K` from the scaled rows `h x_u, h x_v, h² x_uu, h² x_uv, h² x_vv` of a fit.
+pub(crate) fn curvature_of_scaled_rows<T: Real>(rows: [[T; 3]; 5], inv_h: T) -> Option<(T, T)> {
     let inv_h2 = inv_h * inv_h;
-    let row = |i: usize, f: T| [coef[i][0] * f, coef[i][1] * f, coef[i][2] * f];
+    let row = |i: usize, f: T| rows[i].map(|x| x * f);
     curvature_of_derivatives(
+        row(0, inv_h),
         row(1, inv_h),
-        row(2, inv_h),
+        row(2, inv_h2),
         row(3, inv_h2),
         row(4, inv_h2),
-        row(5, inv_h2),
     )
 }
 
 /// `H` and `K` (module docs) of a fitted surface with derivatives `x_u, x_v, x_uu, x_uv, x_vv`
 /// at the centre; `None` without a tangent plane.
-pub(crate) fn curvature_of_derivatives<T: Real>(
+fn curvature_of_derivatives<T: Real>(
     xu: [T; 3],
     xv: [T; 3],
     xuu: [T; 3],

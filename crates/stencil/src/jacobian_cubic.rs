@@ -11,8 +11,9 @@
 //! `H` and `K` then follow from the fitted derivatives as for the quadratic fit.
 
 use crate::dual::{dot, sub, Real};
-use crate::jacobian::OrderedStencil;
-use crate::jacobian::{cholesky_solve, curvature_of_derivatives, tangent_parameters};
+use crate::jacobian::{
+    cholesky_solve, curvature_of_scaled_rows, quadratic_fit, tangent_parameters, OrderedStencil,
+};
 
 /// The scaled cubic basis `[u, v, u²/2, uv, v²/2, u³/6, u²v/2, uv²/2, v³/6]`, `(u, v) = q/h`
 /// (as [`crate::cubic`]'s `cubic_basis`).
@@ -103,32 +104,11 @@ fn corrected_rows<T: Real>(
     ring_len: usize,
     inv_h: T,
 ) -> Option<[[T; 3]; 5]> {
-    let zero = T::constant(0.0);
-    let half = T::constant(0.5);
-    let mut m = [[zero; 6]; 6];
-    let mut r = [[zero; 3]; 6];
-    for k in 0..=ring_len {
-        let (u, v) = (q[k][0] * inv_h, q[k][1] * inv_h);
-        let b = [T::constant(1.0), u, v, half * u * u, u * v, half * v * v];
-        for a in 0..6 {
-            for c in 0..6 {
-                m[a][c] = m[a][c] + b[a] * b[c];
-            }
-        }
-        if k == 0 {
-            continue;
-        }
+    let residual = |k: usize| {
         let cubic = cubic_basis(q[k], inv_h);
-        let residual: [T; 3] = std::array::from_fn(|c| {
-            (0..4).fold(d[k][c], |acc, l| acc - cubic[5 + l] * coef[5 + l][c])
-        });
-        for a in 0..6 {
-            for c in 0..3 {
-                r[a][c] = r[a][c] + b[a] * residual[c];
-            }
-        }
-    }
-    let a = cholesky_solve(&m, &r)?;
+        std::array::from_fn(|c| (0..4).fold(d[k][c], |acc, l| acc - cubic[5 + l] * coef[5 + l][c]))
+    };
+    let a = quadratic_fit(&q[..=ring_len], residual, inv_h)?;
     Some(std::array::from_fn(|i| a[i + 1]))
 }
 
@@ -153,13 +133,5 @@ pub(crate) fn cubic_curvature<T: Real>(
     } else {
         std::array::from_fn(|i| coef[i])
     };
-    let inv_h2 = inv_h * inv_h;
-    let row = |i: usize, f: T| rows[i].map(|x| x * f);
-    curvature_of_derivatives(
-        row(0, inv_h),
-        row(1, inv_h),
-        row(2, inv_h2),
-        row(3, inv_h2),
-        row(4, inv_h2),
-    )
+    curvature_of_scaled_rows(rows, inv_h)
 }

@@ -4,9 +4,9 @@
 //! Each operator is a linear functional of the fitted derivatives `f_u, f_v, f_uu, f_uv, f_vv`
 //! of the data `f`, i.e. `γ · d` with `d = D M⁺ Σ_k b_k f_k` (see [`crate::fit`]). Hence
 //! `Op f(x_i) ≈ Σ_k w_k f_k` with `w_k = ω · b_k` and `ω = M⁺ D γ` (`M⁺` is symmetric): one
-//! 6-vector ω per scalar operator (three for the vector-valued ∇ and ◇) gives all weights.
+//! 6-vector ω per scalar operator (three for the vector-valued ∇ and ◇) gives all weights
+//! ([`Forms`]; the cubic and corrected fits build theirs the same way).
 
-use crate::fit::scaled_basis;
 use crate::geometry::{Derivatives, FundamentalForms};
 use nalgebra::{Matrix6, Vector6};
 
@@ -51,14 +51,15 @@ pub(crate) fn first_order_coefficients(p: [f64; 3], d: &Derivatives, g: f64) -> 
     [gu, gv]
 }
 
-/// The ω vectors of the operators at one vertex (see the module docs); ∇ and ◇ only when
-/// asked for.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct OperatorForms {
-    inv_h: f64,
-    laplace: Vector6<f64>,
-    gh: Vector6<f64>,
-    vector: Option<VectorForms>,
+/// The ω vectors of Δ, □ and (when asked for) ∇, ◇ per component at one vertex (see the module
+/// docs), each from `omega_of(γ)` for the operator coefficients `γ = [c_u, c_v, c_uu, c_uv,
+/// c_vv]` of the fitted surface (eqs. (2.1)–(2.5)). `W` is whatever the fit turns into a weight
+/// per point: a 6-vector for the quadratic fit (`ω · b_k`), a 9-vector for the cubic one, a pair
+/// for the corrected one.
+pub(crate) struct Forms<W> {
+    pub laplace: W,
+    pub gh: W,
+    pub vector: Option<([W; 3], [W; 3])>,
 }
 
 /// Weights `(w^∇, w^◇)` of one stencil point.
@@ -66,13 +67,6 @@ pub(crate) type VectorWeights = ([f64; 3], [f64; 3]);
 
 /// Weights `(w^Δ, w^□)` of one stencil point and, where ∇ and ◇ are computed, theirs.
 pub(crate) type PointWeights = (f64, f64, Option<VectorWeights>);
-
-/// The ω vectors of ∇ and ◇, one per component.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct VectorForms {
-    grad: [Vector6<f64>; 3],
-    diamond: [Vector6<f64>; 3],
-}
 
 /// `ω = M⁺ D γ` for `γ = [0, c_u, c_v, c_uu, c_uv, c_vv]`.
 pub(crate) fn omega(pinv: &Matrix6<f64>, inv_h: f64, c: [f64; 5]) -> Vector6<f64> {
@@ -87,38 +81,32 @@ pub(crate) fn omega(pinv: &Matrix6<f64>, inv_h: f64, c: [f64; 5]) -> Vector6<f64
     )
 }
 
-impl OperatorForms {
-    /// Builds the ω vectors of Δ, □ and (with `vector`) ∇, ◇ from the pseudo-inverse and the
-    /// fitted geometry.
+impl<W> Forms<W> {
+    /// Builds the forms of all operators (∇ and ◇ only with `vector`) for a fitted surface with
+    /// derivatives `d` and fundamental forms `ff`.
     pub(crate) fn new(
-        pinv: &Matrix6<f64>,
-        inv_h: f64,
         d: &Derivatives,
         ff: &FundamentalForms,
         vector: bool,
+        omega_of: impl Fn([f64; 5]) -> W,
     ) -> Self {
         let first_order = |p: [f64; 3]| {
             let [gu, gv] = first_order_coefficients(p, d, ff.det_g);
-            [0, 1, 2].map(|c| omega(pinv, inv_h, [gu[c], gv[c], 0.0, 0.0, 0.0]))
+            [0, 1, 2].map(|c| omega_of([gu[c], gv[c], 0.0, 0.0, 0.0]))
         };
         Self {
-            inv_h,
-            laplace: omega(pinv, inv_h, second_order_coefficients(ff.g, ff)),
-            gh: omega(pinv, inv_h, second_order_coefficients(ff.b, ff)),
-            vector: vector.then(|| VectorForms {
-                grad: first_order(ff.g),
-                diamond: first_order(ff.b),
-            }),
+            laplace: omega_of(second_order_coefficients(ff.g, ff)),
+            gh: omega_of(second_order_coefficients(ff.b, ff)),
+            vector: vector.then(|| (first_order(ff.g), first_order(ff.b))),
         }
     }
 
-    /// Weights `(w^Δ, w^□)` and, when built with `vector`, `(w^∇, w^◇)` of the stencil point with
-    /// parameter `q`.
-    pub(crate) fn weights_at(&self, q: [f64; 2]) -> PointWeights {
-        let b = scaled_basis(q, self.inv_h);
+    /// The weights of one point, `weight(form)` being one operator's weight there.
+    pub(crate) fn point_weights(&self, weight: impl Fn(&W) -> f64) -> PointWeights {
         let vector = self
             .vector
-            .map(|v| (v.grad.map(|w| w.dot(&b)), v.diamond.map(|w| w.dot(&b))));
-        (self.laplace.dot(&b), self.gh.dot(&b), vector)
+            .as_ref()
+            .map(|(g, dia)| (g.each_ref().map(&weight), dia.each_ref().map(&weight)));
+        (weight(&self.laplace), weight(&self.gh), vector)
     }
 }

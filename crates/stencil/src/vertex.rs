@@ -2,15 +2,17 @@
 
 use crate::corrected::fit_corrected;
 use crate::cubic::{cubic_well_posed, fit_cubic, CubicInverse, CubicStencil};
-use crate::fit::{pseudo_inverse, scaled_basis, scaled_normal_matrix, PseudoInverse};
+use crate::fit::{
+    pseudo_inverse, scaled_basis, scaled_moments, scaled_normal_matrix, PseudoInverse,
+};
 use crate::geometry::{principal_curvatures, principal_directions, Derivatives, FundamentalForms};
-use crate::operators::{OperatorForms, PointWeights};
+use crate::operators::{omega, Forms, PointWeights};
 use crate::parametrization::{
     normalized_angle_params, tangent_projection_params, whiten, Parametrization,
 };
 use crate::vertex_curvature::{VertexCurvature, VertexStatus};
 use crate::{FitOptions, Scheme};
-use nalgebra::Matrix6x3;
+use nalgebra::Vector6;
 use quadfit_mesh::Vec3;
 use thiserror::Error;
 
@@ -232,9 +234,10 @@ pub(crate) struct FitScratch {
     params: Vec<[f64; 2]>,
     points: Vec<[f64; 3]>,
     weights: Vec<f64>,
-    /// The last well-posed cubic plan's inverse and its stencil length, which the fit right
-    /// after it (same points) takes instead of recomputing it; consumed by every fit.
-    planned: Option<(CubicInverse, usize)>,
+    /// The last well-posed cubic plan's inverse, which the fit right after it (same points,
+    /// their row weights and parameters still in `weights` and `params`) takes instead of
+    /// recomputing them; consumed by every fit.
+    planned: Option<CubicInverse>,
 }
 
 /// Algorithm 3.1 at one vertex with the chosen scheme (see [`Scheme`]).
@@ -384,7 +387,7 @@ pub(crate) fn cubic_plan_ok(
     gather_points(nb, true, points);
     let normals = nb.normals;
     let well_posed = cubic_well_posed(points, normals, n0, nb.ring[0], opts, params, weights);
-    *planned = well_posed.map(|p| (p, points.len()));
+    *planned = well_posed;
     planned.is_some()
 }
 
@@ -457,9 +460,7 @@ pub(crate) fn fit_planned(
             n0,
             first: nb.ring[0],
             h,
-            planned: planned
-                .as_ref()
-                .and_then(|(p, len)| (*len == points.len()).then_some(p)),
+            planned: planned.as_ref(),
         };
         let fit = if opts.scheme == Scheme::Corrected {
             fit_corrected(&st, nb.ring.len(), opts, params, weights, out)
@@ -499,8 +500,10 @@ pub(crate) fn fit_planned(
     let pinv = pseudo_inverse(&scaled_normal_matrix(params, inv_h), opts);
     let derivatives = fitted_derivatives(&pinv, params, points, inv_h);
     let ff = FundamentalForms::new(&derivatives).ok_or(FitError::NoTangentPlane)?;
-    let forms = OperatorForms::new(&pinv.inverse, inv_h, &derivatives, &ff, out.has_vector());
-    write_weights(&forms, params, out);
+    let forms = Forms::new(&derivatives, &ff, out.has_vector(), |c| {
+        omega(&pinv.inverse, inv_h, c)
+    });
+    write_weights(&forms, params, inv_h, out);
     let method = pinv.method;
     let status = if plan.extended() {
         let extra = (points.len() - 1 - nb.ring.len()) as u32;
@@ -531,29 +534,23 @@ fn fitted_derivatives(
     points: &[[f64; 3]],
     inv_h: f64,
 ) -> Derivatives {
-    let c = Vec3::from(points[0]);
-    let mut r = Matrix6x3::<f64>::zeros();
-    for (&q, &p) in params.iter().zip(points).skip(1) {
-        let b = scaled_basis(q, inv_h);
-        let d = Vec3::from(p) - c;
-        r += b * nalgebra::RowVector3::new(d.0[0], d.0[1], d.0[2]);
-    }
-    let x = pinv.inverse * r;
-    let row = |i: usize, s: f64| [x[(i, 0)] * s, x[(i, 1)] * s, x[(i, 2)] * s];
-    let h2 = inv_h * inv_h;
-    Derivatives {
-        xu: row(1, inv_h),
-        xv: row(2, inv_h),
-        xuu: row(3, h2),
-        xuv: row(4, h2),
-        xvv: row(5, h2),
-    }
+    let x = pinv.inverse * scaled_moments(params, points, inv_h);
+    Derivatives::from_scaled_rows(|i| [x[(i + 1, 0)], x[(i + 1, 1)], x[(i + 1, 2)]], inv_h)
 }
 
-/// Weights at every stencil point; the centre weight is set to `−Σ_{k≥1} w_k`, so every row
-/// annihilates constants exactly (in exact arithmetic it already does, see `fitted_derivatives`).
-fn write_weights(forms: &OperatorForms, params: &[[f64; 2]], out: &mut WeightSlices) {
-    out.write_points(params.len(), |k| forms.weights_at(params[k]));
+/// Weights `w_k = ω · b_k` at every stencil point; the centre weight is set to `−Σ_{k≥1} w_k`,
+/// so every row annihilates constants exactly (in exact arithmetic it already does, see
+/// `fitted_derivatives`).
+fn write_weights(
+    forms: &Forms<Vector6<f64>>,
+    params: &[[f64; 2]],
+    inv_h: f64,
+    out: &mut WeightSlices,
+) {
+    out.write_points(params.len(), |k| {
+        let b = scaled_basis(params[k], inv_h);
+        forms.point_weights(|w| w.dot(&b))
+    });
 }
 
 /// `H n = ½ Σ w^Δ_j x_j`, `H = nᵀ(H n)` (3.7) and likewise `K` from □, principal curvatures.
