@@ -155,10 +155,40 @@ pub(crate) fn sorted_half_edges(faces: &[[u32; 3]]) -> Vec<HalfEdge> {
         h[*slot] = e;
         *slot += 1;
     }
-    for w in start.windows(2) {
-        h[w[0]..w[1]].sort_unstable_by_key(|e| (e.from.max(e.to), e.from, e.face));
-    }
+    sort_buckets(&mut h, &start);
     h
+}
+
+/// Sorts every bucket `h[start[v]..start[v + 1]]` by (larger endpoint, from, face), blocks of
+/// buckets in parallel (each bucket's order is fixed by its keys, so the result does not depend
+/// on the thread count).
+fn sort_buckets(h: &mut [HalfEdge], start: &[usize]) {
+    /// Buckets (vertices) per parallel work item.
+    const BLOCK: usize = 16384;
+    let n = start.len() - 1;
+    let mut blocks: Vec<(&[usize], &mut [HalfEdge])> = Vec::with_capacity(n.div_ceil(BLOCK));
+    let mut rest = h;
+    for first in (0..n).step_by(BLOCK) {
+        let last = (first + BLOCK).min(n);
+        let (head, tail) = std::mem::take(&mut rest).split_at_mut(start[last] - start[first]);
+        blocks.push((&start[first..=last], head));
+        rest = tail;
+    }
+    blocks.into_par_iter().for_each(|(bounds, block)| {
+        let base = bounds[0];
+        for w in bounds.windows(2) {
+            block[w[0] - base..w[1] - base]
+                .sort_unstable_by_key(|e| (e.from.max(e.to), e.from, e.face));
+        }
+    });
+}
+
+/// Undirected edges `(min, max)` with the number of faces on each, in lexicographic order, from
+/// [`sorted_half_edges`] (the same list as [`TriMesh::edges_with_face_counts`]).
+pub(crate) fn edges_with_face_counts(h: &[HalfEdge]) -> Vec<((u32, u32), usize)> {
+    edge_groups(h)
+        .map(|g| ((g[0].from.min(g[0].to), g[0].from.max(g[0].to)), g.len()))
+        .collect()
 }
 
 /// Groups of half-edges sharing one undirected edge.
@@ -173,16 +203,23 @@ impl Connectivity {
     /// (see [`crate::validate()`] for a list of all problems and [`crate::repair()`] for re-orienting).
     /// Cost: `O(F log F)`; memory: a few words per half-edge.
     pub fn build(mesh: &TriMesh) -> Result<Self, TopologyError> {
+        Self::build_with(mesh, &sorted_half_edges(mesh.faces()))
+    }
+
+    /// [`Connectivity::build`] with the mesh's [`sorted_half_edges`] already at hand.
+    pub(crate) fn build_with(
+        mesh: &TriMesh,
+        half_edges: &[HalfEdge],
+    ) -> Result<Self, TopologyError> {
         let faces = mesh.faces();
         let n = mesh.vertex_count();
-        let half_edges = sorted_half_edges(faces);
         let mut edge_count = 0;
-        for group in edge_groups(&half_edges) {
+        for group in edge_groups(half_edges) {
             edge_count += 1;
             check_edge_group(group)?;
         }
         let (ring_offsets, ring_neighbors, kinds) = order_one_rings(n, faces)?;
-        let boundary_loops = trace_boundary_loops(&half_edges, n);
+        let boundary_loops = trace_boundary_loops(half_edges, n);
         let vertex_component = vertex_components(n, faces);
         let face_component: Vec<u32> = faces
             .iter()
@@ -191,7 +228,7 @@ impl Connectivity {
         let components = component_infos(
             &vertex_component,
             &face_component,
-            &half_edges,
+            half_edges,
             &boundary_loops,
         );
         Ok(Self {

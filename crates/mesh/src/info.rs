@@ -15,11 +15,15 @@
 //! package's `info`.
 
 use std::collections::BTreeMap;
+use std::ops::Range;
+
+use rayon::prelude::*;
 use std::path::Path;
 
+use crate::connectivity::{edges_with_face_counts, sorted_half_edges, HalfEdge};
 use crate::io::ReadReport;
 use crate::shapes::valences_from_edges;
-use crate::validate::validate;
+use crate::validate::validate_with;
 use crate::{
     repair_for_connectivity, vertex_components, Connectivity, Problem, RepairChanges, TriMesh, Vec3,
 };
@@ -39,17 +43,77 @@ pub struct Stats {
 impl Stats {
     /// Statistics of the finite values of `values`; `None` when there are none.
     pub fn of(values: impl IntoIterator<Item = f64>) -> Option<Self> {
-        let (mut min, mut max, mut sum, mut n) = (f64::INFINITY, f64::NEG_INFINITY, 0.0, 0usize);
-        for x in values.into_iter().filter(|x| x.is_finite()) {
-            min = min.min(x);
-            max = max.max(x);
-            sum += x;
-            n += 1;
+        PartialStats::of(values).finish()
+    }
+
+    /// [`Stats::of`] the values `values(r)` yields for consecutive ranges `r` of `0..len`, the
+    /// ranges in parallel. Each range is summed in order and the ranges' sums are added in
+    /// order, so the result does not depend on the thread count (the mean's last bits may
+    /// differ from one sequential sum).
+    fn of_ranges<I: Iterator<Item = f64>>(
+        len: usize,
+        values: impl Fn(Range<usize>) -> I + Sync,
+    ) -> Option<Self> {
+        /// Values per range.
+        const RANGE: usize = 1 << 14;
+        let parts: Vec<PartialStats> = (0..len.div_ceil(RANGE))
+            .into_par_iter()
+            .map(|k| PartialStats::of(values(k * RANGE..((k + 1) * RANGE).min(len))))
+            .collect();
+        parts
+            .into_iter()
+            .fold(PartialStats::EMPTY, PartialStats::merge)
+            .finish()
+    }
+}
+
+/// Running minimum, maximum, sum and count of finite values, for [`Stats`].
+#[derive(Debug, Clone, Copy)]
+struct PartialStats {
+    min: f64,
+    max: f64,
+    sum: f64,
+    n: usize,
+}
+
+impl PartialStats {
+    /// No values yet.
+    const EMPTY: Self = Self {
+        min: f64::INFINITY,
+        max: f64::NEG_INFINITY,
+        sum: 0.0,
+        n: 0,
+    };
+
+    /// The finite values of `values`, in order.
+    fn of(values: impl IntoIterator<Item = f64>) -> Self {
+        values
+            .into_iter()
+            .filter(|x| x.is_finite())
+            .fold(Self::EMPTY, |s, x| Self {
+                min: s.min.min(x),
+                max: s.max.max(x),
+                sum: s.sum + x,
+                n: s.n + 1,
+            })
+    }
+
+    /// `self`'s values followed by `other`'s.
+    fn merge(self, other: Self) -> Self {
+        Self {
+            min: self.min.min(other.min),
+            max: self.max.max(other.max),
+            sum: self.sum + other.sum,
+            n: self.n + other.n,
         }
-        (n > 0).then(|| Stats {
-            min,
-            mean: sum / n as f64,
-            max,
+    }
+
+    /// The statistics, `None` without values.
+    fn finish(self) -> Option<Stats> {
+        (self.n > 0).then(|| Stats {
+            min: self.min,
+            mean: self.sum / self.n as f64,
+            max: self.max,
         })
     }
 }
@@ -192,19 +256,28 @@ pub struct MeshInfo {
     pub read_report: Option<ReadSummary>,
     /// Problem kind → count.
     pub problem_counts: BTreeMap<&'static str, usize>,
-    /// Every problem found by [`validate`].
+    /// Every problem found by [`validate`](crate::validate()).
     pub problems: Vec<ProblemInfo>,
 }
 
-/// Connectivity of `mesh` as it is, or else of the copy `repair_for_connectivity` makes (with
-/// what that changed), or else why neither can be built.
-fn connectivity(mesh: &TriMesh) -> Result<(Connectivity, Option<RepairChanges>), String> {
-    let error = match Connectivity::build(mesh) {
-        Ok(conn) => return Ok((conn, None)),
+/// Topology `info` reports: the connectivity of `mesh` as it is, or else of the copy
+/// `repair_for_connectivity` makes (with what that changed and why the mesh itself failed).
+enum Topology {
+    /// The mesh as given has connectivity.
+    Mesh(Connectivity),
+    /// Only the repaired copy has: its connectivity, the repairs, the mesh's own error.
+    Repaired(Connectivity, RepairChanges, String),
+}
+
+/// [`Topology`] of `mesh` (`half_edges`: its [`sorted_half_edges`]), or why neither the mesh nor
+/// its repaired copy has connectivity.
+fn topology(mesh: &TriMesh, half_edges: &[HalfEdge]) -> Result<Topology, String> {
+    let error = match Connectivity::build_with(mesh, half_edges) {
+        Ok(conn) => return Ok(Topology::Mesh(conn)),
         Err(e) => e,
     };
     match repair_for_connectivity(mesh) {
-        Ok(r) => Ok((r.conn, Some(r.changes))),
+        Ok(r) => Ok(Topology::Repaired(r.conn, r.changes, error.to_string())),
         Err(e) => Err(format!("{error}; repairing fails too: {e}")),
     }
 }
@@ -219,9 +292,9 @@ fn face_components(mesh: &TriMesh) -> usize {
         .unwrap_or(0)
 }
 
-/// The three corner angles of every face, in degrees.
-fn face_angles(mesh: &TriMesh) -> impl Iterator<Item = f64> + '_ {
-    (0..mesh.face_count()).flat_map(move |f| {
+/// The three corner angles of the faces `faces`, in degrees.
+fn face_angles(mesh: &TriMesh, faces: Range<usize>) -> impl Iterator<Item = f64> + '_ {
+    faces.flat_map(move |f| {
         let [a, b, c] = mesh.face_positions(f).map(Vec3::from);
         [(a, b, c), (b, c, a), (c, a, b)].map(|(p, q, r)| {
             let (u, v) = (q - p, r - p);
@@ -240,8 +313,10 @@ fn face_angles(mesh: &TriMesh) -> impl Iterator<Item = f64> + '_ {
 /// assert!(info.problems.is_empty() && info.path.is_none());
 /// ```
 pub fn mesh_info(mesh: &TriMesh, source: Option<(&Path, &ReadReport)>) -> MeshInfo {
-    let problems = validate(mesh).problems;
-    let edges = mesh.edges_with_face_counts();
+    // One sort of the half-edges serves the validation, the edges and the connectivity.
+    let half_edges = sorted_half_edges(mesh.faces());
+    let problems = validate_with(mesh, &half_edges).problems;
+    let edges = edges_with_face_counts(&half_edges);
     let mut used = vec![false; mesh.vertex_count()];
     for f in mesh.faces() {
         for &v in f {
@@ -268,14 +343,20 @@ pub fn mesh_info(mesh: &TriMesh, source: Option<(&Path, &ReadReport)>) -> MeshIn
         }
         BoundingBox { min, max }
     });
-    let conn = connectivity(mesh);
+    let topology = topology(mesh, &half_edges);
+    drop(half_edges);
+    let components = match &topology {
+        // The same union–find labels as `face_components` (`vertex_components`).
+        Ok(Topology::Mesh(conn)) => conn.component_count(),
+        _ => face_components(mesh),
+    };
     let mut report = MeshInfo {
         path: source.map(|(path, _)| path.display().to_string()),
         format: source.map(|(_, r)| r.format.to_string()),
         vertices: mesh.vertex_count(),
         faces: mesh.face_count(),
         edges: edges.len(),
-        components: face_components(mesh),
+        components,
         component_details: None,
         isolated_vertices: mesh.vertex_count() - referenced,
         boundary_edges: edges.iter().filter(|(_, n)| *n == 1).count(),
@@ -290,26 +371,31 @@ pub fn mesh_info(mesh: &TriMesh, source: Option<(&Path, &ReadReport)>) -> MeshIn
             repairs: None,
         },
         valence_histogram,
-        edge_length: Stats::of(edges.iter().map(|&((a, b), _)| mesh.distance(a, b))),
-        angle_degrees: Stats::of(face_angles(mesh)),
+        edge_length: Stats::of_ranges(edges.len(), |r| {
+            edges[r].iter().map(|&((a, b), _)| mesh.distance(a, b))
+        }),
+        angle_degrees: Stats::of_ranges(mesh.face_count(), |r| face_angles(mesh, r)),
         area: mesh.area(),
         bounding_box,
         read_report: source.map(|(_, r)| r.into()),
         problem_counts: BTreeMap::new(),
         problems: Vec::new(),
     };
+    let conn = topology.map(|t| match t {
+        Topology::Mesh(conn) => {
+            report.connectivity.built = true;
+            report.connectivity.topology_from = "mesh";
+            conn
+        }
+        Topology::Repaired(conn, repairs, error) => {
+            report.connectivity.topology_from = "repaired";
+            report.connectivity.error = Some(error);
+            report.connectivity.repairs = Some(repairs);
+            conn
+        }
+    });
     match conn {
-        Ok((conn, repairs)) => {
-            report.connectivity.built = repairs.is_none();
-            report.connectivity.topology_from = if repairs.is_some() {
-                "repaired"
-            } else {
-                "mesh"
-            };
-            if repairs.is_some() {
-                report.connectivity.error = Connectivity::build(mesh).err().map(|e| e.to_string());
-            }
-            report.connectivity.repairs = repairs;
+        Ok(conn) => {
             report.component_details = Some(
                 conn.components()
                     .iter()
@@ -342,4 +428,97 @@ pub fn mesh_info(mesh: &TriMesh, source: Option<(&Path, &ReadReport)>) -> MeshIn
         })
         .collect();
     report
+}
+
+#[cfg(test)]
+mod tests {
+    //! The report built from one shared half-edge sort equals what the separate passes
+    //! (`validate`, `edges_with_face_counts`, `vertex_components`) give, on clean, badly
+    //! oriented, non-orientable and non-manifold meshes, and does not depend on the thread
+    //! count.
+
+    use super::*;
+    use crate::shapes::{icosphere, jitter, Sphere};
+    use crate::test_meshes::{bowtie, mobius_strip};
+    use crate::validate;
+
+    /// The test meshes: a jittered sphere of 40962 vertices (several parallel blocks of every
+    /// pass); the same with three faces flipped (topology from the repaired copy); a Möbius
+    /// strip (no topology); two triangles sharing a vertex (non-manifold, repaired).
+    fn meshes() -> Vec<(&'static str, TriMesh)> {
+        let sphere = Sphere {
+            center: [0.0; 3],
+            radius: 1.0,
+        };
+        let clean = jitter(&icosphere(6, 1.0), &sphere, 0.3, 7);
+        let mut faces = clean.faces().to_vec();
+        for f in [3, 50, 700] {
+            faces[f].swap(1, 2);
+        }
+        let flipped = TriMesh::new(clean.positions().to_vec(), faces).unwrap();
+        vec![
+            ("clean", clean),
+            ("flipped", flipped),
+            ("mobius", mobius_strip()),
+            ("bowtie", bowtie()),
+        ]
+    }
+
+    fn report_with_threads(mesh: &TriMesh, threads: usize) -> MeshInfo {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| mesh_info(mesh, None))
+    }
+
+    #[test]
+    fn shared_passes_give_what_the_separate_passes_give() {
+        for (name, mesh) in meshes() {
+            let r = mesh_info(&mesh, None);
+            let problems: Vec<String> = validate(&mesh)
+                .problems
+                .iter()
+                .map(ToString::to_string)
+                .collect();
+            let reported: Vec<String> = r.problems.iter().map(|p| p.message.clone()).collect();
+            assert_eq!(reported, problems, "{name}");
+            let edges = mesh.edges_with_face_counts();
+            assert_eq!(r.edges, edges.len(), "{name}");
+            let boundary = edges.iter().filter(|(_, n)| *n == 1).count();
+            assert_eq!(r.boundary_edges, boundary, "{name}");
+            assert_eq!(r.components, face_components(&mesh), "{name}");
+            let built = Connectivity::build(&mesh);
+            assert_eq!(r.connectivity.built, built.is_ok(), "{name}");
+            assert_eq!(r.connectivity.error.is_some(), built.is_err(), "{name}");
+            let lengths = edges.iter().map(|&((a, b), _)| mesh.distance(a, b));
+            let sequential = Stats::of(lengths).unwrap();
+            let parallel = r.edge_length.unwrap();
+            assert_eq!(
+                (parallel.min, parallel.max),
+                (sequential.min, sequential.max)
+            );
+            // Only the order of the sum differs.
+            assert!((parallel.mean - sequential.mean).abs() <= 1e-12 * sequential.mean);
+        }
+        let kinds: Vec<&str> = meshes()
+            .iter()
+            .map(|(_, m)| mesh_info(m, None).connectivity.topology_from)
+            .collect();
+        assert_eq!(kinds, ["mesh", "repaired", "none", "repaired"]);
+    }
+
+    #[test]
+    fn report_does_not_depend_on_the_thread_count() {
+        for (name, mesh) in meshes() {
+            let one = report_with_threads(&mesh, 1);
+            for threads in [2, 5] {
+                assert_eq!(
+                    report_with_threads(&mesh, threads),
+                    one,
+                    "{name}, {threads} threads"
+                );
+            }
+        }
+    }
 }

@@ -7,7 +7,7 @@
 //! closed component encloses positive volume (outward normals, `docs/design.md` §2) and an open one keeps
 //! the orientation of the majority of its input faces.
 
-use crate::connectivity::{edge_groups, sorted_half_edges};
+use crate::connectivity::{edge_groups, sorted_half_edges, HalfEdge};
 use crate::{TriMesh, Vec3};
 use std::collections::VecDeque;
 use thiserror::Error;
@@ -43,18 +43,31 @@ impl OrientationFix {
     }
 }
 
-/// Face adjacency across manifold edges: `(neighbour face, same_direction)` per face.
-fn face_adjacency(faces: &[[u32; 3]]) -> (Vec<Vec<(u32, bool)>>, Vec<bool>) {
-    let mut adjacent = vec![Vec::new(); faces.len()];
-    let mut touches_boundary = vec![false; faces.len()];
-    let half_edges = sorted_half_edges(faces);
-    for g in edge_groups(&half_edges) {
+/// No neighbour across this side of a face (a boundary or non-manifold edge).
+const NO_FACE: u32 = u32::MAX;
+
+/// Face adjacency across manifold edges: per face up to three `(neighbour face,
+/// same_direction)` entries, unused slots [`NO_FACE`] (a face has three sides, so a flat
+/// `F×3` array, not a list per face); and whether the face has a boundary side.
+fn face_adjacency(
+    face_count: usize,
+    half_edges: &[HalfEdge],
+) -> (Vec<[(u32, bool); 3]>, Vec<bool>) {
+    let mut adjacent = vec![[(NO_FACE, false); 3]; face_count];
+    let mut touches_boundary = vec![false; face_count];
+    let mut push = |f: u32, entry: (u32, bool)| {
+        let slots = &mut adjacent[f as usize];
+        if let Some(slot) = slots.iter_mut().find(|s| s.0 == NO_FACE) {
+            *slot = entry;
+        }
+    };
+    for g in edge_groups(half_edges) {
         match g {
             [h] => touches_boundary[h.face as usize] = true,
             [h0, h1] => {
                 let same = h0.from == h1.from;
-                adjacent[h0.face as usize].push((h1.face, same));
-                adjacent[h1.face as usize].push((h0.face, same));
+                push(h0.face, (h1.face, same));
+                push(h1.face, (h0.face, same));
             }
             _ => {} // non-manifold edges do not constrain orientation here
         }
@@ -64,20 +77,30 @@ fn face_adjacency(faces: &[[u32; 3]]) -> (Vec<Vec<(u32, bool)>>, Vec<bool>) {
 
 /// Computes the flips that orient every component consistently (see the module docs).
 pub fn orientation_fix(mesh: &TriMesh) -> Result<OrientationFix, NonOrientable> {
+    orientation_fix_with(mesh, &sorted_half_edges(mesh.faces()))
+}
+
+/// [`orientation_fix`] with the mesh's [`sorted_half_edges`] already at hand.
+pub(crate) fn orientation_fix_with(
+    mesh: &TriMesh,
+    half_edges: &[HalfEdge],
+) -> Result<OrientationFix, NonOrientable> {
     let faces = mesh.faces();
-    let (adjacent, touches_boundary) = face_adjacency(faces);
+    let (adjacent, touches_boundary) = face_adjacency(faces.len(), half_edges);
     let mut flip = vec![false; faces.len()];
     let mut seen = vec![false; faces.len()];
     let mut queue = VecDeque::new();
+    let mut component = Vec::new();
     for seed in 0..faces.len() {
         if seen[seed] {
             continue;
         }
-        let mut component = vec![seed as u32];
+        component.clear();
+        component.push(seed as u32);
         seen[seed] = true;
         queue.push_back(seed as u32);
         while let Some(f) = queue.pop_front() {
-            for &(g, same) in &adjacent[f as usize] {
+            for &(g, same) in adjacent[f as usize].iter().take_while(|e| e.0 != NO_FACE) {
                 let want = flip[f as usize] ^ same;
                 if seen[g as usize] {
                     if flip[g as usize] != want {
@@ -128,7 +151,7 @@ fn choose_global_sign(mesh: &TriMesh, component: &[u32], flip: &[bool], boundary
 mod tests {
     use super::*;
 
-    use crate::test_meshes::{TETRAHEDRON_FACES, TETRAHEDRON_POSITIONS};
+    use crate::test_meshes::{mobius_strip, TETRAHEDRON_FACES, TETRAHEDRON_POSITIONS};
 
     fn tetrahedron_faces() -> Vec<[u32; 3]> {
         TETRAHEDRON_FACES.to_vec()
@@ -168,29 +191,6 @@ mod tests {
 
     #[test]
     fn mobius_strip_is_not_orientable() {
-        // A strip of 5 quads (10 triangles) whose ends are glued with a half twist.
-        let k = 5u32;
-        let mut v = Vec::new();
-        for i in 0..k {
-            let t = std::f64::consts::TAU * i as f64 / k as f64;
-            for s in [-1.0, 1.0] {
-                let w = 0.3 * s;
-                let (c, d) = ((t / 2.0).cos(), (t / 2.0).sin());
-                v.push([(1.0 + w * c) * t.cos(), (1.0 + w * c) * t.sin(), w * d]);
-            }
-        }
-        let mut f = Vec::new();
-        for i in 0..k {
-            let (a, b) = (2 * i, 2 * i + 1);
-            let (c, d) = if i + 1 < k {
-                (2 * i + 2, 2 * i + 3)
-            } else {
-                (1, 0) // the half twist
-            };
-            f.push([a, c, d]);
-            f.push([a, d, b]);
-        }
-        let m = TriMesh::new(v, f).unwrap();
-        assert!(orientation_fix(&m).is_err());
+        assert!(orientation_fix(&mobius_strip()).is_err());
     }
 }

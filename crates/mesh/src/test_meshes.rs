@@ -29,3 +29,29 @@ pub(crate) fn bowtie() -> TriMesh {
     ];
     TriMesh::new(v, vec![[0, 1, 2], [0, 3, 4]]).unwrap()
 }
+
+/// A strip of 5 quads (10 triangles) whose ends are glued with a half twist: not orientable.
+pub(crate) fn mobius_strip() -> TriMesh {
+    let k = 5u32;
+    let mut v = Vec::new();
+    for i in 0..k {
+        let t = std::f64::consts::TAU * f64::from(i) / f64::from(k);
+        for s in [-1.0, 1.0] {
+            let w = 0.3 * s;
+            let (c, d) = ((t / 2.0).cos(), (t / 2.0).sin());
+            v.push([(1.0 + w * c) * t.cos(), (1.0 + w * c) * t.sin(), w * d]);
+        }
+    }
+    let mut f = Vec::new();
+    for i in 0..k {
+        let (a, b) = (2 * i, 2 * i + 1);
+        let (c, d) = if i + 1 < k {
+            (2 * i + 2, 2 * i + 3)
+        } else {
+            (1, 0) // the half twist
+        };
+        f.push([a, c, d]);
+        f.push([a, d, b]);
+    }
+    TriMesh::new(v, f).unwrap()
+}

@@ -6,9 +6,9 @@
 //! positions). [`crate::repair()`] fixes the fixable ones.
 
 use crate::connectivity::{edge_groups, sorted_half_edges, HalfEdge};
-use crate::orientation::orientation_fix;
+use crate::orientation::orientation_fix_with;
 use crate::{TriMesh, UnionFind, Vec3};
-use rayon::slice::ParallelSliceMut;
+use rayon::prelude::*;
 use std::fmt;
 
 /// Relative area below which a face counts as degenerate: `2·area ≤ ε · (longest edge)²`,
@@ -162,21 +162,30 @@ impl ValidationReport {
 /// assert_eq!(report.problems, vec![Problem::IsolatedVertex { vertex: 3 }]);
 /// ```
 pub fn validate(mesh: &TriMesh) -> ValidationReport {
+    validate_with(mesh, &sorted_half_edges(mesh.faces()))
+}
+
+/// [`validate()`] with the mesh's [`sorted_half_edges`] already at hand (`quadfit info` shares
+/// them with the connectivity and the edge statistics).
+pub(crate) fn validate_with(mesh: &TriMesh, half_edges: &[HalfEdge]) -> ValidationReport {
     let mut problems = Vec::new();
     isolated_vertices(mesh, &mut problems);
     coincident_vertices(mesh, &mut problems);
     zero_area_faces(mesh, &mut problems);
     duplicate_faces(mesh, &mut problems);
-    let half_edges = sorted_half_edges(mesh.faces());
-    let doubled = edge_problems(&half_edges, &mut problems);
+    let doubled = edge_problems(half_edges, &mut problems);
     non_manifold_vertices(mesh, &mut problems);
-    match orientation_fix(mesh) {
-        Ok(fix) if doubled > 0 => problems.push(Problem::InconsistentOrientation {
-            edges: doubled,
-            faces_to_flip: fix.flipped_count(),
-        }),
-        Ok(_) => {}
-        Err(e) => problems.push(Problem::NonOrientable { face: e.face }),
+    // With no manifold edge traversed twice in one direction, the faces as given are a
+    // consistent orientation (no flips), so no component can be non-orientable and there is
+    // nothing to count: the walk is needed only when `doubled > 0`.
+    if doubled > 0 {
+        match orientation_fix_with(mesh, half_edges) {
+            Ok(fix) => problems.push(Problem::InconsistentOrientation {
+                edges: doubled,
+                faces_to_flip: fix.flipped_count(),
+            }),
+            Err(e) => problems.push(Problem::NonOrientable { face: e.face }),
+        }
     }
     ValidationReport { problems }
 }
@@ -237,12 +246,16 @@ pub(crate) fn degenerate_face_area(mesh: &TriMesh, f: usize) -> Option<f64> {
 }
 
 fn zero_area_faces(mesh: &TriMesh, out: &mut Vec<Problem>) {
-    out.extend((0..mesh.face_count()).filter_map(|f| {
-        degenerate_face_area(mesh, f).map(|area| Problem::ZeroAreaFace {
-            face: f as u32,
-            area,
+    let found: Vec<Problem> = (0..mesh.face_count())
+        .into_par_iter()
+        .filter_map(|f| {
+            degenerate_face_area(mesh, f).map(|area| Problem::ZeroAreaFace {
+                face: f as u32,
+                area,
+            })
         })
-    }));
+        .collect();
+    out.extend(found);
 }
 
 /// The vertex set of a face as a sorted triple, for duplicate detection.
@@ -301,16 +314,24 @@ fn non_manifold_vertices(mesh: &TriMesh, out: &mut Vec<Problem>) {
             next[v as usize] += 1;
         }
     }
-    let mut scratch = LinkScratch::default();
-    for v in 0..n {
-        let fans = scratch.components(&links[start[v]..start[v + 1]]);
-        if fans > 1 {
-            out.push(Problem::NonManifoldVertex {
-                vertex: v as u32,
-                fans,
-            });
-        }
-    }
+    // Blocks of vertices in parallel, joined in vertex order.
+    const BLOCK: usize = 16384;
+    let blocks: Vec<Vec<Problem>> = (0..n.div_ceil(BLOCK))
+        .into_par_iter()
+        .map(|k| {
+            let mut scratch = LinkScratch::default();
+            (k * BLOCK..((k + 1) * BLOCK).min(n))
+                .filter_map(|v| {
+                    let fans = scratch.components(&links[start[v]..start[v + 1]]);
+                    (fans > 1).then_some(Problem::NonManifoldVertex {
+                        vertex: v as u32,
+                        fans,
+                    })
+                })
+                .collect()
+        })
+        .collect();
+    out.extend(blocks.into_iter().flatten());
 }
 
 /// Buffers for [`LinkScratch::components`], reused from vertex to vertex.

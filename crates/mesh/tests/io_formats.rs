@@ -257,6 +257,124 @@ property list uchar short vertex_indices\nend_header\n"
     assert_eq!(read.report.ignored["element material"], 2);
 }
 
+/// A PLY with fixed-size vertex records (`float x`, `uchar red`, `double y`, `short z`) and a
+/// face element with only the index list, ascii or binary (`big`: big-endian).
+fn fixed_record_ply(encoding: &str, vertices: &[[f64; 3]], faces: &[Vec<i32>]) -> Vec<u8> {
+    let mut out = format!(
+        "ply\nformat {encoding} 1.0\nelement vertex {}\nproperty float x\nproperty uchar red\n\
+property double y\nproperty short z\nelement face {}\nproperty list uchar int vertex_indices\n\
+end_header\n",
+        vertices.len(),
+        faces.len()
+    )
+    .into_bytes();
+    let big = encoding == "binary_big_endian";
+    let b4 = |x: [u8; 4]| {
+        if big {
+            x.into_iter().rev().collect::<Vec<_>>()
+        } else {
+            x.to_vec()
+        }
+    };
+    for &[x, y, z] in vertices {
+        if encoding == "ascii" {
+            out.extend_from_slice(format!("{} 7 {y} {z}\n", x as f32).as_bytes());
+            continue;
+        }
+        out.extend(b4((x as f32).to_le_bytes()));
+        out.push(7);
+        let y = y.to_le_bytes();
+        out.extend(if big {
+            y.into_iter().rev().collect::<Vec<_>>()
+        } else {
+            y.to_vec()
+        });
+        let z = (z as i16).to_le_bytes();
+        out.extend(if big { [z[1], z[0]] } else { z });
+    }
+    for f in faces {
+        if encoding == "ascii" {
+            let list: Vec<String> = f.iter().map(ToString::to_string).collect();
+            out.extend_from_slice(format!("{} {}\n", f.len(), list.join(" ")).as_bytes());
+            continue;
+        }
+        out.push(f.len() as u8);
+        for &i in f {
+            out.extend(b4(i.to_le_bytes()));
+        }
+    }
+    out
+}
+
+#[test]
+fn binary_ply_fast_path_hands_odd_records_to_the_general_reader() {
+    // Triangles, then a quad, a triangle repeating a vertex, and triangles again: the binary
+    // reader's fast path stops at each odd record and resumes after it; the ascii reader (no
+    // fast path) is the reference.
+    let vertices: Vec<[f64; 3]> = (0..6)
+        .map(|i| [i as f64 * 0.5, 1.0 / (i as f64 + 1.0), (i % 3) as f64])
+        .collect();
+    let faces = vec![
+        vec![0, 1, 2],
+        vec![1, 3, 2],
+        vec![2, 3, 4, 5],
+        vec![3, 3, 4],
+        vec![0, 2, 5],
+        vec![4, 1, 0],
+    ];
+    let ascii = read_bytes(&fixed_record_ply("ascii", &vertices, &faces), Format::Ply).unwrap();
+    assert_eq!(ascii.report.polygons_triangulated, 1);
+    assert_eq!(ascii.report.dropped_faces, 1);
+    for encoding in ["binary_little_endian", "binary_big_endian"] {
+        let read = read_bytes(&fixed_record_ply(encoding, &vertices, &faces), Format::Ply).unwrap();
+        assert_eq!(read.mesh, ascii.mesh, "{encoding}");
+        assert_eq!(read.report.polygons_triangulated, 1);
+        assert_eq!(read.report.triangles_from_polygons, 2);
+        assert_eq!(read.report.dropped_faces, 1);
+    }
+}
+
+#[test]
+fn binary_ply_fast_path_errors_name_the_record() {
+    let vertices: Vec<[f64; 3]> = (0..4).map(|i| [i as f64, 1.0, 2.0]).collect();
+    let faces = vec![vec![0, 1, 2], vec![1, 3, 2], vec![0, 3, 9], vec![0, 2, 3]];
+    let bytes = fixed_record_ply("binary_little_endian", &vertices, &faces);
+    let body = bytes
+        .windows(11)
+        .position(|w| w == b"end_header\n")
+        .unwrap()
+        + 11;
+    let (vertex_size, face_size) = (4 + 1 + 8 + 2, 1 + 3 * 4);
+    // Face 2 has index 9 of 4: reported at its record's offset, as without the fast path.
+    let face2 = (body + 4 * vertex_size + 2 * face_size) as u64;
+    match read_bytes(&bytes, Format::Ply) {
+        Err(ReadError::IndexOutOfRange {
+            at: Location::Offset(at),
+            face: 2,
+            index: 9,
+            vertex_count: 4,
+            ..
+        }) => assert_eq!(at, face2),
+        other => panic!("{other:?}"),
+    }
+    // A NaN y in vertex 2.
+    let mut nan = vertices.clone();
+    nan[2][1] = f64::NAN;
+    let bytes = fixed_record_ply("binary_little_endian", &nan, &faces[..2]);
+    match read_bytes(&bytes, Format::Ply) {
+        Err(ReadError::NonFiniteCoordinate {
+            at: Location::Offset(at),
+            vertex: 2,
+            ..
+        }) => assert_eq!(at, (body + 2 * vertex_size) as u64),
+        other => panic!("{other:?}"),
+    }
+    // Truncated in face 1: the general reader's message.
+    let bytes = fixed_record_ply("binary_little_endian", &vertices, &faces[..2]);
+    let err = read_bytes(&bytes[..bytes.len() - 3], Format::Ply).unwrap_err();
+    assert!(matches!(err, ReadError::Truncated { .. }), "{err}");
+}
+
 #[test]
 fn format_from_extension_and_content() {
     assert_eq!(

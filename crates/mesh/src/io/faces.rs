@@ -48,6 +48,17 @@ impl Triangles {
     /// for even `k` and `(s_{k+1}, s_k, s_{k+2})` for odd `k`, so all have the orientation
     /// of the first. Degenerate triangles are how strips change parity; they are skipped
     /// without being reported.
+    /// Appends one triangle the caller checked: distinct in-range corners, from a one-triangle
+    /// polygon (the binary PLY fast path).
+    pub(crate) fn push_checked_triangle(&mut self, triangle: [u32; 3]) {
+        self.faces.push(triangle);
+    }
+
+    /// Reserves room for `additional` more triangles.
+    pub(crate) fn reserve(&mut self, additional: usize) {
+        self.faces.reserve(additional);
+    }
+
     pub(crate) fn push_strip(&mut self, strip: &[u32]) {
         for (k, w) in strip.windows(3).enumerate() {
             let triangle = if k % 2 == 0 {

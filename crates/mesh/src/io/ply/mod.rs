@@ -123,9 +123,8 @@ impl ScalarType {
 /// padded if `bytes` is shorter (callers pass exactly `N` bytes).
 fn array<const N: usize>(bytes: &[u8], big_endian: bool) -> [u8; N] {
     let mut out = [0u8; N];
-    for (o, b) in out.iter_mut().zip(bytes) {
-        *o = *b;
-    }
+    let n = bytes.len().min(N);
+    out[..n].copy_from_slice(&bytes[..n]);
     if big_endian {
         out.reverse();
     }

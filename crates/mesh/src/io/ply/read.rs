@@ -148,7 +148,16 @@ fn read_vertices(
 ) -> Result<Vec<[f64; 3]>, ReadError> {
     let count = check_vertex_count(element.count, FORMAT, Location::Line(element.line))?;
     let mut positions = Vec::with_capacity(count);
-    for vertex in 0..count {
+    let mut first = 0;
+    while first < count {
+        // The encoding's fast path takes what it can; the record it stops at (if any) is read
+        // here, with every check and message of the general path.
+        first += source.plain_positions(element, xyz, count - first, &mut positions);
+        if first == count {
+            break;
+        }
+        let vertex = first;
+        first += 1;
         source.begin_record(element, vertex)?;
         let mut position = [0.0; 3];
         for (p, property) in element.properties.iter().enumerate() {
@@ -176,19 +185,30 @@ fn for_each_index_list<R: Records>(
     mut read_list: impl FnMut(&mut R, usize, Location, IntType, IntType) -> Result<(), ReadError>,
 ) -> Result<(), ReadError> {
     for record in 0..element.count as usize {
-        source.begin_record(element, record)?;
-        let at = source.location();
-        for (p, property) in element.properties.iter().enumerate() {
-            match property {
-                Property::List { count, item, .. } if p == list => {
-                    read_list(source, record, at, *count, *item)?
-                }
-                _ => source.skip_property(property)?,
-            }
-        }
-        source.end_record()?;
+        read_index_list_record(source, element, list, record, &mut read_list)?;
     }
     Ok(())
+}
+
+/// Record `record` of `element` for [`for_each_index_list`].
+fn read_index_list_record<R: Records>(
+    source: &mut R,
+    element: &Element,
+    list: usize,
+    record: usize,
+    mut read_list: impl FnMut(&mut R, usize, Location, IntType, IntType) -> Result<(), ReadError>,
+) -> Result<(), ReadError> {
+    source.begin_record(element, record)?;
+    let at = source.location();
+    for (p, property) in element.properties.iter().enumerate() {
+        match property {
+            Property::List { count, item, .. } if p == list => {
+                read_list(source, record, at, *count, *item)?
+            }
+            _ => source.skip_property(property)?,
+        }
+    }
+    source.end_record()
 }
 
 /// Reads the polygons of a `face` element.
@@ -200,21 +220,38 @@ fn read_faces(
     triangles: &mut Triangles,
 ) -> Result<(), ReadError> {
     let mut corners = Vec::new();
-    for_each_index_list(source, element, list, |source, face, at, count, item| {
-        let len = source.list_len(count, item)?;
-        if len < 3 {
-            return Err(source.error(format!(
-                "face {face} has {len} corners, at least 3 are needed"
-            )));
+    let count = element.count as usize;
+    let mut first = 0;
+    while first < count {
+        // As in `read_vertices`: the fast path, then one record the general way.
+        first += source.plain_triangles(element, vertex_count, count - first, triangles);
+        if first == count {
+            break;
         }
-        corners.clear();
-        for _ in 0..len {
-            let index = source.int(item)?;
-            corners.push(checked_index(index, vertex_count, face, FORMAT, at)?);
-        }
-        triangles.push_polygon(&corners, at);
-        Ok(())
-    })
+        read_index_list_record(
+            source,
+            element,
+            list,
+            first,
+            |source, face, at, count, item| {
+                let len = source.list_len(count, item)?;
+                if len < 3 {
+                    return Err(source.error(format!(
+                        "face {face} has {len} corners, at least 3 are needed"
+                    )));
+                }
+                corners.clear();
+                for _ in 0..len {
+                    let index = source.int(item)?;
+                    corners.push(checked_index(index, vertex_count, face, FORMAT, at)?);
+                }
+                triangles.push_polygon(&corners, at);
+                Ok(())
+            },
+        )?;
+        first += 1;
+    }
+    Ok(())
 }
 
 /// Reads the strips of a `tristrips` element; `-1` ends a strip and starts the next.
@@ -261,6 +298,32 @@ trait Records {
     fn location(&self) -> Location;
     /// A syntax (ascii) or binary error at the current position.
     fn error(&self, message: String) -> ReadError;
+
+    /// Fast path of `vertex` records: appends the positions of up to `count` next records to
+    /// `positions` while they are plain (fixed-size, finite, not truncated) and returns how many
+    /// it took; the caller reads the record it stopped at the general way. `xyz`: the indices
+    /// of the coordinate properties. Default: none.
+    fn plain_positions(
+        &mut self,
+        _element: &Element,
+        _xyz: [usize; 3],
+        _count: usize,
+        _positions: &mut Vec<[f64; 3]>,
+    ) -> usize {
+        0
+    }
+
+    /// Fast path of `face` records, as [`Records::plain_positions`]: takes records while each
+    /// is a single list of three distinct in-range indices. Default: none.
+    fn plain_triangles(
+        &mut self,
+        _element: &Element,
+        _vertex_count: usize,
+        _count: usize,
+        _triangles: &mut Triangles,
+    ) -> usize {
+        0
+    }
 
     /// Skips one property of the current record.
     fn skip_property(&mut self, property: &Property) -> Result<(), ReadError> {
@@ -427,6 +490,81 @@ impl<'a> BinaryRecords<'a> {
 }
 
 impl Records for BinaryRecords<'_> {
+    fn plain_positions(
+        &mut self,
+        element: &Element,
+        xyz: [usize; 3],
+        count: usize,
+        positions: &mut Vec<[f64; 3]>,
+    ) -> usize {
+        let Some(layout) = FixedRecord::of(element, xyz) else {
+            return 0;
+        };
+        let available = self.remaining() / layout.size;
+        let records = self.bytes[self.offset..]
+            .chunks_exact(layout.size)
+            .take(count.min(available));
+        let before = positions.len();
+        for record in records {
+            let p = layout
+                .fields
+                .map(|(at, ty)| ty.decode(&record[at..at + ty.size()], self.big_endian));
+            if !p.iter().all(|c| c.is_finite()) {
+                break;
+            }
+            positions.push(p);
+        }
+        let taken = positions.len() - before;
+        self.offset += taken * layout.size;
+        self.record_start = self.offset;
+        taken
+    }
+
+    fn plain_triangles(
+        &mut self,
+        element: &Element,
+        vertex_count: usize,
+        count: usize,
+        triangles: &mut Triangles,
+    ) -> usize {
+        let [Property::List {
+            count: len_ty,
+            item,
+            ..
+        }] = element.properties.as_slice()
+        else {
+            return 0;
+        };
+        let (len_size, item_size) = (len_ty.size(), item.size());
+        let size = len_size + 3 * item_size;
+        let bytes = &self.bytes[self.offset..];
+        triangles.reserve(count.min(bytes.len() / size));
+        let mut taken = 0;
+        for record in bytes.chunks_exact(size).take(count) {
+            if len_ty.decode(&record[..len_size], self.big_endian) != 3 {
+                break;
+            }
+            let mut t = [0u32; 3];
+            let mut plain = true;
+            for (k, corner) in t.iter_mut().enumerate() {
+                let at = len_size + k * item_size;
+                let index = item.decode(&record[at..at + item_size], self.big_endian);
+                match u32::try_from(index) {
+                    Ok(i) if (i as usize) < vertex_count => *corner = i,
+                    _ => plain = false,
+                }
+            }
+            if !plain || t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
+                break;
+            }
+            triangles.push_checked_triangle(t);
+            taken += 1;
+        }
+        self.offset += taken * size;
+        self.record_start = self.offset;
+        taken
+    }
+
     fn begin_record(&mut self, _element: &Element, _index: usize) -> Result<(), ReadError> {
         self.record_start = self.offset;
         Ok(())
@@ -514,4 +652,35 @@ fn record_name(element: &Element, index: usize) -> String {
         element.display_name(),
         element.count
     )
+}
+
+/// Byte layout of an element whose properties are all scalars (fixed-size binary records):
+/// the record size and the offset and type of the three coordinates.
+struct FixedRecord {
+    size: usize,
+    fields: [(usize, ScalarType); 3],
+}
+
+impl FixedRecord {
+    /// The layout of `element` with coordinates at property indices `xyz`, or `None` if it
+    /// has a list property.
+    fn of(element: &Element, xyz: [usize; 3]) -> Option<Self> {
+        let mut offsets = Vec::with_capacity(element.properties.len());
+        let mut size = 0;
+        for property in &element.properties {
+            let Property::Scalar { ty, .. } = property else {
+                return None;
+            };
+            offsets.push((size, *ty));
+            size += ty.size();
+        }
+        let fields = xyz.map(|p| offsets.get(p).copied());
+        match fields {
+            [Some(x), Some(y), Some(z)] if size > 0 => Some(Self {
+                size,
+                fields: [x, y, z],
+            }),
+            _ => None,
+        }
+    }
 }

@@ -2,6 +2,8 @@
 
 use std::io::{BufWriter, Write};
 
+use rayon::prelude::*;
+
 use super::PlyEncoding;
 use crate::io::{VertexAttributes, WriteError};
 use crate::TriMesh;
@@ -109,37 +111,70 @@ fn write_ascii_body(
     Ok(())
 }
 
-/// Packed records, `f64` values and `u32` indices in the requested byte order.
+/// Vertices or faces per block of the binary body; blocks are encoded in parallel, a few at a
+/// time, and written in order (so at most a few blocks are held, and the bytes do not depend
+/// on the thread count).
+const BINARY_BLOCK: usize = 16384;
+
+/// The binary body: per vertex `x y z`, the attribute doubles, the colour bytes; per face
+/// `3 a b c` (uchar count, int indices).
 fn write_binary_body(
     w: &mut impl Write,
     mesh: &TriMesh,
     attrs: &VertexAttributes,
     big_endian: bool,
 ) -> std::io::Result<()> {
-    let f64_bytes = |x: f64| {
-        if big_endian {
-            x.to_be_bytes()
-        } else {
-            x.to_le_bytes()
-        }
-    };
-    for (v, position) in mesh.positions().iter().enumerate() {
+    let vertex_record = |out: &mut Vec<u8>, v: usize| {
+        let position = mesh.positions()[v];
         for value in position.iter().copied().chain(double_values(attrs, v)) {
-            w.write_all(&f64_bytes(value))?;
+            out.extend_from_slice(&if big_endian {
+                value.to_be_bytes()
+            } else {
+                value.to_le_bytes()
+            });
         }
         if let Some(rgb) = attrs.colors().map(|c| c[v]) {
-            w.write_all(&rgb)?;
+            out.extend_from_slice(&rgb);
         }
-    }
-    for face in mesh.faces() {
-        w.write_all(&[3])?;
-        for &index in face {
-            let bytes = if big_endian {
+    };
+    write_blocks(w, mesh.vertex_count(), vertex_record)?;
+    let face_record = |out: &mut Vec<u8>, f: usize| {
+        out.push(3);
+        for &index in &mesh.faces()[f] {
+            out.extend_from_slice(&if big_endian {
                 index.to_be_bytes()
             } else {
                 index.to_le_bytes()
-            };
-            w.write_all(&bytes)?;
+            });
+        }
+    };
+    write_blocks(w, mesh.face_count(), face_record)
+}
+
+/// Writes `record(out, i)` for `i` in `0..count`, encoded in parallel blocks of
+/// [`BINARY_BLOCK`] records and written in order.
+fn write_blocks(
+    w: &mut impl Write,
+    count: usize,
+    record: impl Fn(&mut Vec<u8>, usize) + Sync,
+) -> std::io::Result<()> {
+    let batch = BINARY_BLOCK * 4 * rayon::current_num_threads();
+    for first in (0..count).step_by(batch) {
+        let last = (first + batch).min(count);
+        let blocks: Vec<Vec<u8>> = (first..last)
+            .step_by(BINARY_BLOCK)
+            .collect::<Vec<_>>()
+            .into_par_iter()
+            .map(|start| {
+                let mut out = Vec::new();
+                for i in start..(start + BINARY_BLOCK).min(last) {
+                    record(&mut out, i);
+                }
+                out
+            })
+            .collect();
+        for b in blocks {
+            w.write_all(&b)?;
         }
     }
     Ok(())
