@@ -48,10 +48,21 @@ pub(crate) fn scaled_basis(q: [f64; 2], inv_h: f64) -> Vector6<f64> {
 
 /// `M = Σ_k b_k b_kᵀ` over the parameters `q` (centre included).
 pub(crate) fn scaled_normal_matrix(q: &[[f64; 2]], inv_h: f64) -> Matrix6<f64> {
+    // The lower triangle, mirrored: entries (i, j) and (j, i) are the same sum of the same
+    // products, so this is `Σ_k b_k b_kᵀ` bit for bit at half the work.
     let mut m = Matrix6::zeros();
     for &p in q {
         let b = scaled_basis(p, inv_h);
-        m += b * b.transpose();
+        for j in 0..6 {
+            for i in j..6 {
+                m[(i, j)] += b[i] * b[j];
+            }
+        }
+    }
+    for j in 0..6 {
+        for i in j + 1..6 {
+            m[(j, i)] = m[(i, j)];
+        }
     }
     m
 }

@@ -238,6 +238,12 @@ pub(crate) struct FitScratch {
     /// their row weights and parameters still in `weights` and `params`) takes instead of
     /// recomputing them; consumed by every fit.
     planned: Option<CubicInverse>,
+    /// The normalized-angle parameters of the one-ring that the last [`needs_extension`]
+    /// computed (before whitening), which the one-ring fit right after it (same ring, same
+    /// `h`) takes instead of recomputing them; `ring_params_planned` says whether they are
+    /// there, and every fit consumes it.
+    ring_params: Vec<[f64; 2]>,
+    ring_params_planned: bool,
 }
 
 /// Algorithm 3.1 at one vertex with the chosen scheme (see [`Scheme`]).
@@ -325,6 +331,7 @@ pub(crate) fn needs_extension(
     opts: &FitOptions,
     scratch: &mut FitScratch,
 ) -> Result<bool, FitError> {
+    scratch.ring_params_planned = false;
     if nb.ring.is_empty() {
         return Err(FitError::NoNeighbors);
     }
@@ -338,6 +345,8 @@ pub(crate) fn needs_extension(
     scratch.params.clear();
     scratch.params.push([0.0, 0.0]);
     let usable = normalized_angle_params(nb.center, nb.ring, nb.closed, h, &mut scratch.params);
+    scratch.ring_params.clone_from(&scratch.params);
+    scratch.ring_params_planned = true;
     let well_posed = usable >= 5 && {
         let inv = whiten(&mut scratch.params);
         let p = pseudo_inverse(&scaled_normal_matrix(&scratch.params, inv), opts);
@@ -383,6 +392,7 @@ pub(crate) fn cubic_plan_ok(
         points,
         weights,
         planned,
+        ..
     } = scratch;
     gather_points(nb, true, points);
     let normals = nb.normals;
@@ -444,8 +454,11 @@ pub(crate) fn fit_planned(
         points,
         weights,
         planned,
+        ring_params,
+        ring_params_planned,
     } = scratch;
     let planned = planned.take();
+    let ring_params_planned = std::mem::take(ring_params_planned);
     gather_points(nb, plan.extended(), points);
     let h = radius(nb.center, points);
     if !(h > 0.0 && h.is_finite()) {
@@ -493,7 +506,13 @@ pub(crate) fn fit_planned(
         tangent_projection_params(nb.center, n, nb.ring[0], &points[1..], params);
         Parametrization::TangentProjection
     } else {
-        normalized_angle_params(nb.center, nb.ring, nb.closed, h, params);
+        if ring_params_planned {
+            // The plan's parameters: the same ring, centre and `h` (the centre adds a zero
+            // distance to the radius), so the same bits.
+            std::mem::swap(params, ring_params);
+        } else {
+            normalized_angle_params(nb.center, nb.ring, nb.closed, h, params);
+        }
         Parametrization::NormalizedAngles
     };
     let inv_h = 1.0 / h;
