@@ -213,13 +213,19 @@ impl Connectivity {
     ) -> Result<Self, TopologyError> {
         let faces = mesh.faces();
         let n = mesh.vertex_count();
+        // One pass over the edges: the checks, the count and the boundary successor of every
+        // vertex on a boundary edge.
         let mut edge_count = 0;
+        let mut boundary_next = vec![u32::MAX; n];
         for group in edge_groups(half_edges) {
             edge_count += 1;
             check_edge_group(group)?;
+            if let [h] = group {
+                boundary_next[h.from as usize] = h.to;
+            }
         }
         let (ring_offsets, ring_neighbors, kinds) = order_one_rings(n, faces)?;
-        let boundary_loops = trace_boundary_loops(half_edges, n);
+        let boundary_loops = trace_boundary_loops(boundary_next);
         let vertex_component = vertex_components(n, faces);
         let face_component: Vec<u32> = faces
             .iter()
@@ -228,7 +234,7 @@ impl Connectivity {
         let components = component_infos(
             &vertex_component,
             &face_component,
-            half_edges,
+            &ring_offsets,
             &boundary_loops,
         );
         Ok(Self {
@@ -485,6 +491,9 @@ fn order_one_rings(n: usize, faces: &[[u32; 3]]) -> Result<OrderedRings, Topolog
     Ok((ring_offsets, ring, kinds))
 }
 
+/// Fans up to this many pairs are searched linearly, longer ones sorted (see [`order_fan`]).
+const LINEAR_FAN: usize = 16;
+
 /// Orders one vertex's fan pairs, appending the ring to `ring` (`ends`: scratch space).
 fn order_fan(
     v: u32,
@@ -496,16 +505,43 @@ fn order_fan(
         return Ok(VertexKind::Isolated);
     }
     let first_in_face_order = fan[0].0;
-    fan.sort_unstable();
-    let next =
-        |a: u32| -> Option<u32> { fan.binary_search_by_key(&a, |p| p.0).ok().map(|k| fan[k].1) };
-    ends.clear();
-    ends.extend(fan.iter().map(|p| p.1));
-    ends.sort_unstable();
-    let is_end = |a: u32| ends.binary_search(&a).is_ok();
+    // Manifold, consistently oriented edges (checked before) make every start and every end
+    // unique within the fan, so a linear scan finds what a binary search of the sorted fan
+    // finds; for small fans it is the faster of the two, and the fan stays in face order.
+    let small = fan.len() <= LINEAR_FAN;
+    if !small {
+        fan.sort_unstable();
+        ends.clear();
+        ends.extend(fan.iter().map(|p| p.1));
+        ends.sort_unstable();
+    }
+    let fan = &*fan;
+    let next = |a: u32| -> Option<u32> {
+        if small {
+            fan.iter().find(|p| p.0 == a).map(|p| p.1)
+        } else {
+            fan.binary_search_by_key(&a, |p| p.0).ok().map(|k| fan[k].1)
+        }
+    };
+    let is_end = |a: u32| {
+        if small {
+            fan.iter().any(|p| p.1 == a)
+        } else {
+            ends.binary_search(&a).is_ok()
+        }
+    };
+    // Starts in sorted order either way (the first one is the boundary start).
     let mut starts = fan.iter().map(|p| p.0).filter(|&a| !is_end(a));
-    let first_start = starts.next();
-    let other_starts = starts.count();
+    let first_start = if small {
+        starts.clone().min()
+    } else {
+        starts.next()
+    };
+    let other_starts = if small {
+        starts.count().saturating_sub(1)
+    } else {
+        starts.count()
+    };
     let non_manifold = |fans| TopologyError::NonManifoldVertex { vertex: v, fans };
     if other_starts > 0 {
         return Err(non_manifold(1 + other_starts));
@@ -532,7 +568,9 @@ fn order_fan(
     };
     if ring.len() - begin != expected {
         ring.truncate(begin);
-        return Err(non_manifold(count_fans(fan)));
+        let mut sorted = fan.to_vec();
+        sorted.sort_unstable();
+        return Err(non_manifold(count_fans(&sorted)));
     }
     Ok(kind)
 }
@@ -565,16 +603,11 @@ fn count_fans(fan: &[(u32, u32)]) -> usize {
     fans
 }
 
-/// Boundary loops: cycles of half-edges without a twin, followed head to tail.
-fn trace_boundary_loops(half_edges: &[HalfEdge], n: usize) -> Vec<Vec<u32>> {
-    let mut next = vec![u32::MAX; n];
-    for group in edge_groups(half_edges) {
-        if group.len() == 1 {
-            next[group[0].from as usize] = group[0].to;
-        }
-    }
+/// Boundary loops: cycles of half-edges without a twin, followed head to tail; `next[v]` is
+/// the head of the boundary half-edge leaving `v` (`u32::MAX` for none), consumed on the way.
+fn trace_boundary_loops(mut next: Vec<u32>) -> Vec<Vec<u32>> {
     let mut loops = Vec::new();
-    for start in 0..n {
+    for start in 0..next.len() {
         if next[start] == u32::MAX {
             continue;
         }
@@ -616,11 +649,13 @@ pub fn vertex_components(n: usize, faces: &[[u32; 3]]) -> Vec<u32> {
     label
 }
 
-/// Vertex, edge, face and boundary-loop counts per component.
+/// Vertex, edge, face and boundary-loop counts per component. Edges come from the one-rings
+/// (CSR offsets `ring_offsets`): on a manifold mesh every edge is in the rings of both its
+/// ends exactly once, so a component has half its vertices' ring lengths.
 fn component_infos(
     vertex_component: &[u32],
     face_component: &[u32],
-    half_edges: &[HalfEdge],
+    ring_offsets: &[u32],
     boundary_loops: &[Vec<u32>],
 ) -> Vec<ComponentInfo> {
     let m = face_component
@@ -629,14 +664,18 @@ fn component_infos(
         .max()
         .unwrap_or(0);
     let mut info = vec![ComponentInfo::default(); m];
-    for &c in vertex_component.iter().filter(|&&c| c != u32::MAX) {
-        info[c as usize].vertices += 1;
+    let mut ring_ends = vec![0usize; m];
+    for (v, &c) in vertex_component.iter().enumerate() {
+        if c != u32::MAX {
+            info[c as usize].vertices += 1;
+            ring_ends[c as usize] += (ring_offsets[v + 1] - ring_offsets[v]) as usize;
+        }
+    }
+    for (i, ends) in info.iter_mut().zip(ring_ends) {
+        i.edges = ends / 2;
     }
     for &c in face_component {
         info[c as usize].faces += 1;
-    }
-    for group in edge_groups(half_edges) {
-        info[vertex_component[group[0].from as usize] as usize].edges += 1;
     }
     for l in boundary_loops {
         info[vertex_component[l[0] as usize] as usize].boundary_loops += 1;
@@ -822,6 +861,69 @@ mod tests {
     fn bowtie_vertex_is_rejected() {
         let err = Connectivity::build(&bowtie()).unwrap_err();
         assert_eq!(err, TopologyError::NonManifoldVertex { vertex: 0, fans: 2 });
+    }
+
+    /// A bipyramid: apexes 0 (top) and 1 (bottom) over a ring `2 … k+1`; with `open`, the
+    /// bottom fan is left out (a disk around the top apex).
+    fn bipyramid(k: u32, open: bool) -> TriMesh {
+        let mut v = vec![[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]];
+        for i in 0..k {
+            let t = std::f64::consts::TAU * f64::from(i) / f64::from(k);
+            v.push([t.cos(), t.sin(), 0.0]);
+        }
+        let r = |i: u32| 2 + i % k;
+        let mut f: Vec<[u32; 3]> = (0..k).map(|i| [0, r(i), r(i + 1)]).collect();
+        if !open {
+            f.extend((0..k).map(|i| [1, r(i + 1), r(i)]));
+        }
+        TriMesh::new(v, f).unwrap()
+    }
+
+    #[test]
+    fn small_and_large_fans_are_ordered_alike() {
+        // Fans up to LINEAR_FAN pairs are scanned, longer ones sorted: both give the ring in
+        // fan order from the same start, and the same errors.
+        for k in [3, 6, LINEAR_FAN as u32, LINEAR_FAN as u32 + 1, 40] {
+            let closed = bipyramid(k, false);
+            let conn = Connectivity::build(&closed).unwrap();
+            assert_rings_consistent(&closed, &conn);
+            let top: Vec<u32> = (0..k).map(|i| 2 + i).collect();
+            assert_eq!(conn.one_ring(0).neighbors(), &top[..], "k = {k}");
+            let bottom: Vec<u32> = (0..k).map(|j| 2 + (1 + k - j) % k).collect();
+            assert_eq!(conn.one_ring(1).neighbors(), &bottom[..], "k = {k}");
+            // A closed fan starts at its first pair in face order: rotating the faces moves
+            // the start.
+            let (v, mut f) = bipyramid(k, true).into_parts();
+            f.rotate_left(2);
+            let conn = Connectivity::build(&TriMesh::new(v, f).unwrap()).unwrap();
+            assert_eq!(conn.one_ring(0).kind(), VertexKind::Interior, "k = {k}");
+            assert_eq!(conn.one_ring(0).neighbors()[0], 2 + 2 % k, "k = {k}");
+            // An open fan starts at its boundary neighbour.
+            let disk = bipyramid(k, true);
+            let mut f = disk.faces().to_vec();
+            f.remove(1);
+            let disk = TriMesh::new(disk.positions().to_vec(), f).unwrap();
+            let conn = Connectivity::build(&disk).unwrap();
+            assert_eq!(conn.one_ring(0).kind(), VertexKind::Boundary);
+            assert_eq!(conn.one_ring(0).neighbors()[0], 2 + 2, "k = {k}");
+            assert_eq!(conn.one_ring(0).valence(), k as usize, "k = {k}");
+            // Two such disks sharing the apex: two fans.
+            let (mut v, mut f) = disk.into_parts();
+            let shift = v.len() as u32 - 1;
+            let copies: Vec<[f64; 3]> = v[2..].iter().map(|&[x, y, z]| [x + 3.0, y, z]).collect();
+            v.extend(copies);
+            let second: Vec<[u32; 3]> = f
+                .iter()
+                .map(|t| t.map(|i| if i == 0 { 0 } else { i + shift - 1 }))
+                .collect();
+            f.extend(second);
+            let err = Connectivity::build(&TriMesh::new(v, f).unwrap()).unwrap_err();
+            assert_eq!(
+                err,
+                TopologyError::NonManifoldVertex { vertex: 0, fans: 2 },
+                "k = {k}"
+            );
+        }
     }
 
     #[test]
