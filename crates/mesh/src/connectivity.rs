@@ -927,6 +927,28 @@ mod tests {
     }
 
     #[test]
+    fn connectivity_does_not_depend_on_the_thread_count() {
+        // 40962 vertices (several blocks of the parallel bucket sorts and ring ordering), with
+        // a face removed so that there are boundary fans and a boundary loop.
+        let sphere = crate::shapes::icosphere(6, 1.0);
+        let (v, mut f) = sphere.into_parts();
+        f.remove(100);
+        let mesh = TriMesh::new(v, f).unwrap();
+        let build = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| Connectivity::build(&mesh).unwrap())
+        };
+        let one = build(1);
+        assert_eq!(one.boundary_loops().len(), 1);
+        for threads in [2, 5] {
+            assert_eq!(build(threads), one, "{threads} threads");
+        }
+    }
+
+    #[test]
     fn double_cone_tip_is_rejected() {
         // Two closed fans around vertex 0 (two tetrahedra glued at a vertex).
         let t = tetrahedron();

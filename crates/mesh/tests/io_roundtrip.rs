@@ -220,3 +220,34 @@ fn attribute_names_must_be_valid_and_distinct() {
         );
     }
 }
+
+#[test]
+fn binary_ply_of_many_blocks_is_the_same_on_any_thread_count_and_reads_back() {
+    // 40962 vertices and 81920 faces: several of the writer's parallel blocks (and the
+    // reader's fast paths over all of them).
+    let mesh = quadfit_mesh::shapes::icosphere(6, 1.0);
+    let n = mesh.vertex_count();
+    let values: Vec<f64> = (0..97).map(|i| (i as f64 * 0.37).sin() / 3.0).collect();
+    let attrs = attributes(n, &values);
+    for encoding in [
+        PlyEncoding::BinaryLittleEndian,
+        PlyEncoding::BinaryBigEndian,
+    ] {
+        let with_threads = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| ply_bytes(&mesh, &attrs, encoding))
+        };
+        let one = with_threads(1);
+        assert_eq!(with_threads(3), one, "{encoding:?}");
+        let read = read_bytes(&one, Format::Ply).unwrap();
+        assert_same(&read.mesh, &mesh);
+        // Per vertex x y z and the attributes' doubles, then the colour bytes; 13 bytes per face.
+        let (header, body) = split_header(&one);
+        let count = |p: &str| header.iter().filter(|l| l.starts_with(p)).count();
+        let vertex_bytes = 8 * count("property double") + count("property uchar");
+        assert_eq!(body.len(), n * vertex_bytes + mesh.face_count() * 13);
+    }
+}
