@@ -16,9 +16,9 @@
 
 use std::collections::BTreeMap;
 use std::ops::Range;
+use std::path::Path;
 
 use rayon::prelude::*;
-use std::path::Path;
 
 use crate::connectivity::{edges_with_face_counts, sorted_half_edges, HalfEdge};
 use crate::io::ReadReport;

@@ -501,7 +501,10 @@ impl Records for BinaryRecords<'_> {
             return 0;
         };
         let available = self.remaining() / layout.size;
-        let records = self.bytes[self.offset..]
+        let records = self
+            .bytes
+            .get(self.offset..)
+            .unwrap_or_default()
             .chunks_exact(layout.size)
             .take(count.min(available));
         let before = positions.len();
@@ -537,7 +540,7 @@ impl Records for BinaryRecords<'_> {
         };
         let (len_size, item_size) = (len_ty.size(), item.size());
         let size = len_size + 3 * item_size;
-        let bytes = &self.bytes[self.offset..];
+        let bytes = self.bytes.get(self.offset..).unwrap_or_default();
         triangles.reserve(count.min(bytes.len() / size));
         let mut taken = 0;
         for record in bytes.chunks_exact(size).take(count) {
