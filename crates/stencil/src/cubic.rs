@@ -122,11 +122,7 @@ fn cubic_normal_matrix(params: &[[f64; 2]], weights: &[f64], inv_h: f64) -> Matr
             }
         }
     }
-    for j in 0..CUBIC_COLUMNS {
-        for i in j + 1..CUBIC_COLUMNS {
-            m[(j, i)] = m[(i, j)];
-        }
-    }
+    m.fill_upper_triangle_with_lower_triangle();
     m
 }
 

@@ -59,11 +59,7 @@ pub(crate) fn scaled_normal_matrix(q: &[[f64; 2]], inv_h: f64) -> Matrix6<f64> {
             }
         }
     }
-    for j in 0..6 {
-        for i in j + 1..6 {
-            m[(j, i)] = m[(i, j)];
-        }
-    }
+    m.fill_upper_triangle_with_lower_triangle();
     m
 }
 
