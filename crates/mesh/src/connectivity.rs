@@ -165,26 +165,39 @@ pub(crate) fn sorted_half_edges(faces: &[[u32; 3]]) -> Vec<HalfEdge> {
 fn sort_buckets(h: &mut [HalfEdge], start: &[usize]) {
     /// Buckets (vertices) per parallel work item.
     const BLOCK: usize = 16384;
-    let n = start.len() - 1;
-    let mut blocks: Vec<(&[usize], &mut [HalfEdge])> = Vec::with_capacity(n.div_ceil(BLOCK));
-    let mut rest = h;
-    for first in (0..n).step_by(BLOCK) {
-        let last = (first + BLOCK).min(n);
-        let (head, tail) = std::mem::take(&mut rest).split_at_mut(start[last] - start[first]);
-        blocks.push((&start[first..=last], head));
-        rest = tail;
-    }
-    blocks.into_par_iter().for_each(|(bounds, block)| {
-        let base = bounds[0];
+    let blocks = csr_blocks(h, start.len() - 1, BLOCK, |v| start[v]);
+    blocks.into_par_iter().for_each(|(first, block)| {
+        let last = (first + BLOCK).min(start.len() - 1);
+        let bounds = &start[first..=last];
         for w in bounds.windows(2) {
-            block[w[0] - base..w[1] - base]
+            block[w[0] - bounds[0]..w[1] - bounds[0]]
                 .sort_unstable_by_key(|e| (e.from.max(e.to), e.from, e.face));
         }
     });
 }
 
+/// The CSR array `data` of `n` vertices (vertex `v`'s entries from `offset(v)` to
+/// `offset(v + 1)`) cut into the entries of blocks of `block` consecutive vertices, each with
+/// its first vertex: disjoint slices for per-block parallel work.
+fn csr_blocks<T>(
+    data: &mut [T],
+    n: usize,
+    block: usize,
+    offset: impl Fn(usize) -> usize,
+) -> Vec<(usize, &mut [T])> {
+    let mut blocks = Vec::with_capacity(n.div_ceil(block));
+    let mut rest = data;
+    for first in (0..n).step_by(block) {
+        let last = (first + block).min(n);
+        let (head, tail) = std::mem::take(&mut rest).split_at_mut(offset(last) - offset(first));
+        blocks.push((first, head));
+        rest = tail;
+    }
+    blocks
+}
+
 /// Undirected edges `(min, max)` with the number of faces on each, in lexicographic order, from
-/// [`sorted_half_edges`] (the same list as [`TriMesh::edges_with_face_counts`]).
+/// [`sorted_half_edges`] (what [`TriMesh::edges_with_face_counts`] returns).
 pub(crate) fn edges_with_face_counts(h: &[HalfEdge]) -> Vec<((u32, u32), usize)> {
     edge_groups(h)
         .map(|g| ((g[0].from.min(g[0].to), g[0].from.max(g[0].to)), g.len()))
@@ -404,9 +417,11 @@ fn check_edge_group(group: &[HalfEdge]) -> Result<(), TopologyError> {
     Ok(())
 }
 
-/// Per-vertex CSR lists of fan pairs `(a, b)`: face `[i, a, b]` contributes `a → b` to vertex `i`.
-fn fan_pairs(n: usize, faces: &[[u32; 3]]) -> (Vec<u32>, Vec<(u32, u32)>) {
-    let mut offsets = vec![0u32; n + 1];
+/// Per-vertex CSR lists of fan pairs `(a, b)`: face `[i, a, b]` contributes `a → b` to vertex
+/// `i`, in face order (vertex `i`'s pairs are `pairs[offsets[i]..offsets[i + 1]]`). Also the
+/// link edges of [`crate::validate()`]'s non-manifold vertex test.
+pub(crate) fn fan_pairs(n: usize, faces: &[[u32; 3]]) -> (Vec<usize>, Vec<(u32, u32)>) {
+    let mut offsets = vec![0usize; n + 1];
     for f in faces {
         for &v in f {
             offsets[v as usize + 1] += 1;
@@ -420,7 +435,7 @@ fn fan_pairs(n: usize, faces: &[[u32; 3]]) -> (Vec<u32>, Vec<(u32, u32)>) {
     for &[a, b, c] in faces {
         for (i, p, q) in [(a, b, c), (b, c, a), (c, a, b)] {
             let slot = &mut fill[i as usize];
-            pairs[*slot as usize] = (p, q);
+            pairs[*slot] = (p, q);
             *slot += 1;
         }
     }
@@ -441,15 +456,7 @@ fn order_one_rings(n: usize, faces: &[[u32; 3]]) -> Result<OrderedRings, Topolog
     const BLOCK: usize = 8192;
     let (offsets, mut pairs) = fan_pairs(n, faces);
     // Split the fan pairs at block boundaries so that every block sorts its own fans.
-    let mut blocks: Vec<(usize, &mut [(u32, u32)])> = Vec::with_capacity(n.div_ceil(BLOCK));
-    let mut rest = &mut pairs[..];
-    for first in (0..n).step_by(BLOCK) {
-        let last = (first + BLOCK).min(n);
-        let len = (offsets[last] - offsets[first]) as usize;
-        let (head, tail) = std::mem::take(&mut rest).split_at_mut(len);
-        blocks.push((first, head));
-        rest = tail;
-    }
+    let blocks = csr_blocks(&mut pairs, n, BLOCK, |v| offsets[v]);
     // Each block orders its fans independently; the blocks are joined in vertex order, so the
     // result (and the first error reported) does not depend on the thread count.
     // Per block: ring lengths (not offsets), rings, kinds.
@@ -457,13 +464,13 @@ fn order_one_rings(n: usize, faces: &[[u32; 3]]) -> Result<OrderedRings, Topolog
         .into_par_iter()
         .map(|(first, block_pairs)| {
             let last = (first + BLOCK).min(n);
-            let base = offsets[first] as usize;
+            let base = offsets[first];
             let mut lengths = Vec::with_capacity(last - first);
             let mut ring = Vec::with_capacity(block_pairs.len() + (last - first));
             let mut kinds = Vec::with_capacity(last - first);
             let mut ends = Vec::new();
             for v in first..last {
-                let (s, e) = (offsets[v] as usize - base, offsets[v + 1] as usize - base);
+                let (s, e) = (offsets[v] - base, offsets[v + 1] - base);
                 let before = ring.len();
                 kinds.push(order_fan(
                     v as u32,

@@ -484,6 +484,14 @@ mod tests {
             let reported: Vec<String> = r.problems.iter().map(|p| p.message.clone()).collect();
             assert_eq!(reported, problems, "{name}");
             let edges = mesh.edges_with_face_counts();
+            // The edge list against a plain count of the faces' sides.
+            let mut sides = BTreeMap::new();
+            for &[a, b, c] in mesh.faces() {
+                for (p, q) in [(a, b), (b, c), (c, a)] {
+                    *sides.entry((p.min(q), p.max(q))).or_insert(0usize) += 1;
+                }
+            }
+            assert_eq!(edges, sides.into_iter().collect::<Vec<_>>(), "{name}");
             assert_eq!(r.edges, edges.len(), "{name}");
             let boundary = edges.iter().filter(|(_, n)| *n == 1).count();
             assert_eq!(r.boundary_edges, boundary, "{name}");

@@ -1,6 +1,5 @@
 //! The triangle mesh type: positions `V` (`N×3`, `f64`) and faces `F` (`M×3`, `u32`).
 
-use rayon::slice::ParallelSliceMut;
 use thiserror::Error;
 
 /// Errors that make an array pair unusable as a triangle mesh.
@@ -204,19 +203,10 @@ impl TriMesh {
     /// assert_eq!(m.edges_with_face_counts()[1], ((0, 2), 2));
     /// ```
     pub fn edges_with_face_counts(&self) -> Vec<((u32, u32), usize)> {
-        let mut sides: Vec<(u32, u32)> = self
-            .faces
-            .iter()
-            .flat_map(|&[a, b, c]| [(a, b), (b, c), (c, a)])
-            .map(|(a, b)| (a.min(b), a.max(b)))
-            .collect();
-        // Equal pairs are indistinguishable, so the parallel sort's result does not depend on
-        // the thread count.
-        sides.par_sort_unstable();
-        sides
-            .chunk_by(|x, y| x == y)
-            .map(|run| (run[0], run.len()))
-            .collect()
+        // The runs of the sorted half-edges, as `quadfit info` and validation use them.
+        crate::connectivity::edges_with_face_counts(&crate::connectivity::sorted_half_edges(
+            &self.faces,
+        ))
     }
 
     /// `true` for every vertex on a boundary edge (an undirected edge used by exactly one face).

@@ -5,7 +5,7 @@
 //! know about (zero-area faces, duplicated faces, isolated vertices, vertices at identical
 //! positions). [`crate::repair()`] fixes the fixable ones.
 
-use crate::connectivity::{edge_groups, sorted_half_edges, HalfEdge};
+use crate::connectivity::{edge_groups, fan_pairs, sorted_half_edges, HalfEdge};
 use crate::orientation::orientation_fix_with;
 use crate::{TriMesh, UnionFind, Vec3};
 use rayon::prelude::*;
@@ -296,24 +296,9 @@ fn edge_problems(half_edges: &[HalfEdge], out: &mut Vec<Problem>) -> usize {
 /// face `[v, a, b]`) has more than one connected component. Independent of orientation.
 fn non_manifold_vertices(mesh: &TriMesh, out: &mut Vec<Problem>) {
     let n = mesh.vertex_count();
-    // The link edges of every vertex, as CSR (`start[v]..start[v + 1]` into `links`).
-    let mut start = vec![0usize; n + 1];
-    for f in mesh.faces() {
-        for &v in f {
-            start[v as usize + 1] += 1;
-        }
-    }
-    for v in 0..n {
-        start[v + 1] += start[v];
-    }
-    let mut next = start.clone();
-    let mut links = vec![(0u32, 0u32); start[n]];
-    for &[a, b, c] in mesh.faces() {
-        for (v, link) in [(a, (b, c)), (b, (c, a)), (c, (a, b))] {
-            links[next[v as usize]] = link;
-            next[v as usize] += 1;
-        }
-    }
+    // The link edges of every vertex, as CSR (`start[v]..start[v + 1]` into `links`): the
+    // connectivity's fan pairs.
+    let (start, links) = fan_pairs(n, mesh.faces());
     // Blocks of vertices in parallel, joined in vertex order.
     const BLOCK: usize = 16384;
     let blocks: Vec<Vec<Problem>> = (0..n.div_ceil(BLOCK))
