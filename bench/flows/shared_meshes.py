@@ -9,6 +9,9 @@ open meshes (beetle, suzanne, teapot, woody). For each run the log is read back 
 * the `energy` column never rises;
 * no face inverts between consecutive steps (frames of every step are compared);
 * `willmore_energy` lowered by at least 30% (fourth-order flows; flat woody excepted);
+* for the curvature flows, whose `willmore_energy` is their own energy, also `Σ A_i H_i²` of a
+  fresh fit with `quadfit curvature`'s default (corrected) scheme of the repaired input and of
+  the output lowered by at least 30% (flat woody excepted);
 * `min_angle` of the last step at least 0.8 of the input's;
 * surface diffusion: volume of the closed meshes within 0.5%.
 
@@ -56,6 +59,23 @@ def read_ply_positions(path):
     return out, faces
 
 
+def fresh_willmore(quadfit, ply, work):
+    """`Σ_i A_i H_i²` of `ply` by a fresh fit with `quadfit curvature`'s default scheme
+    (corrected), `A_i` a third of the incident faces' areas: W measured independently of the
+    flow's own fits."""
+    import numpy as np
+    csv_path = os.path.join(work, "fresh-curvature.csv")
+    subprocess.run([quadfit, "curvature", ply, "-o", csv_path], check=True, capture_output=True)
+    h = np.loadtxt(csv_path, delimiter=",", skiprows=1, usecols=0, ndmin=1)
+    pos, faces = read_ply_positions(ply)
+    f = np.asarray(faces)
+    area = 0.5 * np.linalg.norm(area_vectors(pos, faces), axis=1)
+    a = np.zeros(len(pos))
+    for k in range(3):
+        np.add.at(a, f[:, k], area / 3)
+    return float((a * h * h).sum())
+
+
 def area_vectors(positions, faces):
     import numpy as np
     p = np.asarray(positions)
@@ -101,23 +121,42 @@ def run(quadfit, mesh_path, name, flow, tau, steps, work):
         "dv": (volume[-1] - volume[0]) / volume[0] if len(volume) > 1 else None,
         "seconds": seconds, "message": p.stderr.strip().splitlines()[-1] if p.returncode else "",
     }
+    # The repaired input, as `fair` starts from it (zero steps).
+    first = os.path.join(work, tag + "-start.ply")
+    start = cmd[:cmd.index("--log")] + (["--fix-boundary", "c0"] if name in OPEN else [])
+    start[start.index("-o") + 1] = first
+    start[start.index("--steps") + 1] = "0"
+    subprocess.run(start, capture_output=True)
+    out_ply = os.path.join(work, tag + ".ply")
+    fresh = os.path.exists(first) and os.path.exists(out_ply)
+    r["fw0"] = fresh_willmore(quadfit, first, work) if fresh else float("nan")
+    r["fw1"] = fresh_willmore(quadfit, out_ply, work) if fresh else float("nan")
     checks = [r["exit"] == 0, rises == 0, inverted == 0, r["a1"] >= 0.8 * r["a0"]]
     if flow != "mcf" and name not in FLAT:
         checks.append(r["w1"] <= 0.7 * r["w0"])
+    if flow != "mcf" and flow != "surface-diffusion" and name not in FLAT:
+        # The curvature flows' column is their own E_h: W of a fresh corrected fit must fall too.
+        checks.append(r["fw1"] <= 0.7 * r["fw0"])
     if flow == "surface-diffusion" and r["dv"] is not None:
         checks.append(abs(r["dv"]) < 5e-3)
     r["pass"] = all(checks)
     return r
 
 
-def main():
+def bench_arguments(report):
+    """`--quadfit`, `--meshes` and `--out` (default: `report` beside this script), and the
+    repository's root."""
     here = os.path.dirname(os.path.abspath(__file__))
     root = os.path.dirname(os.path.dirname(here))
     ap = argparse.ArgumentParser()
     ap.add_argument("--quadfit", default=os.path.join(root, "target/release/quadfit"))
     ap.add_argument("--meshes", default=os.path.join(root, "../shared/data/meshes"))
-    ap.add_argument("--out", default=os.path.join(here, "RESULTS.md"))
-    args = ap.parse_args()
+    ap.add_argument("--out", default=os.path.join(here, report))
+    return ap.parse_args(), root
+
+
+def main():
+    args, root = bench_arguments("RESULTS.md")
     results = []
     with tempfile.TemporaryDirectory() as work:
         for flow, tau, steps in RUNS:
@@ -128,6 +167,7 @@ def main():
                 print(f"{name:10s} {flow:17s} τ̂={tau:5s} {steps:3d} steps: "
                       f"{'PASS' if r['pass'] else 'FAIL'} exit {r['exit']} done {r['done']} "
                       f"E {r['e0']:.5g}->{r['e1']:.5g} W {r['w0']:.4g}->{r['w1']:.4g} "
+                      f"fresh W {r['fw0']:.4g}->{r['fw1']:.4g} "
                       f"angle {r['a0']:.2f}->{r['a1']:.2f} (min {r['amin']:.2f}) "
                       f"rises {r['rises']} inverted {r['inverted']} "
                       f"{'' if r['dv'] is None else 'ΔV %.3f%% ' % (100 * r['dv'])}"
@@ -139,13 +179,14 @@ def main():
         f.write(f"`python3 bench/flows/shared_meshes.py` at commit {commit}, "
                 f"{datetime.date.today()}; method in the script's docstring.\n\n")
         f.write("| flow | τ̂ | steps | mesh | pass | exit | steps done | W before → after | "
-                "energy before → after | min angle before → after (lowest) | ΔV | s |\n")
-        f.write("|---|---|---|---|---|---|---|---|---|---|---|---|\n")
+                "fresh corrected W before → after | energy before → after | min angle before → after (lowest) | ΔV | s |\n")
+        f.write("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n")
         for r in results:
             dv = "" if r["dv"] is None else f"{100 * r['dv']:+.3f}%"
             f.write(f"| {r['flow']} | {r['tau']} | {r['steps']} | {r['mesh']} | "
                     f"{'yes' if r['pass'] else '**no**'} | {r['exit']} | {r['done']} | "
-                    f"{r['w0']:.4g} → {r['w1']:.4g} | {r['e0']:.5g} → {r['e1']:.5g} | "
+                    f"{r['w0']:.4g} → {r['w1']:.4g} | {r['fw0']:.4g} → {r['fw1']:.4g} | "
+                    f"{r['e0']:.5g} → {r['e1']:.5g} | "
                     f"{r['a0']:.2f}° → {r['a1']:.2f}° ({r['amin']:.2f}°) | {dv} | "
                     f"{r['seconds']:.1f} |\n")
         f.write("\n")

@@ -126,9 +126,12 @@ pub struct FairArgs {
     /// never raise it; this guards the semi-implicit schemes and the rescaling).
     #[arg(long, default_value_t = 1e-6)]
     pub energy_tolerance: f64,
-    /// Fitting scheme of the operators.
-    #[arg(long, value_enum, default_value = "adaptive")]
-    pub scheme: SchemeArg,
+    /// Fitting scheme: the curvature energies' E_h, the observed H, the semi-implicit operators.
+    /// Default: paper (the one-ring fit) for willmore, helfrich and total-curvature, whose energy
+    /// must see every vertex's motion (with 2-ring least-squares fits it can fall while the mesh
+    /// crumples); adaptive for mcf and surface-diffusion, whose steps need no fit
+    #[arg(long, value_enum)]
+    pub scheme: Option<SchemeArg>,
     /// Write the per-step observers as CSV.
     #[arg(long)]
     pub log: Option<PathBuf>,
@@ -206,7 +209,9 @@ impl FairArgs {
         });
         o.adaptive = self.adaptive;
         o.energy_tolerance = self.energy_tolerance;
-        o.fit = FitOptions::default().with_scheme(self.scheme.scheme());
+        if let Some(scheme) = self.scheme {
+            o.fit = FitOptions::default().with_scheme(scheme.scheme());
+        }
         o.solver = match self.solver {
             SolverArg::Auto => None,
             SolverArg::Lu => Some(SolverKind::Lu),

@@ -20,7 +20,7 @@ use crate::solver::SolverKind;
 use crate::state::FlowState;
 use crate::tangential::Redistribution;
 use quadfit_mesh::{TriMesh, Vec3};
-use quadfit_stencil::FitOptions;
+use quadfit_stencil::{FitOptions, Scheme};
 use std::sync::Arc;
 
 /// Which flow.
@@ -45,6 +45,25 @@ impl FlowKind {
     /// Whether the flow is of fourth order.
     pub fn is_fourth_order(&self) -> bool {
         !matches!(self, FlowKind::MeanCurvature)
+    }
+
+    /// Whether the flow steps a curvature energy `Σ_i A_i f(H_i, K_i)` (Willmore, Helfrich,
+    /// total curvature) rather than the area.
+    pub fn is_curvature_energy(&self) -> bool {
+        !matches!(self, FlowKind::MeanCurvature | FlowKind::SurfaceDiffusion)
+    }
+
+    /// The fit [`FlowOptions::new`] takes for this flow (`docs/design.md` 4.1, *Which fit the
+    /// energy sees*): the paper's one-ring fit for the curvature energies, whose `E_h` must see
+    /// every vertex's motion (with least-squares 2-ring fits it falls while the mesh crumples);
+    /// the adaptive scheme for the area flows, whose step needs no fit and whose observed `H` it
+    /// gives (the paper fit's minimum-norm solutions jump at nearly degenerate rings).
+    pub fn default_scheme(&self) -> Scheme {
+        if self.is_curvature_energy() {
+            Scheme::Paper
+        } else {
+            Scheme::Adaptive
+        }
     }
 }
 
@@ -86,7 +105,9 @@ pub struct FlowOptions {
     pub min_tau: f64,
     /// Largest relative energy increase accepted in one step.
     pub energy_tolerance: f64,
-    /// Options of the quadratic fit.
+    /// Options of the quadratic fit: the curvature energies' `E_h`, the observed `H`, the
+    /// semi-implicit schemes' operators. [`FlowOptions::new`] takes
+    /// [`FlowKind::default_scheme`].
     pub fit: FitOptions,
     /// Linear solver of the semi-implicit schemes; `None` chooses by size
     /// ([`crate::solver::Solver::auto`]). The energy steps always use sparse Cholesky.
@@ -98,8 +119,9 @@ pub struct FlowOptions {
 }
 
 impl FlowOptions {
-    /// Fixed `τ`, no fixed vertices, no rescaling, energy tolerance `1e-6`, default fit, energy
-    /// steps with the default tangential redistribution.
+    /// Fixed `τ`, no fixed vertices, no rescaling, energy tolerance `1e-6`, the fit of
+    /// [`FlowKind::default_scheme`] (otherwise [`FitOptions::default`]), energy steps with the
+    /// default tangential redistribution.
     pub fn new(kind: FlowKind, tau: f64) -> Self {
         Self {
             kind,
@@ -109,7 +131,7 @@ impl FlowOptions {
             adaptive: false,
             min_tau: tau / 1024.0,
             energy_tolerance: 1e-6,
-            fit: FitOptions::default(),
+            fit: FitOptions::default().with_scheme(kind.default_scheme()),
             solver: None,
             stepping: Stepping::Energy,
             redistribution: Some(Redistribution::default()),

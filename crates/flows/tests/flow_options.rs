@@ -230,3 +230,33 @@ fn cubic_schemes_drive_every_flow_and_refits_are_refused_by_the_curvature_energy
         }
     }
 }
+
+/// `FlowOptions::new` fits the curvature energies with the paper's one-ring fit and observes
+/// the area flows with the adaptive scheme (`docs/design.md` 4.1, *Which fit the energy sees*).
+#[test]
+fn default_fits_are_the_one_ring_for_curvature_energies_and_adaptive_for_area_flows() {
+    use quadfit_stencil::Scheme;
+    let curvature = [
+        FlowKind::Willmore,
+        FlowKind::TotalCurvature,
+        FlowKind::Helfrich {
+            spontaneous_curvature: -1.0,
+        },
+    ];
+    for kind in curvature {
+        assert!(kind.is_curvature_energy(), "{kind:?}");
+        assert_eq!(
+            FlowOptions::new(kind, 1e-6).fit.scheme,
+            Scheme::Paper,
+            "{kind:?}"
+        );
+    }
+    for kind in [FlowKind::MeanCurvature, FlowKind::SurfaceDiffusion] {
+        assert!(!kind.is_curvature_energy(), "{kind:?}");
+        assert_eq!(
+            FlowOptions::new(kind, 1e-6).fit.scheme,
+            Scheme::Adaptive,
+            "{kind:?}"
+        );
+    }
+}

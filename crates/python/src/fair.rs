@@ -60,7 +60,7 @@ struct FairArgs<'a> {
     preserve: Option<&'a str>,
     adaptive: bool,
     energy_tolerance: f64,
-    scheme: &'a str,
+    scheme: Option<&'a str>,
     solver: &'a str,
 }
 
@@ -118,7 +118,9 @@ impl FairArgs<'_> {
             .transpose()?;
         o.adaptive = self.adaptive;
         o.energy_tolerance = self.energy_tolerance;
-        o.fit = FitOptions::default().with_scheme(input::scheme(self.scheme)?);
+        if let Some(name) = self.scheme {
+            o.fit = FitOptions::default().with_scheme(input::scheme(name)?);
+        }
         o.solver = choice(
             "solver",
             self.solver,
@@ -230,7 +232,7 @@ pub fn fair<'py>(
     preserve: Option<&str>,
     adaptive: bool,
     energy_tolerance: f64,
-    scheme: &str,
+    scheme: Option<&str>,
     solver: &str,
 ) -> PyResult<FairResult<'py>> {
     let steps = usize::try_from(steps).map_err(|_| {

@@ -44,7 +44,7 @@ def fair(
     preserve: Optional[str] = None,
     adaptive: bool = False,
     energy_tolerance: float = 1e-6,
-    scheme: str = "adaptive",
+    scheme: Optional[str] = None,
     solver: str = "auto",
     callback: Optional[Callback] = None,
 ) -> Tuple[npt.NDArray[np.float64], Dict[str, npt.NDArray[Any]]]:
@@ -78,8 +78,11 @@ def fair(
       step to keep it.
     * ``adaptive``: halve τ and retry when a step fails (down to τ/1024).
     * ``energy_tolerance``: largest relative energy increase a step may cause.
-    * ``scheme``: fitting scheme, ``"adaptive"`` (default), ``"paper"``, ``"cubic"`` or
-      ``"corrected"`` (2-ring stencils: each step's solve costs more).
+    * ``scheme``: fitting scheme, ``"paper"``, ``"adaptive"``, ``"cubic"`` or ``"corrected"``
+      (2-ring stencils: each step's solve costs more). Default (``None``): ``"paper"`` (the
+      one-ring fit) for the curvature energies, whose energy must see every vertex's motion
+      (with 2-ring least-squares fits it can fall while the mesh crumples), ``"adaptive"`` for
+      ``"mcf"`` and ``"surface-diffusion"``.
     * ``solver``: ``"auto"``, ``"lu"`` or ``"bicgstab"`` (the semi-implicit schemes).
     * ``callback``: called after every step as ``callback(step, V, observation)``, ``V`` a
       fresh float64 (N, 3) copy of the positions and ``observation`` a dict of that step's

@@ -47,7 +47,7 @@ def fair(
     preserve: Optional[str],
     adaptive: bool,
     energy_tolerance: float,
-    scheme: str,
+    scheme: Optional[str],
     solver: str,
 ) -> Tuple[_F64, Dict[str, npt.NDArray[Any]], Optional[str]]: ...
 def _panic_for_test(message: str) -> None: ...
