@@ -41,7 +41,9 @@
 //! pass the accuracy against the exact values (max and RMS error of `H`, `|H|`, `K`).
 //! `--scheme paper|adaptive|cubic|corrected` (default `adaptive`, the library default) selects the
 //! fitting scheme (`FitOptions::paper()`, `adaptive()`, `cubic()`, `corrected()`) of the assembly
-//! and curvature methods and of the quadratic flow steps; for the `cli_*` methods it is passed as
+//! and curvature methods and of the quadratic flow steps (without it the energy steps
+//! `mcf_energy` and `willmore_energy` take their flow's default, `FlowKind::default_scheme`,
+//! recorded as `default`: adaptive for mcf, paper for Willmore); for the `cli_*` methods it is passed as
 //! `--scheme` when given (otherwise the command's own default runs, recorded as `default`); the
 //! JSON line records it as `scheme`. Methods:
 //!
@@ -117,7 +119,7 @@ fn main() -> Result<()> {
             if method.starts_with("cli_") {
                 measure_cli(Path::new(stem), method, reps, given)
             } else {
-                measure(Path::new(stem), method, reps, given.unwrap_or("adaptive"))
+                measure(Path::new(stem), method, reps, given)
             }
         }
         Some("check-exact") => {
@@ -711,8 +713,16 @@ fn ply_vertex_count(path: &Path) -> Result<usize> {
     Ok(count.trim().parse()?)
 }
 
-fn measure(stem: &Path, method: &str, reps: usize, scheme: &str) -> Result<()> {
-    let opts = match scheme {
+fn measure(stem: &Path, method: &str, reps: usize, given: Option<&str>) -> Result<()> {
+    // The energy flow steps take their flow's default fit (`FlowKind::default_scheme`) unless a
+    // scheme is given; everything else the library default, adaptive.
+    let flow_default = given.is_none() && method.ends_with("_energy");
+    let scheme = if flow_default {
+        "default"
+    } else {
+        given.unwrap_or("adaptive")
+    };
+    let opts = match given.unwrap_or("adaptive") {
         "paper" => FitOptions::paper(),
         "adaptive" => FitOptions::adaptive(),
         "cubic" => FitOptions::cubic(),
@@ -778,7 +788,9 @@ fn measure(stem: &Path, method: &str, reps: usize, scheme: &str) -> Result<()> {
                         FlowKind::Willmore
                     };
                     let mut options = FlowOptions::new(kind, TAU);
-                    options.fit = opts;
+                    if !flow_default {
+                        options.fit = opts;
+                    }
                     options.energy_tolerance = f64::INFINITY;
                     Stepper::Energy(Box::new(Flow::new(mesh, options)?))
                 }
