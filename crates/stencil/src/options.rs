@@ -13,8 +13,9 @@ pub enum Scheme {
     /// are parametrized by orthogonal projection onto the tangent plane of the area-weighted
     /// face normal ([`crate::Parametrization::TangentProjection`]).
     ///
-    /// The library default ([`FitOptions::default`], and that of `quadfit assemble` and
-    /// `quadfit fair`; `quadfit curvature` defaults to [`Scheme::Corrected`]): on
+    /// The library default ([`FitOptions::default`], and that of `quadfit assemble` and of
+    /// `quadfit fair`'s mcf and surface diffusion; `quadfit curvature` defaults to
+    /// [`Scheme::Corrected`], the curvature-energy flows to [`Scheme::Paper`]): on
     /// valence-irregular meshes (valences 3–9+) the paper scheme's H and K errors stall (its
     /// valence-3/4 fits are underdetermined), while this one converges; on regular meshes the
     /// two are identical vertex for vertex. Measurements: `cargo run --release --example
