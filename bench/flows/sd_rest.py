@@ -20,35 +20,11 @@ redistribution on) with `--log`:
 Usage: python3 bench/flows/sd_rest.py [--quadfit PATH] [--meshes DIR] [--out FILE]
 Writes a markdown report (default bench/flows/SD_REST.md). numpy is needed.
 """
-import collections, csv, datetime, os, struct, subprocess, tempfile
+import collections, csv, datetime, os, subprocess, tempfile
 
 import numpy as np
 
-from shared_meshes import bench_arguments
-
-
-def read_ply(path):
-    """Vertex properties (name -> array) and triangles of a binary little-endian PLY."""
-    data = open(path, "rb").read()
-    end = data.index(b"end_header\n") + len(b"end_header\n")
-    header = data[:end].decode().splitlines()
-    counts, props, element = {}, [], None
-    for line in header:
-        p = line.split()
-        if p[0] == "element":
-            element = p[1]
-            counts[element] = int(p[2])
-        elif p[0] == "property" and element == "vertex":
-            props.append(p[2])
-    nv, nf = counts["vertex"], counts.get("face", 0)
-    values = np.frombuffer(data, dtype="<f8", count=nv * len(props), offset=end)
-    values = values.reshape(nv, len(props))
-    faces, off = [], end + nv * len(props) * 8
-    for _ in range(nf):
-        k = data[off]
-        faces.append(struct.unpack_from("<%dI" % k, data, off + 1))
-        off += 1 + 4 * k
-    return {name: values[:, i] for i, name in enumerate(props)}, np.array(faces)
+from shared_meshes import bench_arguments, vertex_willmore
 
 
 def fair(quadfit, mesh, out, flow, tau, steps, work, extra=()):
@@ -59,20 +35,9 @@ def fair(quadfit, mesh, out, flow, tau, steps, work, extra=()):
     return list(csv.DictReader(open(log)))
 
 
-def vertex_willmore(quadfit, ply, work):
-    """`A_i H_i²` per vertex (adaptive fit, as the area flows' log), positions, faces."""
-    v, faces = read_ply(ply)
-    x = np.stack([v["x"], v["y"], v["z"]], axis=1)
-    curv = os.path.join(work, "curvature.ply")
-    subprocess.run([quadfit, "curvature", ply, "-o", curv, "--scheme", "adaptive"], check=True,
-                   capture_output=True)
-    h = read_ply(curv)[0]["H"]
-    a, b, c = x[faces[:, 0]], x[faces[:, 1]], x[faces[:, 2]]
-    face_area = 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1)
-    area = np.zeros(len(x))
-    for k in range(3):
-        np.add.at(area, faces[:, k], face_area / 3)
-    return area * h * h, x, faces
+def adaptive_willmore(quadfit, ply, work):
+    """`A_i H_i²` per vertex with the adaptive fit, as the area flows' log; positions, faces."""
+    return vertex_willmore(quadfit, ply, work, "adaptive")
 
 
 def neighbours(faces, n):
@@ -98,7 +63,7 @@ def teapot(args, work, out):
     mesh = os.path.join(args.meshes, "teapot.obj")
     start = os.path.join(work, "teapot-0.ply")
     fair(args.quadfit, mesh, start, "surface-diffusion", "1e-3", 0, work, ["--fix-boundary", "c0"])
-    w0, x0, faces = vertex_willmore(args.quadfit, start, work)
+    w0, x0, faces = adaptive_willmore(args.quadfit, start, work)
     nb, boundary = neighbours(faces, len(x0))
     ring = set().union(*[nb[v] for v in boundary]) - boundary
     parts = {"boundary": mask(len(x0), boundary), "next ring": mask(len(x0), ring)}
@@ -113,7 +78,7 @@ def teapot(args, work, out):
                     ["--fix-boundary", fix])
         area = [float(r["area"]) for r in rows]
         w = [float(r["willmore_energy"]) for r in rows]
-        w1, _, _ = vertex_willmore(args.quadfit, ply, work)
+        w1, _, _ = adaptive_willmore(args.quadfit, ply, work)
         split = " / ".join(f"{w0[m].sum():.1f} → {w1[m].sum():.1f}" for m in parts.values())
         out.append(f"| {fix} | {steps} | {area[0]:.4f} → {area[-1]:.4f} | "
                    f"{(area[-11] - area[-1]) / area[-1]:.1e} | {w[0]:.1f} → {w[-1]:.1f} | {split} |")
@@ -138,7 +103,7 @@ def cow(args, work, out):
     mesh = os.path.join(args.meshes, "cow.obj")
     start = os.path.join(work, "cow-0.ply")
     fair(args.quadfit, mesh, start, "surface-diffusion", "1e-7", 0, work)
-    w0, x0, faces = vertex_willmore(args.quadfit, start, work)
+    w0, x0, faces = adaptive_willmore(args.quadfit, start, work)
     nb, _ = neighbours(faces, len(x0))
     tail, front = {2811}, [2811]
     while front:
@@ -163,7 +128,7 @@ def cow(args, work, out):
         rows = fair(args.quadfit, mesh, ply, flow, tau, 100, work)
         area = [float(r["area"]) for r in rows]
         w = [float(r["willmore_energy"]) for r in rows]
-        w1, x1, _ = vertex_willmore(args.quadfit, ply, work)
+        w1, x1, _ = adaptive_willmore(args.quadfit, ply, work)
         split = " / ".join(f"{w1[m].sum():.1f}" for m in parts.values())
         radius = " ".join(f"{r:.3f}" for r in tail_radii(x1, sorted(tail)))
         out.append(f"| {flow} | {tau} | {area[0]:.2f} → {area[-1]:.2f} | {w[0]:.1f} → {w[-1]:.1f} "

@@ -18,7 +18,7 @@ open meshes (beetle, suzanne, teapot, woody). For each run the log is read back 
 Usage: python3 bench/flows/shared_meshes.py [--quadfit PATH] [--meshes DIR] [--out FILE]
 Writes a markdown table (default bench/flows/RESULTS.md). numpy is needed for the face check.
 """
-import argparse, csv, datetime, os, struct, subprocess, sys, tempfile, time
+import argparse, csv, datetime, functools, os, struct, subprocess, sys, tempfile, time
 
 MESHES = ["beetle", "cow", "fandisk", "rocker-arm", "spot", "suzanne", "teapot", "woody"]
 OPEN = {"beetle", "suzanne", "teapot", "woody"}
@@ -59,13 +59,14 @@ def read_ply_positions(path):
     return out, faces
 
 
-def fresh_willmore(quadfit, ply, work):
-    """`Σ_i A_i H_i²` of `ply` by a fresh fit with `quadfit curvature`'s default scheme
-    (corrected), `A_i` a third of the incident faces' areas: W measured independently of the
-    flow's own fits."""
+def vertex_willmore(quadfit, ply, work, scheme=None):
+    """`A_i H_i²` per vertex of `ply` by a fresh `quadfit curvature` fit (its default scheme,
+    corrected, unless `scheme` is given), `A_i` a third of the incident faces' areas; with the
+    positions and faces as numpy arrays."""
     import numpy as np
     csv_path = os.path.join(work, "fresh-curvature.csv")
-    subprocess.run([quadfit, "curvature", ply, "-o", csv_path], check=True, capture_output=True)
+    cmd = [quadfit, "curvature", ply, "-o", csv_path] + (["--scheme", scheme] if scheme else [])
+    subprocess.run(cmd, check=True, capture_output=True)
     h = np.loadtxt(csv_path, delimiter=",", skiprows=1, usecols=0, ndmin=1)
     pos, faces = read_ply_positions(ply)
     f = np.asarray(faces)
@@ -73,7 +74,13 @@ def fresh_willmore(quadfit, ply, work):
     a = np.zeros(len(pos))
     for k in range(3):
         np.add.at(a, f[:, k], area / 3)
-    return float((a * h * h).sum())
+    return a * h * h, np.asarray(pos), f
+
+
+def fresh_willmore(quadfit, ply, work):
+    """`Σ_i A_i H_i²` of `ply` by a fresh corrected fit: W measured independently of the flow's
+    own fits."""
+    return float(vertex_willmore(quadfit, ply, work)[0].sum())
 
 
 def area_vectors(positions, faces):
@@ -81,6 +88,16 @@ def area_vectors(positions, faces):
     p = np.asarray(positions)
     f = np.asarray(faces)
     return np.cross(p[f[:, 1]] - p[f[:, 0]], p[f[:, 2]] - p[f[:, 0]])
+
+
+@functools.lru_cache(maxsize=None)
+def start_willmore(quadfit, mesh_path, name, work):
+    """[`fresh_willmore`] of the repaired input, as `fair` starts from it (zero steps; the same
+    for every flow and step of a mesh)."""
+    first = os.path.join(work, name + "-start.ply")
+    subprocess.run([quadfit, "fair", mesh_path, "-o", first, "--flow", "mcf", "--steps", "0",
+                    "--dt", "1", "--repair"], capture_output=True)
+    return fresh_willmore(quadfit, first, work) if os.path.exists(first) else float("nan")
 
 
 def run(quadfit, mesh_path, name, flow, tau, steps, work):
@@ -121,16 +138,9 @@ def run(quadfit, mesh_path, name, flow, tau, steps, work):
         "dv": (volume[-1] - volume[0]) / volume[0] if len(volume) > 1 else None,
         "seconds": seconds, "message": p.stderr.strip().splitlines()[-1] if p.returncode else "",
     }
-    # The repaired input, as `fair` starts from it (zero steps).
-    first = os.path.join(work, tag + "-start.ply")
-    start = cmd[:cmd.index("--log")] + (["--fix-boundary", "c0"] if name in OPEN else [])
-    start[start.index("-o") + 1] = first
-    start[start.index("--steps") + 1] = "0"
-    subprocess.run(start, capture_output=True)
     out_ply = os.path.join(work, tag + ".ply")
-    fresh = os.path.exists(first) and os.path.exists(out_ply)
-    r["fw0"] = fresh_willmore(quadfit, first, work) if fresh else float("nan")
-    r["fw1"] = fresh_willmore(quadfit, out_ply, work) if fresh else float("nan")
+    r["fw0"] = start_willmore(quadfit, mesh_path, name, work)
+    r["fw1"] = fresh_willmore(quadfit, out_ply, work) if os.path.exists(out_ply) else float("nan")
     checks = [r["exit"] == 0, rises == 0, inverted == 0, r["a1"] >= 0.8 * r["a0"]]
     if flow != "mcf" and name not in FLAT:
         checks.append(r["w1"] <= 0.7 * r["w0"])

@@ -19,7 +19,6 @@ use quadfit_flows::{
 };
 use quadfit_mesh::io::{write_obj, write_off, write_ply, Format, PlyEncoding, VertexAttributes};
 use quadfit_mesh::TriMesh;
-use quadfit_stencil::FitOptions;
 
 use crate::error::CliError;
 use crate::load::{read_mesh, repair_for_connectivity, topology_hint};
@@ -210,7 +209,7 @@ impl FairArgs {
         o.adaptive = self.adaptive;
         o.energy_tolerance = self.energy_tolerance;
         if let Some(scheme) = self.scheme {
-            o.fit = FitOptions::default().with_scheme(scheme.scheme());
+            o.fit = o.fit.with_scheme(scheme.scheme());
         }
         o.solver = match self.solver {
             SolverArg::Auto => None,

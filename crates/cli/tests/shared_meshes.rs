@@ -99,14 +99,7 @@ fn fresh_willmore(path: &std::path::Path, dir: &std::path::Path) -> f64 {
     assert!(out.status.success(), "{}", stderr(&out));
     let h = log_column(&csv, "H");
     let mesh = quadfit_mesh::io::read_path(path).unwrap().mesh;
-    let mut area = vec![0.0; mesh.vertex_count()];
-    for f in 0..mesh.face_count() {
-        let a = mesh.face_area_vector(f);
-        let third = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt() / 3.0;
-        for &v in &mesh.faces()[f] {
-            area[v as usize] += third;
-        }
-    }
+    let area = quadfit_flows::observe::barycentric_areas(&mesh);
     area.iter().zip(&h).map(|(a, h)| a * h * h).sum()
 }
 

@@ -20,8 +20,9 @@ fn cotangent_willmore(mesh: &TriMesh) -> f64 {
 /// minimiser, `W = 4π`, so neither the flow's own energy nor an independent W should fall below
 /// or rise far above it. Measured (2026-12-17): `E_h` 12.57 → 6.50 — below `4π`, which no closed
 /// surface has — and the cotangent W 13.9 → 30.5 (barycentric areas: 15.2 → 27.6); with the
-/// adaptive fit, the default until then, `E_h` → 0.37 and the barycentric cotangent W → 529. The flow roughens the mesh in directions the fits
-/// do not see (the valence-3 and -4 vertices' minimum-norm one-ring fits are rank deficient).
+/// adaptive fit, the default until then, `E_h` → 0.37 and the barycentric cotangent W → 529.
+/// The flow roughens the mesh in directions the fits do not see and the quadrature
+/// `Σ A_i f(H_i)` rewards; a 30%-jittered icosphere (valences 5 and 6 only) shows it too.
 #[test]
 #[ignore = "known failure (issue 11): the fitted Willmore energy has unseen modes on valence-irregular meshes"]
 fn willmore_flow_keeps_the_irregular_sphere_a_sphere() {

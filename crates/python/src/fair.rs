@@ -15,7 +15,6 @@ use quadfit_flows::tangential::Redistribution;
 use quadfit_flows::{
     FixBoundary, Flow, FlowKind, FlowOptions, Observation, Preserve, SolverKind, Stepping,
 };
-use quadfit_stencil::FitOptions;
 
 use crate::arrays::rows3;
 use crate::guard::detached;
@@ -119,7 +118,7 @@ impl FairArgs<'_> {
         o.adaptive = self.adaptive;
         o.energy_tolerance = self.energy_tolerance;
         if let Some(name) = self.scheme {
-            o.fit = FitOptions::default().with_scheme(input::scheme(name)?);
+            o.fit = o.fit.with_scheme(input::scheme(name)?);
         }
         o.solver = choice(
             "solver",
