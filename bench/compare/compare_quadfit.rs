@@ -789,7 +789,10 @@ fn measure(stem: &Path, method: &str, reps: usize, given: Option<&str>) -> Resul
                     };
                     let mut options = FlowOptions::new(kind, TAU);
                     if !flow_default {
-                        options.fit = opts;
+                        options.fit = FitOptions {
+                            hold_cull: options.fit.hold_cull,
+                            ..opts
+                        };
                     }
                     options.energy_tolerance = f64::INFINITY;
                     Stepper::Energy(Box::new(Flow::new(mesh, options)?))

@@ -16,7 +16,9 @@ open meshes (beetle, suzanne, teapot, woody). For each run the log is read back 
 * surface diffusion: volume of the closed meshes within 0.5%.
 
 Usage: python3 bench/flows/shared_meshes.py [--quadfit PATH] [--meshes DIR] [--out FILE]
+       [--flows willmore,mcf,...]
 Writes a markdown table (default bench/flows/RESULTS.md). numpy is needed for the face check.
+`--flows` runs only the rows of those flows (all by default).
 """
 import argparse, csv, datetime, functools, os, struct, subprocess, sys, tempfile, time
 
@@ -153,23 +155,27 @@ def run(quadfit, mesh_path, name, flow, tau, steps, work):
     return r
 
 
-def bench_arguments(report):
-    """`--quadfit`, `--meshes` and `--out` (default: `report` beside this script), and the
-    repository's root."""
+def bench_arguments(report, flows=False):
+    """`--quadfit`, `--meshes` and `--out` (default: `report` beside this script), with
+    `flows` also `--flows`, and the repository's root."""
     here = os.path.dirname(os.path.abspath(__file__))
     root = os.path.dirname(os.path.dirname(here))
     ap = argparse.ArgumentParser()
     ap.add_argument("--quadfit", default=os.path.join(root, "target/release/quadfit"))
     ap.add_argument("--meshes", default=os.path.join(root, "../shared/data/meshes"))
     ap.add_argument("--out", default=os.path.join(here, report))
+    if flows:
+        ap.add_argument("--flows", default=None,
+                        help="comma-separated flows to run (default: every row)")
     return ap.parse_args(), root
 
 
 def main():
-    args, root = bench_arguments("RESULTS.md")
+    args, root = bench_arguments("RESULTS.md", flows=True)
+    runs = [r for r in RUNS if args.flows is None or r[0] in args.flows.split(",")]
     results = []
     with tempfile.TemporaryDirectory() as work:
-        for flow, tau, steps in RUNS:
+        for flow, tau, steps in runs:
             for name in MESHES:
                 r = run(args.quadfit, os.path.join(args.meshes, name + ".obj"), name, flow, tau,
                         steps, work)
@@ -200,7 +206,7 @@ def main():
                     f"{r['a0']:.2f}° → {r['a1']:.2f}° ({r['amin']:.2f}°) | {dv} | "
                     f"{r['seconds']:.1f} |\n")
         f.write("\n")
-        for flow, tau, steps in RUNS:
+        for flow, tau, steps in runs:
             rs = [r for r in results if (r["flow"], r["tau"], r["steps"]) == (flow, tau, steps)]
             f.write(f"- {flow}, τ̂ = {tau}, {steps} steps: completes on "
                     f"{sum(r['exit'] == 0 and r['done'] == steps for r in rs)} of 8, passes every "

@@ -126,11 +126,17 @@ pub struct FairArgs {
     #[arg(long, default_value_t = 1e-6)]
     pub energy_tolerance: f64,
     /// Fitting scheme: the curvature energies' E_h, the observed H, the semi-implicit operators.
-    /// Default: paper (the one-ring fit) for willmore, helfrich and total-curvature, whose energy
-    /// must see every vertex's motion (with 2-ring least-squares fits it can fall while the mesh
-    /// crumples); adaptive for mcf and surface-diffusion, whose steps need no fit
+    /// Default: cubic for willmore, helfrich and total-curvature (second-order H and K on any
+    /// mesh; its backfacing cull held at the first fit, so E_h is continuous; with the roughness
+    /// penalty); adaptive for mcf and surface-diffusion, whose steps need no fit
     #[arg(long, value_enum)]
     pub scheme: Option<SchemeArg>,
+    /// Weight β of the curvature energies' roughness penalty β Σ A_i σ_i, σ_i the mean squared
+    /// residual of vertex i's cubic 2-ring fit over ρ⁴ (O(h⁴) on smooth surfaces): it makes the
+    /// mesh-scale oscillations the fits misread cost energy. 0 turns it off. Default: 10 for
+    /// willmore, helfrich and total-curvature; ignored by the other flows
+    #[arg(long, allow_hyphen_values = true)]
+    pub roughness_penalty: Option<f64>,
     /// Write the per-step observers as CSV.
     #[arg(long)]
     pub log: Option<PathBuf>,
@@ -211,6 +217,9 @@ impl FairArgs {
         if let Some(scheme) = self.scheme {
             o.fit = o.fit.with_scheme(scheme.scheme());
         }
+        if let Some(beta) = self.roughness_penalty {
+            o.roughness_penalty = beta;
+        }
         o.solver = match self.solver {
             SolverArg::Auto => None,
             SolverArg::Lu => Some(SolverKind::Lu),
@@ -254,6 +263,14 @@ pub fn run(args: &FairArgs) -> Result<(), CliError> {
     if args.energy_tolerance.is_nan() || args.energy_tolerance < 0.0 {
         return Err(CliError::Usage(
             "--energy-tolerance must be a non-negative number".into(),
+        ));
+    }
+    if args
+        .roughness_penalty
+        .is_some_and(|b| !(b.is_finite() && b >= 0.0))
+    {
+        return Err(CliError::Usage(
+            "--roughness-penalty must be a finite non-negative number".into(),
         ));
     }
     if args.every == Some(0) {

@@ -224,6 +224,60 @@ fn repair_makes_non_manifold_input_fairable() {
     );
 }
 
+/// `--roughness-penalty` must be finite and non-negative; `0` turns the penalty off, so the
+/// log's `energy` (the flow's own, `E_h + P`) is then the fitted W, and above it otherwise.
+#[test]
+fn roughness_penalty_is_checked_and_enters_the_flows_energy() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "sphere.ply", &icosphere(3, 1.0));
+    let out = dir.path().join("out.ply");
+    let log = dir.path().join("log.csv");
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "fair",
+            input.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--flow",
+            "willmore",
+            "--dt",
+            "1e-4",
+            "--steps",
+            "1",
+            "--log",
+            log.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        quadfit(&args)
+    };
+    for bad in ["-1", "nan", "inf"] {
+        let out = run(&["--roughness-penalty", bad]);
+        assert_eq!(out.status.code(), Some(2), "{bad}");
+        assert!(
+            stderr(&out).contains("--roughness-penalty"),
+            "{}",
+            stderr(&out)
+        );
+    }
+    let first_row = |extra: &[&str]| -> (f64, f64) {
+        let out = run(extra);
+        assert!(out.status.success(), "{}", stderr(&out));
+        let text = std::fs::read_to_string(&log).unwrap();
+        let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+        let row: Vec<&str> = text.lines().nth(1).unwrap().split(',').collect();
+        let col = |name: &str| -> f64 {
+            row[header.iter().position(|h| *h == name).unwrap()]
+                .parse()
+                .unwrap()
+        };
+        (col("energy"), col("willmore_energy"))
+    };
+    let (off, w) = first_row(&["--roughness-penalty", "0"]);
+    assert!((off - w).abs() <= 1e-12 * w, "{off} {w}");
+    let (on, w) = first_row(&[]);
+    assert!(on > w, "{on} {w}");
+}
+
 /// `--relative-dt` reads `--dt` as τ̂: τ = τ̂ (A/4π)² for the fourth-order flows, so a sphere of
 /// radius 2 (A/4π = 4) runs with τ = 16 τ̂; the log's time is absolute.
 #[test]

@@ -16,6 +16,7 @@ use crate::fourth_order::{FourthOrderFlow, FourthOrderKind};
 use crate::mcf::MeanCurvatureFlow;
 use crate::minimizing::{EnergyFlow, LineSearch, Objective};
 use crate::observe::Observation;
+use crate::roughness_penalty::DEFAULT_ROUGHNESS_PENALTY;
 use crate::solver::SolverKind;
 use crate::state::FlowState;
 use crate::tangential::Redistribution;
@@ -54,13 +55,14 @@ impl FlowKind {
     }
 
     /// The fit [`FlowOptions::new`] takes for this flow (`docs/design.md` 4.1, *Which fit the
-    /// energy sees*): the paper's one-ring fit for the curvature energies, whose `E_h` must see
-    /// every vertex's motion (with least-squares 2-ring fits it falls while the mesh crumples);
-    /// the adaptive scheme for the area flows, whose step needs no fit and whose observed `H` it
-    /// gives (the paper fit's minimum-norm solutions jump at nearly degenerate rings).
+    /// energy sees*): the cubic 2-ring fit for the curvature energies — second-order `H` and `K`
+    /// on every mesh, and the smallest inconsistency of `Σ_i A_i H_i` under mesh-scale motions of
+    /// the schemes here (with its cull held and the roughness penalty, which see the motions
+    /// the least-squares fit leaves out); the adaptive scheme for the area flows, whose step
+    /// needs no fit and whose observed `H` it gives.
     pub fn default_scheme(&self) -> Scheme {
         if self.is_curvature_energy() {
-            Scheme::Paper
+            Scheme::Cubic
         } else {
             Scheme::Adaptive
         }
@@ -116,12 +118,18 @@ pub struct FlowOptions {
     pub stepping: Stepping,
     /// Tangential redistribution after every energy step (`None`: off).
     pub redistribution: Option<Redistribution>,
+    /// Weight `β` of the curvature energies' roughness penalty `β Σ_i A_i σ_i`
+    /// ([`crate::roughness_penalty`]; `0`: off). [`FlowOptions::new`] takes
+    /// [`DEFAULT_ROUGHNESS_PENALTY`] for the curvature energies and `0` otherwise; the area
+    /// flows and the semi-implicit schemes ignore it.
+    pub roughness_penalty: f64,
 }
 
 impl FlowOptions {
     /// Fixed `τ`, no fixed vertices, no rescaling, energy tolerance `1e-6`, the fit of
-    /// [`FlowKind::default_scheme`] (otherwise [`FitOptions::default`]), energy steps with the
-    /// default tangential redistribution.
+    /// [`FlowKind::default_scheme`] (otherwise [`FitOptions::default`]; for the curvature
+    /// energies with [`FitOptions::hold_cull`] on and the roughness penalty
+    /// [`DEFAULT_ROUGHNESS_PENALTY`]), energy steps with the default tangential redistribution.
     pub fn new(kind: FlowKind, tau: f64) -> Self {
         Self {
             kind,
@@ -131,10 +139,18 @@ impl FlowOptions {
             adaptive: false,
             min_tau: tau / 1024.0,
             energy_tolerance: 1e-6,
-            fit: FitOptions::default().with_scheme(kind.default_scheme()),
+            fit: FitOptions {
+                hold_cull: kind.is_curvature_energy(),
+                ..FitOptions::default().with_scheme(kind.default_scheme())
+            },
             solver: None,
             stepping: Stepping::Energy,
             redistribution: Some(Redistribution::default()),
+            roughness_penalty: if kind.is_curvature_energy() {
+                DEFAULT_ROUGHNESS_PENALTY
+            } else {
+                0.0
+            },
         }
     }
 }
@@ -423,7 +439,8 @@ fn energy_stepper(mesh: TriMesh, options: &FlowOptions) -> Result<EnergyFlow, Fl
         options.fix_boundary,
         &options.fit,
     )?
-    .with_redistribution(options.redistribution))
+    .with_redistribution(options.redistribution)
+    .with_roughness_penalty(options.roughness_penalty))
 }
 
 /// The semi-implicit scheme of `options.kind`.

@@ -36,6 +36,7 @@ pub mod model_solver;
 pub mod observe;
 pub mod ordering;
 pub mod product;
+pub mod roughness_penalty;
 pub mod solver;
 mod state;
 pub mod subtree_solve;

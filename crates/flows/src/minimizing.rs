@@ -31,10 +31,12 @@
 //!
 //! | objective | `E_h` | metric `G` | model `B` | PDE (`x_t = V n`) |
 //! |---|---|---|---|---|
-//! | [`Objective::Curvature`] | `Σ_i A_i f(H_i, K_i)` | `diag(A)` | `Σ_i J_iᵀ W_i J_i` ([`crate::gram`]) | `V = −δE/δV` ([`crate::energy`]) |
+//! | [`Objective::Curvature`] | `Σ_i A_i f(H_i, K_i)` (+ `P`) | `diag(A)` | `Σ_i J_iᵀ W_i J_i` ([`crate::gram`]) (+ `P`'s Gauss–Newton matrix) | `V = −δE/δV` ([`crate::energy`]) |
 //! | [`Objective::Area`] | `Σ_f |f|` | `diag(A)` | `−L` (cotangent) | `V = 2H` (mean curvature flow) |
 //! | [`Objective::AreaAtFixedVolume`] | `Σ_f |f|` | `H⁻¹`: `(½ A⁻¹(−L)A⁻¹)⁺` | `−L` | `V = −ΔH` (surface diffusion) |
 //!
+//! `P` is the optional roughness penalty of the curvature energies ([`crate::roughness_penalty`],
+//! [`EnergyFlow::with_roughness_penalty`]; on by default in [`crate::FlowOptions::new`]).
 //! `A` are the barycentric vertex areas, `J_i = [∂H_i/∂s; ∂K_i/∂s]` the exact derivatives of the
 //! fitted curvatures (`quadfit_stencil::MeshStencils::curvature_jacobian`), `L` the cotangent
 //! Laplacian (only as a positive semi-definite model and metric: the energy and its gradient are
@@ -54,6 +56,7 @@ use crate::mcf::diagonal_positions;
 use crate::model_solver::ModelSolver;
 use crate::observe::barycentric_areas;
 use crate::product::SquarePattern;
+use crate::roughness_penalty::{PenaltyModel, RoughnessPenalty};
 use crate::state::FlowState;
 use crate::surface::{
     area_gradient, area_vector_and_smallest_angle_cosine, area_weighted_normals,
@@ -248,6 +251,9 @@ pub struct EnergyFlow {
     min_angle: f64,
     /// Surface diffusion's caps on the angle defects; `None` for the other objectives.
     defects: Option<DefectCaps>,
+    /// The curvature energies' roughness penalty ([`crate::roughness_penalty`]); `None` when
+    /// off and for the area objectives.
+    roughness: Option<RoughnessPenalty>,
 }
 
 /// How a step ended when it did not stall.
@@ -294,7 +300,7 @@ impl EnergyFlow {
             .then(|| CotanLaplacian::new(&state.mesh));
         let square = matches!(objective, Objective::AreaAtFixedVolume)
             .then(|| SquarePattern::new(cotan.as_ref().expect("an area objective").view()));
-        let energy = energy_of(&objective, &state.mesh, || state.ops());
+        let energy = energy_of(&objective, &state.mesh, || state.ops(), None);
         // PCG's preconditioner is the kept factor rounded to f32 in place (docs/design.md 4.7).
         let solver = ModelSolver::with_single_precision_preconditioner();
         let sweep_faces = SweepFaces::new(state.mesh.vertex_count(), state.mesh.faces());
@@ -323,7 +329,18 @@ impl EnergyFlow {
             volumes,
             energy,
             last: LineSearch::default(),
+            roughness: None,
         })
+    }
+
+    /// Adds the roughness penalty `β Σ_i A_i σ_i` with `β = weight` to a curvature energy
+    /// ([`crate::roughness_penalty`]); `weight = 0` (or an area objective) leaves the flow
+    /// without it.
+    pub fn with_roughness_penalty(mut self, weight: f64) -> Self {
+        self.roughness = (weight > 0.0 && matches!(self.objective, Objective::Curvature(_)))
+            .then(|| RoughnessPenalty::new(self.state.ops().stencils(), &self.state.conn, weight));
+        self.sync_energy();
+        self
     }
 
     /// Turns the tangential redistribution off (`None`) or sets its options.
@@ -351,7 +368,12 @@ impl EnergyFlow {
     }
     /// Recomputes the energy after the state was changed from outside (restore, rescaling).
     pub(crate) fn sync_energy(&mut self) {
-        self.energy = energy_of(&self.objective, &self.state.mesh, || self.state.ops());
+        self.energy = energy_of(
+            &self.objective,
+            &self.state.mesh,
+            || self.state.ops(),
+            self.roughness.as_ref(),
+        );
         self.min_angle = min_angle_degrees(&self.state.mesh);
         if let Some(d) = &mut self.defects {
             d.current = angle_defects(&self.state.mesh);
@@ -665,7 +687,6 @@ impl EnergyFlow {
                     .map(|v| (v.mean_curvature, v.gaussian_curvature))
                     .collect();
                 let pattern = self.state.ops().laplace();
-                let gradient = curvature_gradient(f.as_ref(), mesh, &hk, areas, pattern, &jac, d);
                 let weights: Vec<[f64; 3]> = hk
                     .iter()
                     .zip(areas)
@@ -673,6 +694,20 @@ impl EnergyFlow {
                     .collect();
                 let gram = self.gram.as_mut().expect("curvature objective");
                 gram.assemble(pattern, &jac.mean, &jac.gaussian, &weights);
+                let penalty = self
+                    .roughness
+                    .as_ref()
+                    .map(|r| r.model(mesh, d, areas, gram));
+                let gradient = curvature_gradient(
+                    f.as_ref(),
+                    mesh,
+                    &hk,
+                    areas,
+                    pattern,
+                    &jac,
+                    d,
+                    penalty.as_ref(),
+                );
                 Model {
                     gradient,
                     hessian: Hessian::Gram,
@@ -749,7 +784,7 @@ impl EnergyFlow {
                 spare
                     .refresh(&mesh, &self.state.conn)
                     .expect("same vertex count");
-                energy_of(&self.objective, &mesh, || &*spare)
+                energy_of(&self.objective, &mesh, || &*spare, self.roughness.as_ref())
             }
             _ => area,
         };
@@ -797,18 +832,25 @@ impl EnergyFlow {
     }
 }
 
-/// `E_h` of `mesh` with curvatures from `ops` (module docs); `ops` is called only for the
-/// curvature energies (the area needs no fit).
+/// `E_h` of `mesh` with curvatures from `ops` (module docs), plus the roughness penalty where
+/// there is one; `ops` is called only for the curvature energies (the area needs no fit).
 pub(crate) fn energy_of<'a>(
     objective: &Objective,
     mesh: &TriMesh,
     ops: impl FnOnce() -> &'a Operators,
+    roughness: Option<&RoughnessPenalty>,
 ) -> f64 {
-    match objective {
-        Objective::Curvature(f) => barycentric_areas(mesh)
+    match (objective, roughness) {
+        (Objective::Curvature(f), None) => barycentric_areas(mesh)
             .iter()
             .zip(ops().stencils().vertices())
             .map(|(a, v)| a * f.density(v.mean_curvature, v.gaussian_curvature))
+            .sum(),
+        (Objective::Curvature(f), Some(r)) => barycentric_areas(mesh)
+            .iter()
+            .zip(ops().stencils().vertices())
+            .zip(r.densities(mesh))
+            .map(|((a, v), p)| a * (f.density(v.mean_curvature, v.gaussian_curvature) + p))
             .sum(),
         _ => mesh.area(),
     }
@@ -831,9 +873,10 @@ fn project(gradient: &[Vec3], d: &[[f64; 3]]) -> Vec<f64> {
         .collect()
 }
 
-/// The exact `∂E/∂s_j` of `E = Σ_i A_i f(H_i, K_i)`: the fit part through the Jacobian, the area
-/// part through `E = Σ_f |f| (f_a + f_b + f_c)/3` (zero where `d_j` is: the Jacobian was taken
-/// along `d`).
+/// The exact `∂E/∂s_j` of `E = Σ_i A_i f(H_i, K_i)`, plus the roughness penalty's where there is
+/// one: the fit part through the Jacobian, the area part through
+/// `E = Σ_f |f| (f_a + f_b + f_c)/3` (zero where `d_j` is: the Jacobian was taken along `d`).
+#[allow(clippy::too_many_arguments)]
 fn curvature_gradient(
     f: &dyn Energy,
     mesh: &TriMesh,
@@ -842,10 +885,19 @@ fn curvature_gradient(
     pattern: CsrView,
     jac: &quadfit_stencil::CurvatureJacobian,
     d: &[[f64; 3]],
+    penalty: Option<&PenaltyModel>,
 ) -> Vec<f64> {
     let n = mesh.vertex_count();
-    let density: Vec<f64> = hk.iter().map(|&(h, k)| f.density(h, k)).collect();
-    let mut g = vec![0.0; n];
+    let mut density: Vec<f64> = hk.iter().map(|&(h, k)| f.density(h, k)).collect();
+    let mut g = match penalty {
+        Some(p) => {
+            for (x, q) in density.iter_mut().zip(&p.density) {
+                *x += q;
+            }
+            p.fit_gradient.clone()
+        }
+        None => vec![0.0; n],
+    };
     for i in 0..n {
         let [fh, fk] = f.gradient(hk[i].0, hk[i].1);
         let (cols, _) = pattern.row(i);
@@ -910,16 +962,16 @@ mod tests {
 
     /// `g · s` against the central difference of `E_h(x + ε s n)` (the same frozen plans).
     fn check_gradient(objective: Objective) {
+        check_gradient_with(objective, &FitOptions::default(), 0.0);
+    }
+
+    /// [`check_gradient`] with the fit `fit` and the roughness penalty `β = penalty`.
+    fn check_gradient_with(objective: Objective, fit: &FitOptions, penalty: f64) {
         let mesh = bumpy();
         let n = mesh.vertex_count();
-        let mut flow = EnergyFlow::new(
-            mesh,
-            objective,
-            1e-3,
-            FixBoundary::None,
-            &FitOptions::default(),
-        )
-        .unwrap();
+        let mut flow = EnergyFlow::new(mesh, objective, 1e-3, FixBoundary::None, fit)
+            .unwrap()
+            .with_roughness_penalty(penalty);
         let d = flow.directions();
         let areas = barycentric_areas(&flow.state.mesh);
         let model = flow.model(&d, &areas);
@@ -1171,5 +1223,22 @@ mod tests {
             spontaneous_curvature: -0.8,
         })));
         check_gradient(Objective::Area);
+    }
+
+    /// The curvature energies' defaults (`FlowOptions::new`): the cubic fit with its cull held
+    /// and the roughness penalty; the penalty's part of `g` alone too.
+    #[test]
+    fn gradients_with_the_roughness_penalty_are_exact_derivatives() {
+        let held = FitOptions {
+            hold_cull: true,
+            ..FitOptions::cubic()
+        };
+        check_gradient_with(Objective::Curvature(Arc::new(Willmore)), &held, 10.0);
+        check_gradient_with(Objective::Curvature(Arc::new(TotalCurvature)), &held, 10.0);
+        check_gradient_with(
+            Objective::Curvature(Arc::new(Willmore)),
+            &FitOptions::paper(),
+            1e3,
+        );
     }
 }

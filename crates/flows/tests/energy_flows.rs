@@ -59,20 +59,40 @@ fn run(flow: &mut Flow, steps: usize) -> Vec<f64> {
     e
 }
 
+/// The flow's energy (`E_h + P`) of the round sphere with `mesh`'s connectivity, its vertices
+/// projected onto the unit sphere: the discrete minimiser the flows approach. With the cubic fit
+/// it lies above `4π` by its discretisation error (level 3: 13.00, 3.5 %; level 4: 12.67).
+fn round_sphere_energy(mesh: &TriMesh) -> f64 {
+    let p = mesh
+        .positions()
+        .iter()
+        .map(|p| {
+            let r = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+            p.map(|c| c / r)
+        })
+        .collect();
+    let round = TriMesh::new(p, mesh.faces().to_vec()).unwrap();
+    Flow::new(round, FlowOptions::new(FlowKind::Willmore, 1e-3))
+        .unwrap()
+        .energy()
+}
+
 #[test]
 fn willmore_energy_steps_round_an_ellipsoid_to_four_pi() {
     let mesh = ellipsoid_mesh(3, 1.0, 0.8, 0.6);
+    let target = round_sphere_energy(&mesh);
     let mut flow = Flow::new(mesh, FlowOptions::new(FlowKind::Willmore, 5e-3)).unwrap();
     let e = run(&mut flow, 40);
     let four_pi = 4.0 * std::f64::consts::PI;
+    assert!((target - four_pi).abs() < 0.05 * four_pi, "round: {target}");
     assert!(
         e[0] > 1.1 * four_pi,
         "starts away from the sphere: {}",
         e[0]
     );
     assert!(
-        (e[40] - four_pi).abs() < 0.02 * four_pi,
-        "W = {} after 40 steps",
+        (e[40] - target).abs() < 0.01 * four_pi,
+        "E = {} after 40 steps, round sphere {target}",
         e[40]
     );
     let (_, spread) = radius_stats(flow.mesh());
@@ -82,11 +102,19 @@ fn willmore_energy_steps_round_an_ellipsoid_to_four_pi() {
 #[test]
 fn willmore_energy_steps_run_on_a_valence_irregular_bumpy_sphere() {
     // The semi-implicit scheme's operators are not dissipative here; the energy step only needs
-    // the exact gradient.
-    let mesh = bumpy(&irregular_sphere(3, 11), 0.15);
+    // the exact gradient. 30 steps close 70 % of the gap to the round sphere's energy.
+    let sphere = irregular_sphere(3, 11);
+    let target = round_sphere_energy(&sphere);
+    let mesh = bumpy(&sphere, 0.15);
     let mut flow = Flow::new(mesh, FlowOptions::new(FlowKind::Willmore, 1e-3)).unwrap();
     let e = run(&mut flow, 30);
-    assert!(e[30] < 0.8 * e[0], "W {} -> {}", e[0], e[30]);
+    assert!(e[0] > target + 0.3, "{} vs {target}", e[0]);
+    assert!(
+        e[30] - target < 0.3 * (e[0] - target),
+        "E {} -> {}, round sphere {target}",
+        e[0],
+        e[30]
+    );
 }
 
 #[test]

@@ -231,10 +231,12 @@ fn cubic_schemes_drive_every_flow_and_refits_are_refused_by_the_curvature_energy
     }
 }
 
-/// `FlowOptions::new` fits the curvature energies with the paper's one-ring fit and observes
-/// the area flows with the adaptive scheme (`docs/design.md` 4.1, *Which fit the energy sees*).
+/// `FlowOptions::new` fits the curvature energies with the cubic fit, its cull held, and adds
+/// the roughness penalty; it observes the area flows with the adaptive scheme
+/// (`docs/design.md` 4.1, *Which fit the energy sees*).
 #[test]
-fn default_fits_are_the_one_ring_for_curvature_energies_and_adaptive_for_area_flows() {
+fn default_fits_for_curvature_energies_and_area_flows() {
+    use quadfit_flows::roughness_penalty::DEFAULT_ROUGHNESS_PENALTY;
     use quadfit_stencil::Scheme;
     let curvature = [
         FlowKind::Willmore,
@@ -245,18 +247,17 @@ fn default_fits_are_the_one_ring_for_curvature_energies_and_adaptive_for_area_fl
     ];
     for kind in curvature {
         assert!(kind.is_curvature_energy(), "{kind:?}");
-        assert_eq!(
-            FlowOptions::new(kind, 1e-6).fit.scheme,
-            Scheme::Paper,
-            "{kind:?}"
-        );
+        let o = FlowOptions::new(kind, 1e-6);
+        assert_eq!(o.fit.scheme, Scheme::Cubic, "{kind:?}");
+        assert!(o.fit.hold_cull, "{kind:?}");
+        assert_eq!(o.roughness_penalty, DEFAULT_ROUGHNESS_PENALTY, "{kind:?}");
+        const { assert!(DEFAULT_ROUGHNESS_PENALTY > 0.0) };
     }
     for kind in [FlowKind::MeanCurvature, FlowKind::SurfaceDiffusion] {
         assert!(!kind.is_curvature_energy(), "{kind:?}");
-        assert_eq!(
-            FlowOptions::new(kind, 1e-6).fit.scheme,
-            Scheme::Adaptive,
-            "{kind:?}"
-        );
+        let o = FlowOptions::new(kind, 1e-6);
+        assert_eq!(o.fit.scheme, Scheme::Adaptive, "{kind:?}");
+        assert!(!o.fit.hold_cull, "{kind:?}");
+        assert_eq!(o.roughness_penalty, 0.0, "{kind:?}");
     }
 }

@@ -60,6 +60,7 @@ struct FairArgs<'a> {
     adaptive: bool,
     energy_tolerance: f64,
     scheme: Option<&'a str>,
+    roughness_penalty: Option<f64>,
     solver: &'a str,
 }
 
@@ -119,6 +120,14 @@ impl FairArgs<'_> {
         o.energy_tolerance = self.energy_tolerance;
         if let Some(name) = self.scheme {
             o.fit = o.fit.with_scheme(input::scheme(name)?);
+        }
+        if let Some(beta) = self.roughness_penalty {
+            if !(beta.is_finite() && beta >= 0.0) {
+                return Err(PyValueError::new_err(format!(
+                    "roughness_penalty must be a finite non-negative number; got {beta}"
+                )));
+            }
+            o.roughness_penalty = beta;
         }
         o.solver = choice(
             "solver",
@@ -213,7 +222,7 @@ type FairResult<'py> = (
 /// every step until the callback returned `False`, succeeded).
 #[pyfunction]
 #[pyo3(signature = (v, f, steps, args_callback, flow, dt, relative_dt, spontaneous_curvature,
-    stepping, redistribution, fix_boundary, preserve, adaptive, energy_tolerance, scheme, solver))]
+    stepping, redistribution, fix_boundary, preserve, adaptive, energy_tolerance, scheme, roughness_penalty, solver))]
 #[allow(clippy::too_many_arguments)]
 pub fn fair<'py>(
     py: Python<'py>,
@@ -232,6 +241,7 @@ pub fn fair<'py>(
     adaptive: bool,
     energy_tolerance: f64,
     scheme: Option<&str>,
+    roughness_penalty: Option<f64>,
     solver: &str,
 ) -> PyResult<FairResult<'py>> {
     let steps = usize::try_from(steps).map_err(|_| {
@@ -249,6 +259,7 @@ pub fn fair<'py>(
         adaptive,
         energy_tolerance,
         scheme,
+        roughness_penalty,
         solver,
     };
     let mesh = input::mesh(v, f)?;

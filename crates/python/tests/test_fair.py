@@ -89,6 +89,19 @@ def test_willmore_energy_steps_with_the_cubic_schemes(spot, scheme):
     assert np.isfinite(V2).all()
 
 
+def test_roughness_penalty_enters_the_curvature_energy_and_rejects_bad_weights(spot):
+    V, F = spot
+    _, with_penalty = quadfit.fair(V, F, flow="willmore", steps=1, dt=1e-6, relative_dt=True)
+    _, without = quadfit.fair(V, F, flow="willmore", steps=1, dt=1e-6, relative_dt=True,
+                              roughness_penalty=0.0)
+    # The flow's own energy is E_h + P: larger with the penalty, E_h alone without it.
+    assert with_penalty["energy"][0] > without["energy"][0]
+    assert without["energy"][0] == pytest.approx(without["willmore_energy"][0], rel=1e-12)
+    for bad in (-1.0, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match="roughness_penalty"):
+            quadfit.fair(V, F, flow="willmore", steps=1, dt=1e-6, roughness_penalty=bad)
+
+
 def test_relative_dt_scales_with_the_area():
     V, F = icosphere(3)
     _, log1 = quadfit.fair(V, F, steps=1, dt=1e-3, relative_dt=True)

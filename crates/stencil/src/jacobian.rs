@@ -32,7 +32,7 @@
 use crate::cubic::row_weights;
 use crate::dual::{cross, dot, norm, scale, sub, DualN, Real};
 use crate::jacobian_cubic::cubic_curvature;
-use crate::mesh_pass::{cull_normals, k_ring, MeshStencils};
+use crate::mesh_pass::{apply_held_cull, cull_normals, k_ring, MeshStencils};
 use crate::parametrization::COINCIDENT_RELATIVE;
 use crate::vertex::{fan_normal, fit_planned, FitPlan, FitScratch, Neighborhood, WeightSlices};
 use crate::vertex_curvature::VertexStatus;
@@ -174,10 +174,20 @@ fn angle_parameters<T: Real>(s: &OrderedStencil, x: &[[T; 3]], h: f64) -> Vec<[T
 /// Tangent projection onto the plane of the area-weighted fan normal (the adaptive scheme's
 /// extended neighbourhoods; see `vertex::fan_normal` and `tangent_projection_params`).
 pub(crate) fn tangent_parameters<T: Real>(s: &OrderedStencil, x: &[[T; 3]]) -> Option<Vec<[T; 2]>> {
+    tangent_frame_parameters(x, s.ring_len, s.closed)
+}
+
+/// [`tangent_parameters`] of the points `x` (centre, `ring_len` one-ring points in fan order,
+/// then any others), the fan closed or open.
+pub(crate) fn tangent_frame_parameters<T: Real>(
+    x: &[[T; 3]],
+    ring_len: usize,
+    closed: bool,
+) -> Option<Vec<[T; 2]>> {
     let zero = T::constant(0.0);
     let c = x[0];
-    let ring = &x[1..=s.ring_len];
-    let pairs = if s.closed {
+    let ring = &x[1..=ring_len];
+    let pairs = if closed {
         ring.len()
     } else {
         ring.len().saturating_sub(1)
@@ -497,7 +507,12 @@ impl MeshStencils {
             return (row, false);
         }
         let status = self.vertices()[v].status;
-        let s = OrderedStencil::gather(mesh, conn, v, plan, if plan.cubic { cull } else { &[] });
+        let mut s =
+            OrderedStencil::gather(mesh, conn, v, plan, if plan.cubic { cull } else { &[] });
+        let held = self.held_cull_of(v);
+        if plan.cubic && !held.is_empty() {
+            apply_held_cull(&mut s.normals, held, cull[v]);
+        }
         let dual = if status.is_rank_deficient() {
             None
         } else if let VertexStatus::Cubic { corrected, .. } = status {

@@ -17,7 +17,7 @@ use crate::jacobian::{
 
 /// The scaled cubic basis `[u, v, u²/2, uv, v²/2, u³/6, u²v/2, uv²/2, v³/6]`, `(u, v) = q/h`
 /// (as [`crate::cubic`]'s `cubic_basis`).
-fn cubic_basis<T: Real>(q: [T; 2], inv_h: T) -> [T; 9] {
+pub(crate) fn cubic_basis<T: Real>(q: [T; 2], inv_h: T) -> [T; 9] {
     let (u, v) = (q[0] * inv_h, q[1] * inv_h);
     let (half, sixth) = (T::constant(0.5), T::constant(1.0 / 6.0));
     let (uu, uv, vv) = (u * u, u * v, v * v);
@@ -35,7 +35,7 @@ fn cubic_basis<T: Real>(q: [T; 2], inv_h: T) -> [T; 9] {
 }
 
 /// The row weights `W_k` of the kept points (`None` for the centre and the others).
-fn row_weights<T: Real>(d: &[[T; 3]], kept: &[bool]) -> Option<Vec<Option<T>>> {
+pub(crate) fn row_weights<T: Real>(d: &[[T; 3]], kept: &[bool]) -> Option<Vec<Option<T>>> {
     let count = (1..d.len()).filter(|&k| kept[k]).count();
     if count == 0 {
         return None;
@@ -70,7 +70,7 @@ fn equilibrated_solve<T: Real>(m: &[[T; 9]; 9], r: &[[T; 3]; 9]) -> Option<[[T; 
 }
 
 /// The scaled cubic coefficients `C` (9×3) of the weighted fit of `x_k − x_0`.
-fn cubic_coefficients<T: Real>(
+pub(crate) fn cubic_coefficients<T: Real>(
     q: &[[T; 2]],
     d: &[[T; 3]],
     w: &[Option<T>],

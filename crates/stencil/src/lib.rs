@@ -70,6 +70,7 @@ mod mesh_pass;
 mod operators;
 mod options;
 mod parametrization;
+mod roughness;
 mod vertex;
 mod vertex_curvature;
 
@@ -83,5 +84,6 @@ pub use mesh_pass::{
 };
 pub use options::{FitOptions, Scheme};
 pub use parametrization::Parametrization;
+pub use roughness::{RoughnessStencils, VertexRoughness, MIN_POINTS as ROUGHNESS_MIN_POINTS};
 pub use vertex::{fit_vertex, FitError, Neighborhood, StencilWeights, VertexFit, VertexGeometry};
 pub use vertex_curvature::{VertexCurvature, VertexStatus};

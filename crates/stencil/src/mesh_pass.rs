@@ -16,7 +16,7 @@ use crate::vertex::{
 };
 use crate::vertex_curvature::{VertexCurvature, VertexStatus};
 use crate::FitOptions;
-use quadfit_mesh::{Connectivity, TriMesh, VertexKind};
+use quadfit_mesh::{Connectivity, TriMesh, Vec3, VertexKind};
 use rayon::prelude::*;
 
 /// Vertices per parallel work item of the fill sweep.
@@ -38,6 +38,10 @@ pub struct MeshStencils {
     storage: StencilStorage,
     /// [`Connectivity::fingerprint`] of the connectivity the plans were made on.
     connectivity: u64,
+    /// With [`FitOptions::hold_cull`]: whether the planning pass's cull kept each stencil
+    /// point, aligned with `offsets` in fill order (centre, one-ring, extra rings; the centre's
+    /// entry unused); empty otherwise.
+    held_cull: Vec<bool>,
 }
 
 /// What the mesh pass stores and in which order.
@@ -410,9 +414,48 @@ pub fn compute_stencils_with(
         options: *opts,
         storage,
         connectivity: conn.fingerprint(),
+        held_cull: Vec::new(),
     };
+    if opts.hold_cull && !normals.is_empty() {
+        out.held_cull = held_cull(conn, &out.plans, &normals);
+    }
     fill_blocks(mesh, conn, &normals, &mut out);
     out
+}
+
+/// The cull of every cubic plan on `normals` ([`FitOptions::hold_cull`]): `n_k · n_v > 0` for the
+/// points of `v`'s stencil in fill order, `false` for the centre and quadratic plans.
+fn held_cull(conn: &Connectivity, plans: &[Option<FitPlan>], normals: &[[f64; 3]]) -> Vec<bool> {
+    let rows: Vec<Vec<bool>> = (0..plans.len())
+        .into_par_iter()
+        .map(|v| {
+            let Some(plan) = plans[v] else {
+                return vec![false];
+            };
+            let mut ids = conn.one_ring(v).neighbors().to_vec();
+            if plan.extended() {
+                k_ring(conn, v, plan.rings, &mut Vec::new(), &mut ids);
+            }
+            let nv = Vec3::from(normals[v]);
+            let mut row = vec![false];
+            row.extend(
+                ids.iter()
+                    .map(|&j| plan.cubic && Vec3::from(normals[j as usize]).dot(nv) > 0.0),
+            );
+            row
+        })
+        .collect();
+    rows.concat()
+}
+
+/// Replaces the cull normals of a stencil's points (fill order, centre excluded) by `±n_v`, `+`
+/// where `kept` (the held cull, centre's entry first): the cull test `n_k · n_0 > 0` then
+/// repeats the held decision.
+pub(crate) fn apply_held_cull(normals: &mut [[f64; 3]], kept: &[bool], centre: [f64; 3]) {
+    let away = centre.map(|c| -c);
+    for (n, &k) in normals.iter_mut().zip(&kept[1..]) {
+        *n = if k { centre } else { away };
+    }
 }
 
 impl MeshStencils {
@@ -437,6 +480,16 @@ impl MeshStencils {
         let normals = cull_normals(mesh, conn, &self.options);
         fill_blocks(mesh, conn, &normals, self);
         Ok(())
+    }
+
+    /// The held cull of vertex `v`'s stencil points in fill order, centre's entry first (empty
+    /// without [`FitOptions::hold_cull`]).
+    pub(crate) fn held_cull_of(&self, v: usize) -> &[bool] {
+        if self.held_cull.is_empty() {
+            &[]
+        } else {
+            &self.held_cull[self.offsets[v]..self.offsets[v + 1]]
+        }
     }
 
     /// The options the stencils were computed with.
@@ -477,6 +530,7 @@ fn take<'a, T>(rest: &mut &'a mut [T], len: usize) -> &'a mut [T] {
 fn fill_blocks(mesh: &TriMesh, conn: &Connectivity, normals: &[[f64; 3]], out: &mut MeshStencils) {
     let (offsets, plans, opts, layout) =
         (&out.offsets, &out.plans, &out.options, out.storage.layout);
+    let held = &out.held_cull[..];
     let mut ind = &mut out.indices[..];
     let mut lap = &mut out.laplace[..];
     let mut gh = &mut out.gh[..];
@@ -498,25 +552,40 @@ fn fill_blocks(mesh: &TriMesh, conn: &Connectivity, normals: &[[f64; 3]], out: &
             },
         });
     }
+    let frame = PassFrame {
+        normals,
+        opts,
+        plans,
+        offsets,
+        layout,
+        held,
+    };
     blocks
         .into_par_iter()
         .for_each_init(PassScratch::default, |s, block| {
-            fill_block(mesh, conn, normals, opts, plans, offsets, layout, s, block)
+            fill_block(mesh, conn, &frame, s, block)
         });
 }
 
-#[allow(clippy::too_many_arguments)]
+/// What every block of a mesh pass shares.
+struct PassFrame<'a> {
+    normals: &'a [[f64; 3]],
+    opts: &'a FitOptions,
+    plans: &'a [Option<FitPlan>],
+    offsets: &'a [usize],
+    layout: StencilLayout,
+    /// [`MeshStencils::held_cull`].
+    held: &'a [bool],
+}
+
 fn fill_block(
     mesh: &TriMesh,
     conn: &Connectivity,
-    normals: &[[f64; 3]],
-    opts: &FitOptions,
-    plans: &[Option<FitPlan>],
-    offsets: &[usize],
-    layout: StencilLayout,
+    frame: &PassFrame,
     s: &mut PassScratch,
     block: Block,
 ) {
+    let (normals, plans, offsets, held) = (frame.normals, frame.plans, frame.offsets, frame.held);
     let Block {
         first,
         vertices,
@@ -536,14 +605,21 @@ fn fill_block(
         if plan.extended() {
             s.points.gather_extra(mesh, conn, v, plan.rings, normals);
         }
+        if plan.cubic && !held.is_empty() {
+            apply_held_cull(
+                &mut s.points.normals,
+                &held[offsets[v]..offsets[v + 1]],
+                normals[v],
+            );
+        }
         let ring = conn.one_ring(v).neighbors();
         ids[1..=ring.len()].copy_from_slice(ring);
         if plan.extended() {
             ids[1 + ring.len()..].copy_from_slice(&s.points.extra_ids);
         }
         let mut slices = weights.range(r);
-        *result = fit_gathered(mesh, conn, v, opts, &plan, s, &mut slices);
-        if layout == StencilLayout::SortedColumns {
+        *result = fit_gathered(mesh, conn, v, frame.opts, &plan, s, &mut slices);
+        if frame.layout == StencilLayout::SortedColumns {
             sort_row(ids, &mut slices, &mut s.sort);
         }
     }

@@ -15,7 +15,7 @@ pub enum Scheme {
     ///
     /// The library default ([`FitOptions::default`], and that of `quadfit assemble` and of
     /// `quadfit fair`'s mcf and surface diffusion; `quadfit curvature` defaults to
-    /// [`Scheme::Corrected`], the curvature-energy flows to [`Scheme::Paper`]): on
+    /// [`Scheme::Corrected`], the curvature-energy flows to [`Scheme::Cubic`]): on
     /// valence-irregular meshes (valences 3–9+) the paper scheme's H and K errors stall (its
     /// valence-3/4 fits are underdetermined), while this one converges; on regular meshes the
     /// two are identical vertex for vertex. Measurements: `cargo run --release --example
@@ -108,6 +108,14 @@ pub struct FitOptions {
     /// 1.1–1.7× larger H RMS errors there; at `1e4`–`1e7`, or left out, the errors agreed to
     /// three digits.
     pub corrected_max_condition: f64,
+    /// [`Scheme::Cubic`] and [`Scheme::Corrected`]: hold the backfacing cull at the mesh pass
+    /// that planned the stencils. [`crate::MeshStencils::refresh`] and the curvature Jacobian
+    /// then keep every point the plan kept and drop every point it dropped, instead of
+    /// re-deciding `n_k · n_0 > 0` on the moved mesh, so the fitted curvatures are smooth
+    /// functions of the positions for as long as the stencils are refreshed (a point whose
+    /// normal turns through the tangent plane otherwise drops out of the fit and the curvature
+    /// jumps). Off by default; the curvature-energy flows turn it on (`docs/design.md` 4.1).
+    pub hold_cull: bool,
 }
 
 impl FitOptions {
@@ -158,6 +166,7 @@ impl Default for FitOptions {
             cubic_min_points: 12,
             cubic_max_condition: 1e4,
             cubic_refit: false,
+            hold_cull: false,
             corrected_max_condition: 1e6,
         }
     }

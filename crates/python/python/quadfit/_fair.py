@@ -45,6 +45,7 @@ def fair(
     adaptive: bool = False,
     energy_tolerance: float = 1e-6,
     scheme: Optional[str] = None,
+    roughness_penalty: Optional[float] = None,
     solver: str = "auto",
     callback: Optional[Callback] = None,
 ) -> Tuple[npt.NDArray[np.float64], Dict[str, npt.NDArray[Any]]]:
@@ -79,10 +80,14 @@ def fair(
     * ``adaptive``: halve τ and retry when a step fails (down to τ/1024).
     * ``energy_tolerance``: largest relative energy increase a step may cause.
     * ``scheme``: fitting scheme, ``"paper"``, ``"adaptive"``, ``"cubic"`` or ``"corrected"``
-      (2-ring stencils: each step's solve costs more). Default (``None``): ``"paper"`` (the
-      one-ring fit) for the curvature energies, whose energy must see every vertex's motion
-      (with 2-ring least-squares fits it can fall while the mesh crumples), ``"adaptive"`` for
+      (2-ring stencils: each step's solve costs more). Default (``None``): ``"cubic"`` (its
+      backfacing cull held at the first fit) for the curvature energies, ``"adaptive"`` for
       ``"mcf"`` and ``"surface-diffusion"``.
+    * ``roughness_penalty``: weight β of the curvature energies' penalty ``β Σ A_i σ_i``,
+      ``σ_i`` the mean squared residual of vertex i's cubic 2-ring fit over ρ⁴ (O(h⁴) on
+      smooth surfaces): without it the flows roughen meshes where their fits do not see it
+      (``docs/design.md`` 4.1). ``0`` turns it off; default (``None``): the library's, 10.
+      Ignored by mcf and surface diffusion.
     * ``solver``: ``"auto"``, ``"lu"`` or ``"bicgstab"`` (the semi-implicit schemes).
     * ``callback``: called after every step as ``callback(step, V, observation)``, ``V`` a
       fresh float64 (N, 3) copy of the positions and ``observation`` a dict of that step's
@@ -116,6 +121,7 @@ def fair(
         adaptive,
         energy_tolerance,
         scheme,
+        roughness_penalty,
         solver,
     )
     if failure is not None:

@@ -48,6 +48,7 @@ def fair(
     adaptive: bool,
     energy_tolerance: float,
     scheme: Optional[str],
+    roughness_penalty: Optional[float],
     solver: str,
 ) -> Tuple[_F64, Dict[str, npt.NDArray[Any]], Optional[str]]: ...
 def _panic_for_test(message: str) -> None: ...

@@ -1,0 +1,102 @@
+//! The roughness penalty `β Σ_i A_i σ_i` of the curvature energies (`docs/design.md` 4.1,
+//! *The roughness penalty*).
+//!
+//! The curvature energies step `E_h + P` with
+//!
+//! ```text
+//! P = β Σ_i A_i σ_i,
+//! ```
+//!
+//! `A_i` the barycentric vertex areas and `σ_i` the fit roughness of
+//! [`quadfit_stencil::RoughnessStencils`]: the mean squared residual of the weighted cubic fit
+//! of vertex `i`'s 2-ring over `ρ_i⁴`. On a smooth surface `σ_i = O(h⁴)`, so `P` vanishes under
+//! refinement and the flow stays consistent with `∫ f(H, K) dA`; a normal oscillation that the
+//! curvature fits do not see (or misread) costs `≈ β A (ε/ρ²)²`, the size of the curvature it
+//! hides. The penalty enters the step like the energy (module [`crate::minimizing`]): its exact
+//! gradient joins `g`, its Gauss–Newton matrix `2β Σ_i A_i/(m_i ρ_i⁴) Σ_k (∂R_k/∂s)ᵀ(∂R_k/∂s)`
+//! (positive semi-definite) joins the model `B`, and every candidate's `E_h + P` is what the
+//! line search compares. The neighbourhoods are those of the fit's 2- and 3-ring plans
+//! ([`quadfit_stencil::RoughnessStencils::of_stencils`]), so the blocks lie in `B`'s pattern;
+//! one-ring plans (the paper scheme, the adaptive scheme's well-posed one-rings) and open fans
+//! carry no penalty.
+
+use crate::gram::GramPattern;
+use quadfit_mesh::{Connectivity, TriMesh};
+use quadfit_stencil::{MeshStencils, RoughnessStencils};
+
+/// The default weight `β` of the curvature energies' penalty (`docs/design.md` 4.1, *The
+/// roughness penalty*, for how it was chosen).
+pub const DEFAULT_ROUGHNESS_PENALTY: f64 = 30.0;
+
+/// `β` and the neighbourhoods of `σ` (module docs).
+#[derive(Debug, Clone)]
+pub(crate) struct RoughnessPenalty {
+    weight: f64,
+    stencils: RoughnessStencils,
+}
+
+/// What a step's model takes from the penalty at `x^k`.
+pub(crate) struct PenaltyModel {
+    /// `β σ_i` (`N`): added to the energy density in the area part of the gradient.
+    pub density: Vec<f64>,
+    /// `β Σ_i A_i ∂σ_i/∂s_j` (`N`): the fit part of the gradient.
+    pub fit_gradient: Vec<f64>,
+}
+
+impl RoughnessPenalty {
+    /// The penalty with weight `weight > 0` on the neighbourhoods of the fit `stencils` of the
+    /// mesh with connectivity `conn`.
+    pub(crate) fn new(stencils: &MeshStencils, conn: &Connectivity, weight: f64) -> Self {
+        Self {
+            weight,
+            stencils: RoughnessStencils::of_stencils(stencils, conn),
+        }
+    }
+
+    /// `β σ_i` of every vertex of `mesh`.
+    pub(crate) fn densities(&self, mesh: &TriMesh) -> Vec<f64> {
+        let mut sigma = self.stencils.roughness(mesh);
+        for s in &mut sigma {
+            *s *= self.weight;
+        }
+        sigma
+    }
+
+    /// The penalty's part of the model at `mesh` for the displacements along `d`, with vertex
+    /// areas `areas`; its Gauss–Newton matrix is added to `gram`'s values (whose pattern holds
+    /// every neighbourhood's block: [`RoughnessPenalty::new`]). Vertices are summed in
+    /// increasing order (thread-count independent).
+    pub(crate) fn model(
+        &self,
+        mesh: &TriMesh,
+        d: &[[f64; 3]],
+        areas: &[f64],
+        gram: &mut GramPattern,
+    ) -> PenaltyModel {
+        let n = mesh.vertex_count();
+        let mut fit_gradient = vec![0.0; n];
+        let mut density = vec![0.0; n];
+        self.stencils.for_each_derivative(mesh, d, |i, r| {
+            let c = self.weight * areas[i];
+            density[i] = self.weight * r.roughness;
+            let ids = self.stencils.neighbourhood(i);
+            let p = ids.len();
+            for (a, &j) in ids.iter().enumerate() {
+                let j = j as usize;
+                fit_gradient[j] += c * r.gradient[a];
+                let row = gram.row_ptr[j]..gram.row_ptr[j + 1];
+                let cols = &gram.col_idx[row.clone()];
+                for (b, &l) in ids.iter().enumerate() {
+                    let pos = cols
+                        .binary_search(&(l as usize))
+                        .expect("the neighbourhood lies in a stencil");
+                    gram.values[row.start + pos] += c * r.gauss_newton[a * p + b];
+                }
+            }
+        });
+        PenaltyModel {
+            density,
+            fit_gradient,
+        }
+    }
+}

@@ -1,0 +1,447 @@
+//! The fit roughness `σ_i` of a vertex: how far its 2-ring lies from its own weighted cubic fit
+//! (`docs/design.md` 4.1, *The roughness penalty*).
+//!
+//! At a vertex `x_0` with a closed fan the points are the centre, the one-ring and the 2-ring in
+//! traversal order — the 3-ring where the 2-ring has fewer than [`MIN_POINTS`] points — fixed
+//! by the connectivity alone. With the cubic fit of [`crate::cubic`] (steps 1–4: parameters
+//! `q_k` by projection onto the plane of the area-weighted fan normal, row weights
+//! `W_k = 1/√(d_k² + ε)`, `ε = 0.01 · mean d²`, scaled cubic coefficients `C`, 9×3) but without
+//! the backfacing cull, the residuals
+//!
+//! ```text
+//! R_k = (x_k − x_0) − Cᵀ b(q_k)                                   (k = 1 … m)
+//! σ   = (1/m) Σ_k |R_k|² / ρ⁴,        ρ² = (1/m) Σ_k |x_k − x_0|²
+//! ```
+//!
+//! are normal to the fan's tangent plane (`u` and `v` are basis functions, so the tangential
+//! parts are fitted exactly). `σ` has the dimension of `H²`: a normal oscillation of amplitude
+//! `ε` at the mesh scale gives `σ ≈ (ε/ρ²)²`, the size of the curvature it hides from a fit,
+//! while on a smooth surface the residuals are the quartic Taylor terms, `|R_k| = O(ρ⁴)`, so
+//! `σ = O(h⁴)`: `Σ_i A_i σ_i` is a consistent penalty that vanishes at order 4 under
+//! refinement. Open fans (boundary vertices) and neighbourhoods whose normal matrix is not
+//! positive definite get `σ = 0` and zero derivatives.
+//!
+//! [`RoughnessStencils::for_each_derivative`] differentiates `σ` by forward-mode dual numbers
+//! ([`crate::dual`]), like the curvature Jacobian ([`crate::jacobian`]): `∂σ_i/∂s_j` for the
+//! displacements `x_j ← x_j + s_j d_j`, and the Gauss–Newton matrix
+//! `(2/(m ρ⁴)) Σ_k (∂R_k/∂s)ᵀ(∂R_k/∂s)` over the neighbourhood (the scale `ρ` held).
+
+use crate::dual::{dot, norm, sub, DualN, Real};
+use crate::jacobian::tangent_frame_parameters;
+use crate::jacobian_cubic::{cubic_basis, cubic_coefficients, row_weights};
+use crate::mesh_pass::{k_ring, MeshStencils};
+use quadfit_mesh::{Connectivity, TriMesh};
+use rayon::prelude::*;
+
+/// The least number of points (centre excluded) of a roughness neighbourhood: below it the
+/// 3-ring replaces the 2-ring. Twelve leaves three residual degrees of freedom over the nine
+/// cubic unknowns (as [`crate::FitOptions::cubic_min_points`]).
+pub const MIN_POINTS: usize = 12;
+
+/// Directions per evaluation (lanes of [`DualN`]).
+const LANES: usize = 8;
+
+/// The fixed neighbourhood of every vertex's roughness `σ_i` (module docs), `N` vertices.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RoughnessStencils {
+    /// `offsets[i]..offsets[i + 1]` are vertex `i`'s entries (`N + 1`).
+    offsets: Vec<usize>,
+    /// The points of each neighbourhood: centre, one-ring in fan order, then the 2- (or 3-)
+    /// ring; empty for open fans.
+    indices: Vec<u32>,
+    /// One-ring length of each vertex (`N`).
+    ring_len: Vec<usize>,
+}
+
+/// `σ_i`, `∂σ_i/∂s` and the Gauss–Newton block of one vertex (module docs), its points in the
+/// order of [`RoughnessStencils::neighbourhood`] (`p` of them; all zero for open fans).
+#[derive(Debug, Clone, PartialEq)]
+pub struct VertexRoughness {
+    /// `σ_i`.
+    pub roughness: f64,
+    /// `∂σ_i/∂s_k` (`p`).
+    pub gradient: Vec<f64>,
+    /// `(2/(m ρ⁴)) Σ_k (∂R_k/∂s_a) · (∂R_k/∂s_b)`, `p × p` row-major: symmetric positive
+    /// semi-definite.
+    pub gauss_newton: Vec<f64>,
+}
+
+/// Vertices per parallel chunk of [`RoughnessStencils::for_each_derivative`]: bounds the
+/// Gauss–Newton blocks alive at once (about 3 KB each on 2-rings).
+const CHUNK: usize = 4096;
+
+impl RoughnessStencils {
+    /// The neighbourhoods of the mesh with connectivity `conn` (module docs).
+    pub fn new(conn: &Connectivity) -> Self {
+        let rows: Vec<(Vec<u32>, usize)> = (0..conn.vertex_count())
+            .into_par_iter()
+            .map(|v| neighbourhood(conn, v))
+            .collect();
+        Self::from_rows(rows)
+    }
+
+    /// The neighbourhoods of the fit `stencils` (planned on the mesh with connectivity `conn`):
+    /// a vertex with a closed fan whose plan uses the 2- or 3-ring gets those points, so the
+    /// Gauss–Newton blocks lie in the fit's stencil, and so in the pattern of the curvature
+    /// energies' Gram matrix; other vertices (one-ring plans, open fans) get none.
+    pub fn of_stencils(stencils: &MeshStencils, conn: &Connectivity) -> Self {
+        let rows: Vec<(Vec<u32>, usize)> = (0..conn.vertex_count())
+            .into_par_iter()
+            .map(|v| {
+                let one = conn.one_ring(v);
+                match stencils.plan(v) {
+                    Some(plan) if plan.extended() && one.is_closed() => {
+                        let mut ids = vec![v as u32];
+                        ids.extend_from_slice(one.neighbors());
+                        k_ring(conn, v, plan.rings, &mut Vec::new(), &mut ids);
+                        (ids, one.neighbors().len())
+                    }
+                    _ => (Vec::new(), 0),
+                }
+            })
+            .collect();
+        Self::from_rows(rows)
+    }
+
+    fn from_rows(rows: Vec<(Vec<u32>, usize)>) -> Self {
+        let n = rows.len();
+        let mut offsets = Vec::with_capacity(n + 1);
+        offsets.push(0);
+        let mut indices = Vec::new();
+        let mut ring_len = Vec::with_capacity(n);
+        for (ids, ring) in rows {
+            indices.extend_from_slice(&ids);
+            offsets.push(indices.len());
+            ring_len.push(ring);
+        }
+        Self {
+            offsets,
+            indices,
+            ring_len,
+        }
+    }
+
+    /// Row pointers of the neighbourhoods (`N + 1`).
+    pub fn offsets(&self) -> &[usize] {
+        &self.offsets
+    }
+
+    /// The neighbourhoods' vertices, centre first (module docs).
+    pub fn indices(&self) -> &[u32] {
+        &self.indices
+    }
+
+    /// `σ_i` of every vertex of `mesh` (`N`; the mesh these stencils were built for).
+    /// Parallel over vertices, each sequential: bit-identical whatever the thread count.
+    pub fn roughness(&self, mesh: &TriMesh) -> Vec<f64> {
+        (0..self.ring_len.len())
+            .into_par_iter()
+            .map(|v| {
+                let x = self.points(mesh, v);
+                if x.is_empty() {
+                    return 0.0;
+                }
+                roughness_of(&x, self.ring_len[v], radius(&x)).unwrap_or(0.0)
+            })
+            .collect()
+    }
+
+    /// Vertex `v`'s neighbourhood: centre, one-ring in fan order, then the further rings (empty
+    /// for open fans).
+    pub fn neighbourhood(&self, v: usize) -> &[u32] {
+        &self.indices[self.offsets[v]..self.offsets[v + 1]]
+    }
+
+    /// Calls `visit(v, d)` for every vertex in increasing order with its [`VertexRoughness`]
+    /// for the displacements `x_j ← x_j + s_j d_j`, `d = directions` (`N` 3-vectors). Chunks of
+    /// vertices are computed in parallel, each vertex sequentially, and visited in order:
+    /// bit-identical whatever the thread count.
+    ///
+    /// # Panics
+    /// If `directions` or `mesh` do not have the stencils' vertex count.
+    pub fn for_each_derivative(
+        &self,
+        mesh: &TriMesh,
+        directions: &[[f64; 3]],
+        mut visit: impl FnMut(usize, &VertexRoughness),
+    ) {
+        let n = self.ring_len.len();
+        assert_eq!(directions.len(), n, "one direction per vertex");
+        assert_eq!(mesh.vertex_count(), n, "the stencils' mesh");
+        for first in (0..n).step_by(CHUNK) {
+            let rows: Vec<VertexRoughness> = (first..n.min(first + CHUNK))
+                .into_par_iter()
+                .map(|v| self.vertex_derivatives(mesh, v, directions))
+                .collect();
+            for (k, row) in rows.iter().enumerate() {
+                visit(first + k, row);
+            }
+        }
+    }
+
+    fn points(&self, mesh: &TriMesh, v: usize) -> Vec<[f64; 3]> {
+        let p = mesh.positions();
+        self.indices[self.offsets[v]..self.offsets[v + 1]]
+            .iter()
+            .map(|&j| p[j as usize])
+            .collect()
+    }
+
+    /// [`VertexRoughness`] of vertex `v`.
+    fn vertex_derivatives(
+        &self,
+        mesh: &TriMesh,
+        v: usize,
+        directions: &[[f64; 3]],
+    ) -> VertexRoughness {
+        let ids = self.neighbourhood(v);
+        let p = ids.len();
+        let x = self.points(mesh, v);
+        let zero = VertexRoughness {
+            roughness: 0.0,
+            gradient: vec![0.0; p],
+            gauss_newton: vec![0.0; p * p],
+        };
+        if x.is_empty() {
+            return zero;
+        }
+        let h = radius(&x);
+        let ring = self.ring_len[v];
+        let mut out = zero.clone();
+        // ∂R_k/∂s_a for every residual k and point a: (3 m) × p.
+        let mut dr = vec![[0.0; 3]; (p - 1) * p];
+        let mut factor = 0.0;
+        for first in (0..p).step_by(LANES) {
+            let xd: Vec<[DualN<LANES>; 3]> = x
+                .iter()
+                .enumerate()
+                .map(|(k, q)| {
+                    let lane = k.wrapping_sub(first);
+                    let d = directions[ids[k] as usize];
+                    std::array::from_fn(|c| {
+                        let mut e = DualN::constant(q[c]);
+                        if lane < LANES {
+                            e.d[lane] = d[c];
+                        }
+                        e
+                    })
+                })
+                .collect();
+            let Some((residuals, f)) = residuals(&xd, ring, h) else {
+                return zero;
+            };
+            let s = residuals
+                .iter()
+                .fold(DualN::constant(0.0), |acc, &r| acc + dot(r, r))
+                * f;
+            out.roughness = s.v;
+            factor = f.v;
+            for l in 0..LANES.min(p - first) {
+                out.gradient[first + l] = s.d[l];
+                for (k, r) in residuals.iter().enumerate() {
+                    dr[k * p + first + l] = r.map(|c| c.d[l]);
+                }
+            }
+        }
+        for a in 0..p {
+            for b in a..p {
+                let g: f64 = (0..p - 1)
+                    .map(|k| {
+                        let (u, w) = (dr[k * p + a], dr[k * p + b]);
+                        u[0] * w[0] + u[1] * w[1] + u[2] * w[2]
+                    })
+                    .sum();
+                out.gauss_newton[a * p + b] = 2.0 * factor * g;
+                out.gauss_newton[b * p + a] = 2.0 * factor * g;
+            }
+        }
+        out
+    }
+}
+
+/// Vertex `v`'s neighbourhood (module docs) and its one-ring length; empty for open fans.
+fn neighbourhood(conn: &Connectivity, v: usize) -> (Vec<u32>, usize) {
+    let one = conn.one_ring(v);
+    if !one.is_closed() {
+        return (Vec::new(), 0);
+    }
+    let mut seen = Vec::new();
+    let mut ids = vec![v as u32];
+    ids.extend_from_slice(one.neighbors());
+    let base = ids.len();
+    k_ring(conn, v, 2, &mut seen, &mut ids);
+    if ids.len() - 1 < MIN_POINTS {
+        ids.truncate(base);
+        k_ring(conn, v, 3, &mut seen, &mut ids);
+    }
+    (ids, one.neighbors().len())
+}
+
+/// The largest distance from the centre: the basis scale `h`, held constant (it scales the
+/// basis, which leaves the fit unchanged).
+fn radius(x: &[[f64; 3]]) -> f64 {
+    x.iter().map(|&p| norm(sub(p, x[0]))).fold(0.0, f64::max)
+}
+
+/// `σ` of the points `x` (module docs); `None` without a tangent plane or a positive definite
+/// normal matrix.
+fn roughness_of<T: Real>(x: &[[T; 3]], ring_len: usize, h: f64) -> Option<T> {
+    let (r, factor) = residuals(x, ring_len, h)?;
+    Some(r.iter().fold(T::constant(0.0), |acc, &e| acc + dot(e, e)) * factor)
+}
+
+/// The residuals `R_k` (`k = 1 … m`) of the weighted cubic fit and `1/(m ρ⁴)` (module docs).
+fn residuals<T: Real>(x: &[[T; 3]], ring_len: usize, h: f64) -> Option<(Vec<[T; 3]>, T)> {
+    let m = x.len() - 1;
+    if m < 9 || h.is_nan() || h <= 0.0 {
+        return None;
+    }
+    let inv_h = T::constant(1.0 / h);
+    let q = tangent_frame_parameters(x, ring_len, true)?;
+    let d: Vec<[T; 3]> = x.iter().map(|&p| sub(p, x[0])).collect();
+    let kept: Vec<bool> = (0..x.len()).map(|k| k > 0).collect();
+    let w = row_weights(&d, &kept)?;
+    let coef = cubic_coefficients(&q, &d, &w, inv_h)?;
+    let residuals: Vec<[T; 3]> = (1..x.len())
+        .map(|k| {
+            let b = cubic_basis(q[k], inv_h);
+            std::array::from_fn(|c| (0..9).fold(d[k][c], |acc, a| acc - b[a] * coef[a][c]))
+        })
+        .collect();
+    let mean_d2 = d[1..]
+        .iter()
+        .fold(T::constant(0.0), |acc, &e| acc + dot(e, e))
+        / T::constant(m as f64);
+    let factor = T::constant(1.0) / (T::constant(m as f64) * mean_d2 * mean_d2);
+    Some((residuals, factor))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use quadfit_mesh::shapes::{icosphere, valence_irregular, IrregularOptions, Sphere};
+
+    fn irregular_sphere() -> TriMesh {
+        let sphere = Sphere {
+            center: [0.0; 3],
+            radius: 1.0,
+        };
+        valence_irregular(&icosphere(2, 1.0), &sphere, 3, &IrregularOptions::default())
+    }
+
+    /// `Σ_i A_i σ_i` on valence-irregular unit spheres, levels 2–5: order 4 in `h` (module
+    /// docs), fitted by least squares over the levels.
+    #[test]
+    fn roughness_of_a_smooth_surface_vanishes_at_order_four() {
+        let sphere = Sphere {
+            center: [0.0; 3],
+            radius: 1.0,
+        };
+        let (mut lh, mut ls) = (Vec::new(), Vec::new());
+        for level in 2..=5 {
+            let mesh = valence_irregular(
+                &icosphere(level, 1.0),
+                &sphere,
+                3,
+                &IrregularOptions::default(),
+            );
+            let conn = Connectivity::build(&mesh).unwrap();
+            let sigma = RoughnessStencils::new(&conn).roughness(&mesh);
+            let mean = sigma.iter().sum::<f64>() / sigma.len() as f64;
+            let h = (4.0 * std::f64::consts::PI / mesh.vertex_count() as f64).sqrt();
+            lh.push(h.ln());
+            ls.push(mean.ln());
+        }
+        let n = lh.len() as f64;
+        let (mh, ms) = (lh.iter().sum::<f64>() / n, ls.iter().sum::<f64>() / n);
+        let slope = lh
+            .iter()
+            .zip(&ls)
+            .map(|(h, s)| (h - mh) * (s - ms))
+            .sum::<f64>()
+            / lh.iter().map(|h| (h - mh) * (h - mh)).sum::<f64>();
+        assert!(slope > 3.5, "order {slope}");
+    }
+
+    #[test]
+    fn a_bump_at_the_mesh_scale_raises_the_roughness_by_the_curvature_it_hides() {
+        let sphere = Sphere {
+            center: [0.0; 3],
+            radius: 1.0,
+        };
+        let mesh = valence_irregular(&icosphere(4, 1.0), &sphere, 3, &IrregularOptions::default());
+        let conn = Connectivity::build(&mesh).unwrap();
+        let st = RoughnessStencils::new(&conn);
+        let smooth: f64 = st.roughness(&mesh).iter().sum();
+        let mut bumped = mesh.clone();
+        let mut p = mesh.positions().to_vec();
+        // ε = 0.005 at h ≈ 0.077: a hidden curvature ε/h² ≈ 0.8, so σ ≈ 0.1–0.6 at the
+        // vertices whose neighbourhoods hold the bump, against ≈ 1e-6 each on the sphere.
+        p[10] = p[10].map(|c| c * 1.005);
+        bumped.set_positions(p).unwrap();
+        let rough: f64 = st.roughness(&bumped).iter().sum();
+        assert!(rough > 10.0 * smooth, "{smooth} {rough}");
+    }
+
+    #[test]
+    fn derivatives_match_central_differences_of_the_roughness() {
+        let mesh = irregular_sphere();
+        let conn = Connectivity::build(&mesh).unwrap();
+        let st = RoughnessStencils::new(&conn);
+        let mut p_all = mesh.positions().to_vec();
+        for (i, q) in p_all.iter_mut().enumerate() {
+            let f = 1.0 + 0.01 * ((i * 7919) % 13) as f64 / 13.0;
+            *q = q.map(|c| c * f);
+        }
+        let mut m = mesh.clone();
+        m.set_positions(p_all.clone()).unwrap();
+        let dirs: Vec<[f64; 3]> = p_all
+            .iter()
+            .map(|q| {
+                let l = norm(*q);
+                q.map(|c| c / l)
+            })
+            .collect();
+        let mut rows = Vec::new();
+        st.for_each_derivative(&m, &dirs, |_, r| rows.push(r.clone()));
+        let sigma = st.roughness(&m);
+        assert!(rows.iter().zip(&sigma).all(|(r, s)| r.roughness == *s));
+        let eps = 1e-6;
+        let mut worst: f64 = 0.0;
+        for v in [0usize, 5, 17, 40] {
+            let ids = st.neighbourhood(v);
+            let p = ids.len();
+            for (e, &j) in ids.iter().enumerate() {
+                let j = j as usize;
+                let shifted = |t: f64| {
+                    let mut q = p_all.clone();
+                    q[j] = std::array::from_fn(|c| p_all[j][c] + t * dirs[j][c]);
+                    let mut mm = m.clone();
+                    mm.set_positions(q).unwrap();
+                    st.roughness(&mm)[v]
+                };
+                let fd = (shifted(eps) - shifted(-eps)) / (2.0 * eps);
+                let exact = rows[v].gradient[e];
+                worst = worst.max((fd - exact).abs() / (1.0 + exact.abs()));
+            }
+            // The Gauss–Newton block is symmetric positive semi-definite: sᵀGs ≥ 0.
+            let g = &rows[v].gauss_newton;
+            for a in 0..p {
+                for b in 0..p {
+                    assert_eq!(g[a * p + b], g[b * p + a]);
+                }
+            }
+            for seed in 0..5usize {
+                let s: Vec<f64> = (0..p)
+                    .map(|a| (((a + 3) * (seed + 7) * 7919) % 23) as f64 / 23.0 - 0.5)
+                    .collect();
+                let q: f64 = (0..p)
+                    .flat_map(|a| (0..p).map(move |b| (a, b)))
+                    .map(|(a, b)| s[a] * g[a * p + b] * s[b])
+                    .sum();
+                assert!(q >= -1e-12 * g.iter().map(|x| x.abs()).sum::<f64>(), "{q}");
+            }
+        }
+        assert!(worst < 1e-5, "worst relative mismatch {worst}");
+    }
+}
