@@ -32,7 +32,7 @@
 use crate::cubic::row_weights;
 use crate::dual::{cross, dot, norm, scale, sub, DualN, Real};
 use crate::jacobian_cubic::cubic_curvature;
-use crate::mesh_pass::{apply_held_cull, cull_normals, k_ring, MeshStencils};
+use crate::mesh_pass::{apply_held_cull, cull_normals, planned_ids, MeshStencils};
 use crate::parametrization::COINCIDENT_RELATIVE;
 use crate::vertex::{fan_normal, fit_planned, FitPlan, FitScratch, Neighborhood, WeightSlices};
 use crate::vertex_curvature::VertexStatus;
@@ -82,13 +82,7 @@ impl OrderedStencil {
         cull_normals: &[[f64; 3]],
     ) -> Self {
         let ring = conn.one_ring(v).neighbors();
-        let mut ids = Vec::with_capacity(plan.len);
-        ids.push(v as u32);
-        ids.extend_from_slice(ring);
-        if plan.extended() {
-            let mut seen = Vec::new();
-            k_ring(conn, v, plan.rings, &mut seen, &mut ids);
-        }
+        let ids = planned_ids(conn, v, plan);
         let p = mesh.positions();
         let normals = if cull_normals.is_empty() {
             Vec::new()
@@ -344,7 +338,32 @@ fn curvature_of_derivatives<T: Real>(
 }
 
 /// Directions per evaluation of the fit (lanes of [`DualN`]).
-const LANES: usize = 8;
+pub(crate) const LANES: usize = 8;
+
+/// The stencil `points` (vertex ids `ids`) as dual numbers, point `first + l` seeded with its
+/// direction `directions[ids[first + l]]` in lane `l` (`l < LANES`), the others constant.
+pub(crate) fn seeded_points(
+    points: &[[f64; 3]],
+    ids: &[u32],
+    directions: &[[f64; 3]],
+    first: usize,
+) -> Vec<[DualN<LANES>; 3]> {
+    points
+        .iter()
+        .enumerate()
+        .map(|(k, p)| {
+            let lane = k.wrapping_sub(first);
+            let d = directions[ids[k] as usize];
+            std::array::from_fn(|c| {
+                let mut v = DualN::constant(p[c]);
+                if lane < LANES {
+                    v.d[lane] = d[c];
+                }
+                v
+            })
+        })
+        .collect()
+}
 
 /// `(∂H/∂s_k, ∂K/∂s_k)` for every stencil point `k` of one vertex (fit order), by dual numbers,
 /// `LANES` points per evaluation of `fit` (the points to `(H, K)`); `None` when the fit is not
@@ -356,22 +375,7 @@ fn dual_derivatives(
 ) -> Option<Vec<(f64, f64)>> {
     let mut out = Vec::with_capacity(s.ids.len());
     for first in (0..s.ids.len()).step_by(LANES) {
-        let x: Vec<[DualN<LANES>; 3]> = s
-            .points
-            .iter()
-            .enumerate()
-            .map(|(k, p)| {
-                let lane = k.wrapping_sub(first);
-                let d = directions[s.ids[k] as usize];
-                std::array::from_fn(|c| {
-                    let mut v = DualN::constant(p[c]);
-                    if lane < LANES {
-                        v.d[lane] = d[c];
-                    }
-                    v
-                })
-            })
-            .collect();
+        let x = seeded_points(&s.points, &s.ids, directions, first);
         let (mean, gauss) = fit(&x)?;
         let count = LANES.min(s.ids.len() - first);
         out.extend((0..count).map(|l| (mean.d[l], gauss.d[l])));

@@ -432,20 +432,41 @@ fn held_cull(conn: &Connectivity, plans: &[Option<FitPlan>], normals: &[[f64; 3]
             let Some(plan) = plans[v] else {
                 return vec![false];
             };
-            let mut ids = conn.one_ring(v).neighbors().to_vec();
-            if plan.extended() {
-                k_ring(conn, v, plan.rings, &mut Vec::new(), &mut ids);
-            }
+            let ids = planned_ids(conn, v, plan);
             let nv = Vec3::from(normals[v]);
             let mut row = vec![false];
             row.extend(
-                ids.iter()
+                ids[1..]
+                    .iter()
                     .map(|&j| plan.cubic && Vec3::from(normals[j as usize]).dot(nv) > 0.0),
             );
             row
         })
         .collect();
     rows.concat()
+}
+
+/// Vertex `v`'s stencil as `plan` fills it: the centre, its one-ring in fan order, then rings
+/// 2 to `plan.rings` ([`k_ring`]) when the plan is extended.
+pub(crate) fn planned_ids(conn: &Connectivity, v: usize, plan: FitPlan) -> Vec<u32> {
+    let ring = conn.one_ring(v).neighbors();
+    let mut ids = Vec::with_capacity(plan.len);
+    ids.push(v as u32);
+    ids.extend_from_slice(ring);
+    if plan.extended() {
+        k_ring(conn, v, plan.rings, &mut Vec::new(), &mut ids);
+    }
+    ids
+}
+
+/// The held cull of vertex `v` (centre's entry first) out of `held`, the flat array aligned
+/// with `offsets`; empty when nothing is held.
+fn held_cull_row<'a>(held: &'a [bool], offsets: &[usize], v: usize) -> &'a [bool] {
+    if held.is_empty() {
+        &[]
+    } else {
+        &held[offsets[v]..offsets[v + 1]]
+    }
 }
 
 /// Replaces the cull normals of a stencil's points (fill order, centre excluded) by `±n_v`, `+`
@@ -485,11 +506,7 @@ impl MeshStencils {
     /// The held cull of vertex `v`'s stencil points in fill order, centre's entry first (empty
     /// without [`FitOptions::hold_cull`]).
     pub(crate) fn held_cull_of(&self, v: usize) -> &[bool] {
-        if self.held_cull.is_empty() {
-            &[]
-        } else {
-            &self.held_cull[self.offsets[v]..self.offsets[v + 1]]
-        }
+        held_cull_row(&self.held_cull, &self.offsets, v)
     }
 
     /// The options the stencils were computed with.
@@ -605,12 +622,9 @@ fn fill_block(
         if plan.extended() {
             s.points.gather_extra(mesh, conn, v, plan.rings, normals);
         }
-        if plan.cubic && !held.is_empty() {
-            apply_held_cull(
-                &mut s.points.normals,
-                &held[offsets[v]..offsets[v + 1]],
-                normals[v],
-            );
+        let held_row = held_cull_row(held, offsets, v);
+        if plan.cubic && !held_row.is_empty() {
+            apply_held_cull(&mut s.points.normals, held_row, normals[v]);
         }
         let ring = conn.one_ring(v).neighbors();
         ids[1..=ring.len()].copy_from_slice(ring);

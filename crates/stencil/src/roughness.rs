@@ -28,8 +28,9 @@
 
 use crate::dual::{dot, norm, sub, DualN, Real};
 use crate::jacobian::tangent_frame_parameters;
+use crate::jacobian::{seeded_points, LANES};
 use crate::jacobian_cubic::{cubic_basis, cubic_coefficients, row_weights};
-use crate::mesh_pass::{k_ring, MeshStencils};
+use crate::mesh_pass::{k_ring, planned_ids, MeshStencils};
 use quadfit_mesh::{Connectivity, TriMesh};
 use rayon::prelude::*;
 
@@ -37,9 +38,6 @@ use rayon::prelude::*;
 /// 3-ring replaces the 2-ring. Twelve leaves three residual degrees of freedom over the nine
 /// cubic unknowns (as [`crate::FitOptions::cubic_min_points`]).
 pub const MIN_POINTS: usize = 12;
-
-/// Directions per evaluation (lanes of [`DualN`]).
-const LANES: usize = 8;
 
 /// The fixed neighbourhood of every vertex's roughness `σ_i` (module docs), `N` vertices.
 #[derive(Debug, Clone, PartialEq)]
@@ -91,10 +89,7 @@ impl RoughnessStencils {
                 let one = conn.one_ring(v);
                 match stencils.plan(v) {
                     Some(plan) if plan.extended() && one.is_closed() => {
-                        let mut ids = vec![v as u32];
-                        ids.extend_from_slice(one.neighbors());
-                        k_ring(conn, v, plan.rings, &mut Vec::new(), &mut ids);
-                        (ids, one.neighbors().len())
+                        (planned_ids(conn, v, plan), one.neighbors().len())
                     }
                     _ => (Vec::new(), 0),
                 }
@@ -212,21 +207,7 @@ impl RoughnessStencils {
         let mut dr = vec![[0.0; 3]; (p - 1) * p];
         let mut factor = 0.0;
         for first in (0..p).step_by(LANES) {
-            let xd: Vec<[DualN<LANES>; 3]> = x
-                .iter()
-                .enumerate()
-                .map(|(k, q)| {
-                    let lane = k.wrapping_sub(first);
-                    let d = directions[ids[k] as usize];
-                    std::array::from_fn(|c| {
-                        let mut e = DualN::constant(q[c]);
-                        if lane < LANES {
-                            e.d[lane] = d[c];
-                        }
-                        e
-                    })
-                })
-                .collect();
+            let xd = seeded_points(&x, ids, directions, first);
             let Some((residuals, f)) = residuals(&xd, ring, h) else {
                 return zero;
             };
