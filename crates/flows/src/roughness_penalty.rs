@@ -76,20 +76,29 @@ impl RoughnessPenalty {
         let n = mesh.vertex_count();
         let mut fit_gradient = vec![0.0; n];
         let mut density = vec![0.0; n];
+        let mut order = Vec::new();
         self.stencils.for_each_derivative(mesh, d, |i, r| {
             let c = self.weight * areas[i];
             density[i] = self.weight * r.roughness;
             let ids = self.stencils.neighbourhood(i);
             let p = ids.len();
+            // The block's columns in increasing vertex order, found in each sorted Gram row by
+            // one merge.
+            order.clear();
+            order.extend(0..p);
+            order.sort_unstable_by_key(|&b| ids[b]);
             for (a, &j) in ids.iter().enumerate() {
                 let j = j as usize;
                 fit_gradient[j] += c * r.gradient[a];
                 let row = gram.row_ptr[j]..gram.row_ptr[j + 1];
                 let cols = &gram.col_idx[row.clone()];
-                for (b, &l) in ids.iter().enumerate() {
-                    let pos = cols
-                        .binary_search(&(l as usize))
-                        .expect("the neighbourhood lies in a stencil");
+                let mut pos = 0;
+                for &b in &order {
+                    let l = ids[b] as usize;
+                    while cols[pos] < l {
+                        pos += 1;
+                    }
+                    debug_assert_eq!(cols[pos], l, "the neighbourhood lies in a stencil");
                     gram.values[row.start + pos] += c * r.gauss_newton[a * p + b];
                 }
             }

@@ -20,8 +20,11 @@
 //! is held constant.
 //!
 //! The cubic fits of [`crate::Scheme::Cubic`] and [`crate::Scheme::Corrected`] are
-//! differentiated the same way ([`crate::jacobian_cubic`]), their 0/1 choices (which points the
-//! backfacing cull keeps, corrected or plain cubic) held at the mesh pass's like the plan;
+//! differentiated with their 0/1 choices (which points the backfacing cull keeps, corrected or
+//! plain cubic) held at the mesh pass's like the plan: the corrected fit by the same dual
+//! numbers ([`crate::jacobian_cubic`]), the plain cubic fit by the adjoint of its normal
+//! equations ([`crate::cubic_sensitivity`]; the same derivatives to rounding, at a fraction of
+//! the cost);
 //! with [`crate::FitOptions::cubic_refit`] on they give [`JacobianError::CubicRefit`]
 //! ([`MeshStencils::try_curvature_jacobian`]).
 //!
@@ -31,7 +34,7 @@
 
 use crate::cubic::row_weights;
 use crate::dual::{cross, dot, norm, scale, sub, DualN, Real};
-use crate::jacobian_cubic::cubic_curvature;
+use crate::jacobian_cubic::{cubic_curvature, cubic_curvature_derivatives};
 use crate::mesh_pass::{apply_held_cull, cull_normals, planned_ids, MeshStencils};
 use crate::parametrization::COINCIDENT_RELATIVE;
 use crate::vertex::{fan_normal, fit_planned, FitPlan, FitScratch, Neighborhood, WeightSlices};
@@ -65,10 +68,10 @@ pub enum JacobianError {
 /// The stencil points of one vertex in fit order: centre, one-ring, used 2-ring (cubic plans:
 /// 2- or 3-ring), and for cubic plans the vertex normals of the backfacing cull.
 pub(crate) struct OrderedStencil {
-    ids: Vec<u32>,
-    points: Vec<[f64; 3]>,
+    pub(crate) ids: Vec<u32>,
+    pub(crate) points: Vec<[f64; 3]>,
     pub(crate) ring_len: usize,
-    closed: bool,
+    pub(crate) closed: bool,
     extended: bool,
     normals: Vec<[f64; 3]>,
 }
@@ -107,6 +110,19 @@ impl OrderedStencil {
         let mut w = Vec::new();
         row_weights(&self.points, &self.normals, n0, self.radius(), &mut w);
         Some(w.iter().map(|&x| x > 0.0).collect())
+    }
+
+    /// A stencil of the points `points` (vertex ids `0..`), no cull normals: for tests.
+    #[cfg(test)]
+    pub(crate) fn of_points(points: Vec<[f64; 3]>, ring_len: usize, closed: bool) -> Self {
+        Self {
+            ids: (0..points.len() as u32).collect(),
+            points,
+            ring_len,
+            closed,
+            extended: true,
+            normals: Vec::new(),
+        }
     }
 
     pub(crate) fn radius(&self) -> f64 {
@@ -178,6 +194,26 @@ pub(crate) fn tangent_frame_parameters<T: Real>(
     ring_len: usize,
     closed: bool,
 ) -> Option<Vec<[T; 2]>> {
+    let [t1, t2] = tangent_frame(x, ring_len, closed)?;
+    let c = x[0];
+    let zero = T::constant(0.0);
+    let mut q = vec![[zero, zero]];
+    q.extend(x[1..].iter().map(|&p| {
+        let d = sub(p, c);
+        [dot(d, t1), dot(d, t2)]
+    }));
+    Some(q)
+}
+
+/// The tangent frame `[t₁, t₂]` of [`tangent_frame_parameters`]: `n` the area-weighted fan
+/// normal of the centre `x[0]` and the one-ring `x[1..=ring_len]`, `t₁` the first ring edge
+/// projected onto `n^⊥` (a coordinate axis where that vanishes), `t₂ = n × t₁`. It depends on
+/// the centre and the one-ring only.
+pub(crate) fn tangent_frame<T: Real>(
+    x: &[[T; 3]],
+    ring_len: usize,
+    closed: bool,
+) -> Option<[[T; 3]; 2]> {
     let zero = T::constant(0.0);
     let c = x[0];
     let ring = &x[1..=ring_len];
@@ -204,13 +240,7 @@ pub(crate) fn tangent_frame_parameters<T: Real>(
         let a = axis.map(T::constant);
         normalized(sub(a, scale(n, dot(a, n)))).unwrap_or([zero, zero, T::constant(1.0)])
     });
-    let t2 = cross(n, t1);
-    let mut q = vec![[zero, zero]];
-    q.extend(x[1..].iter().map(|&p| {
-        let d = sub(p, c);
-        [dot(d, t1), dot(d, t2)]
-    }));
-    Some(q)
+    Some([t1, cross(n, t1)])
 }
 
 fn normalized<T: Real>(a: [T; 3]) -> Option<[T; 3]> {
@@ -224,6 +254,11 @@ pub(crate) fn cholesky_solve<T: Real, const N: usize>(
     m: &[[T; N]; N],
     r: &[[T; 3]; N],
 ) -> Option<[[T; 3]; N]> {
+    Some(cholesky_substitute(&cholesky_factor(m)?, r))
+}
+
+/// The lower Cholesky factor `L` of `M = L Lᵀ` (`N×N` SPD); `None` when a pivot is not positive.
+pub(crate) fn cholesky_factor<T: Real, const N: usize>(m: &[[T; N]; N]) -> Option<[[T; N]; N]> {
     let zero = T::constant(0.0);
     let mut l = [[zero; N]; N];
     for j in 0..N {
@@ -238,6 +273,16 @@ pub(crate) fn cholesky_solve<T: Real, const N: usize>(
             l[i][j] = s / ljj;
         }
     }
+    Some(l)
+}
+
+/// `X = (L Lᵀ)⁻¹ R` by forward and back substitution with the factor `L` of
+/// [`cholesky_factor`].
+pub(crate) fn cholesky_substitute<T: Real, const N: usize>(
+    l: &[[T; N]; N],
+    r: &[[T; 3]; N],
+) -> [[T; 3]; N] {
+    let zero = T::constant(0.0);
     let mut y = [[zero; 3]; N];
     for i in 0..N {
         for c in 0..3 {
@@ -258,7 +303,7 @@ pub(crate) fn cholesky_solve<T: Real, const N: usize>(
             x[i][c] = s / l[i][i];
         }
     }
-    Some(x)
+    x
 }
 
 /// `H` and `K` of the fitted surface at the centre `x[0]` (module docs), or `None` when the
@@ -368,7 +413,7 @@ pub(crate) fn seeded_points(
 /// `(∂H/∂s_k, ∂K/∂s_k)` for every stencil point `k` of one vertex (fit order), by dual numbers,
 /// `LANES` points per evaluation of `fit` (the points to `(H, K)`); `None` when the fit is not
 /// smooth there (module docs).
-fn dual_derivatives(
+pub(crate) fn dual_derivatives(
     s: &OrderedStencil,
     directions: &[[f64; 3]],
     fit: impl Fn(&[[DualN<LANES>; 3]]) -> Option<(DualN<LANES>, DualN<LANES>)>,
@@ -521,7 +566,11 @@ impl MeshStencils {
             None
         } else if let VertexStatus::Cubic { corrected, .. } = status {
             s.kept().and_then(|kept| {
-                dual_derivatives(&s, directions, |x| cubic_curvature(&s, x, &kept, corrected))
+                if corrected {
+                    dual_derivatives(&s, directions, |x| cubic_curvature(&s, x, &kept, true))
+                } else {
+                    cubic_curvature_derivatives(&s, directions, &kept)
+                }
             })
         } else {
             let h = s.radius();

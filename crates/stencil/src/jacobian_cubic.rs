@@ -10,9 +10,11 @@
 //! 9×9 normal matrix uses the scales of its values: it changes the rounding, not the solution.
 //! `H` and `K` then follow from the fitted derivatives as for the quadratic fit.
 
-use crate::dual::{dot, sub, Real};
+use crate::cubic_sensitivity::{frame_derivatives, inner, Coefficients, CubicFitSensitivity};
+use crate::dual::{dot, sub, DualN, Real};
 use crate::jacobian::{
-    cholesky_solve, curvature_of_scaled_rows, quadratic_fit, tangent_parameters, OrderedStencil,
+    cholesky_factor, cholesky_substitute, curvature_of_scaled_rows, quadratic_fit,
+    tangent_parameters, OrderedStencil,
 };
 
 /// The scaled cubic basis `[u, v, u²/2, uv, v²/2, u³/6, u²v/2, uv²/2, v³/6]`, `(u, v) = q/h`
@@ -52,30 +54,49 @@ pub(crate) fn row_weights<T: Real>(d: &[[T; 3]], kept: &[bool]) -> Option<Vec<Op
     )
 }
 
-/// `M C = R` (9×9) after Jacobi equilibration with the scales of `M`'s values.
-fn equilibrated_solve<T: Real>(m: &[[T; 9]; 9], r: &[[T; 3]; 9]) -> Option<[[T; 3]; 9]> {
-    let s: [f64; 9] = std::array::from_fn(|a| {
-        let d = m[a][a].value();
-        if d > 0.0 && d.is_finite() {
-            1.0 / d.sqrt()
-        } else {
-            1.0
-        }
-    });
-    let ms: [[T; 9]; 9] =
-        std::array::from_fn(|a| std::array::from_fn(|c| m[a][c] * T::constant(s[a] * s[c])));
-    let rs: [[T; 3]; 9] = std::array::from_fn(|a| r[a].map(|x| x * T::constant(s[a])));
-    let y = cholesky_solve(&ms, &rs)?;
-    Some(std::array::from_fn(|a| y[a].map(|x| x * T::constant(s[a]))))
+/// The Cholesky factor of the 9×9 normal matrix `M` after Jacobi equilibration with the scales
+/// of its values, `M_s = S M S`, `S = diag(M_aa^{-1/2})`: `M⁻¹ = S M_s⁻¹ S`.
+pub(crate) struct EquilibratedCholesky<T> {
+    factor: [[T; 9]; 9],
+    scales: [f64; 9],
 }
 
-/// The scaled cubic coefficients `C` (9×3) of the weighted fit of `x_k − x_0`.
-pub(crate) fn cubic_coefficients<T: Real>(
+impl<T: Real> EquilibratedCholesky<T> {
+    /// The factor of `m`; `None` when `M_s` is not positive definite.
+    pub(crate) fn new(m: &[[T; 9]; 9]) -> Option<Self> {
+        let s: [f64; 9] = std::array::from_fn(|a| {
+            let d = m[a][a].value();
+            if d > 0.0 && d.is_finite() {
+                1.0 / d.sqrt()
+            } else {
+                1.0
+            }
+        });
+        let ms: [[T; 9]; 9] =
+            std::array::from_fn(|a| std::array::from_fn(|c| m[a][c] * T::constant(s[a] * s[c])));
+        Some(Self {
+            factor: cholesky_factor(&ms)?,
+            scales: s,
+        })
+    }
+
+    /// `M⁻¹ R` (three right-hand sides).
+    pub(crate) fn solve(&self, r: &[[T; 3]; 9]) -> [[T; 3]; 9] {
+        let s = &self.scales;
+        let rs: [[T; 3]; 9] = std::array::from_fn(|a| r[a].map(|x| x * T::constant(s[a])));
+        let y = cholesky_substitute(&self.factor, &rs);
+        std::array::from_fn(|a| y[a].map(|x| x * T::constant(s[a])))
+    }
+}
+
+/// The weighted normal equations `M = Σ_k W_k b_k b_kᵀ` (9×9), `R = Σ_k W_k b_k (x_k − x_0)ᵀ`
+/// (9×3) of the cubic fit, `d_k = x_k − x_0`.
+pub(crate) fn cubic_normal_equations<T: Real>(
     q: &[[T; 2]],
     d: &[[T; 3]],
     w: &[Option<T>],
     inv_h: T,
-) -> Option<[[T; 3]; 9]> {
+) -> ([[T; 9]; 9], [[T; 3]; 9]) {
     let zero = T::constant(0.0);
     let mut m = [[zero; 9]; 9];
     let mut r = [[zero; 3]; 9];
@@ -92,7 +113,18 @@ pub(crate) fn cubic_coefficients<T: Real>(
             }
         }
     }
-    equilibrated_solve(&m, &r)
+    (m, r)
+}
+
+/// The scaled cubic coefficients `C` (9×3) of the weighted fit of `x_k − x_0`.
+pub(crate) fn cubic_coefficients<T: Real>(
+    q: &[[T; 2]],
+    d: &[[T; 3]],
+    w: &[Option<T>],
+    inv_h: T,
+) -> Option<[[T; 3]; 9]> {
+    let (m, r) = cubic_normal_equations(q, d, w, inv_h);
+    Some(EquilibratedCholesky::new(&m)?.solve(&r))
 }
 
 /// The corrected scheme's quadratic part: the scaled rows `h x_u … h² x_vv` of the one-ring's
@@ -134,4 +166,119 @@ pub(crate) fn cubic_curvature<T: Real>(
         std::array::from_fn(|i| coef[i])
     };
     curvature_of_scaled_rows(rows, inv_h)
+}
+
+/// `(∂H/∂s_k, ∂K/∂s_k)` of the plain cubic fit for every stencil point `k` (fit order), moved
+/// along `directions[ids[k]]`, by the adjoint of the normal equations
+/// ([`crate::cubic_sensitivity`]): `δH = ⟨M⁻¹ ∂H/∂C, X_k⟩`; `kept` as for [`cubic_curvature`].
+/// `None` where [`cubic_curvature`] has no value.
+pub(crate) fn cubic_curvature_derivatives(
+    s: &OrderedStencil,
+    directions: &[[f64; 3]],
+    kept: &[bool],
+) -> Option<Vec<(f64, f64)>> {
+    let inv_h = 1.0 / s.radius();
+    let fit = CubicFitSensitivity::new(&s.points, s.ring_len, s.closed, kept, inv_h)?;
+    let [mean, gauss] = curvature_row_gradients(fit.coefficients(), inv_h)?;
+    let (mean, gauss) = (fit.solve(&mean), fit.solve(&gauss));
+    let frames = frame_derivatives(&s.points, &s.ids, directions, s.ring_len, s.closed)?;
+    let mut direct = Vec::new();
+    Some(
+        s.ids
+            .iter()
+            .enumerate()
+            .map(|(k, &j)| {
+                let change = fit.change(
+                    k,
+                    directions[j as usize],
+                    frames.get(k).copied(),
+                    &mut direct,
+                );
+                (inner(&mean, &change.x), inner(&gauss, &change.x))
+            })
+            .collect(),
+    )
+}
+
+/// `∂H/∂C` and `∂K/∂C` (9×3 each; rows 5–8 zero) of [`curvature_of_scaled_rows`] of the first
+/// five rows of `coef`, by one 15-lane dual evaluation; `None` without a tangent plane.
+fn curvature_row_gradients(coef: &Coefficients, inv_h: f64) -> Option<[Coefficients; 2]> {
+    type D = DualN<15>;
+    let rows: [[D; 3]; 5] = std::array::from_fn(|a| {
+        std::array::from_fn(|c| {
+            let mut v = D::constant(coef[a][c]);
+            v.d[3 * a + c] = 1.0;
+            v
+        })
+    });
+    let (mean, gauss) = curvature_of_scaled_rows(rows, D::constant(inv_h))?;
+    Some([mean, gauss].map(|g| {
+        std::array::from_fn(|a| std::array::from_fn(|c| if a < 5 { g.d[3 * a + c] } else { 0.0 }))
+    }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::jacobian::dual_derivatives;
+
+    /// A 2-ring-like neighbourhood on a bumpy height field: centre, `ring` one-ring points,
+    /// `2 ring` further ones, unevenly spaced.
+    fn neighbourhood(ring: usize) -> Vec<[f64; 3]> {
+        let height =
+            |x: f64, y: f64| 0.3 * x * x - 0.2 * x * y + 0.1 * y * y * y + 0.05 * x.powi(4);
+        let mut p = vec![[0.0, 0.0, height(0.0, 0.0)]];
+        for (count, radius) in [(ring, 0.5), (2 * ring, 1.0)] {
+            for k in 0..count {
+                let t = std::f64::consts::TAU * (k as f64 + 0.3 * (k as f64 * 1.7).sin())
+                    / count as f64;
+                let r = radius * (1.0 + 0.2 * (k as f64 * 2.3).cos());
+                let (x, y) = (r * t.cos(), r * t.sin());
+                p.push([x, y, height(x, y)]);
+            }
+        }
+        p
+    }
+
+    fn directions(n: usize) -> Vec<[f64; 3]> {
+        (0..n)
+            .map(|i| {
+                let t = i as f64 * 0.754_877_666_2;
+                [(t * 3.1).sin(), (t * 1.7).cos(), (t * 2.3).sin() + 0.3]
+            })
+            .collect()
+    }
+
+    /// The adjoint derivatives equal the forward dual numbers through the whole fit (frame,
+    /// weights, ε, solve) to rounding: closed and open fans, valence 5 to 9 (one and two lanes
+    /// of frame derivatives), a point dropped from the fit.
+    #[test]
+    fn adjoint_derivatives_equal_the_dual_numbers_of_the_fit() {
+        for ring in 5..=9 {
+            for closed in [true, false] {
+                let points = neighbourhood(ring);
+                let n = points.len();
+                let s = OrderedStencil::of_points(points, ring, closed);
+                let d = directions(n);
+                let mut kept: Vec<bool> = (0..n).map(|k| k > 0).collect();
+                kept[ring + 3] = false;
+                let dual =
+                    dual_derivatives(&s, &d, |x| cubic_curvature(&s, x, &kept, false)).unwrap();
+                let adjoint = cubic_curvature_derivatives(&s, &d, &kept).unwrap();
+                let scale = dual
+                    .iter()
+                    .map(|e| e.0.abs().max(e.1.abs()))
+                    .fold(0.0, f64::max);
+                for (k, (a, b)) in dual.iter().zip(&adjoint).enumerate() {
+                    let err = (a.0 - b.0).abs().max((a.1 - b.1).abs());
+                    assert!(err < 1e-12 * scale, "point {k}: {a:?} {b:?} (ring {ring})");
+                }
+                assert_eq!(
+                    adjoint[ring + 3],
+                    (0.0, 0.0),
+                    "a dropped point does not count"
+                );
+            }
+        }
+    }
 }

@@ -60,6 +60,7 @@
 
 mod corrected;
 mod cubic;
+mod cubic_sensitivity;
 mod curvature_pass;
 mod dual;
 mod fit;

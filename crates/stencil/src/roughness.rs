@@ -21,14 +21,15 @@
 //! refinement. Open fans (boundary vertices) and neighbourhoods whose normal matrix is not
 //! positive definite get `σ = 0` and zero derivatives.
 //!
-//! [`RoughnessStencils::for_each_derivative`] differentiates `σ` by forward-mode dual numbers
-//! ([`crate::dual`]), like the curvature Jacobian ([`crate::jacobian`]): `∂σ_i/∂s_j` for the
-//! displacements `x_j ← x_j + s_j d_j`, and the Gauss–Newton matrix
-//! `(2/(m ρ⁴)) Σ_k (∂R_k/∂s)ᵀ(∂R_k/∂s)` over the neighbourhood (the scale `ρ` held).
+//! [`RoughnessStencils::for_each_derivative`] differentiates `σ` exactly, by the adjoint of the
+//! fit's normal equations ([`crate::cubic_sensitivity`]; checked against forward dual numbers
+//! through the whole fit): `∂σ_i/∂s_j` for the displacements `x_j ← x_j + s_j d_j`, and the
+//! Gauss–Newton matrix `(2/(m ρ⁴)) Σ_k (∂R_k/∂s)ᵀ(∂R_k/∂s)` over the neighbourhood (the scale
+//! `ρ` held).
 
-use crate::dual::{dot, norm, sub, DualN, Real};
+use crate::cubic_sensitivity::{frame_derivatives, CubicFitSensitivity};
+use crate::dual::{dot, norm, sub, Real};
 use crate::jacobian::tangent_frame_parameters;
-use crate::jacobian::{seeded_points, LANES};
 use crate::jacobian_cubic::{cubic_basis, cubic_coefficients, row_weights};
 use crate::mesh_pass::{k_ring, planned_ids, MeshStencils};
 use quadfit_mesh::{Connectivity, TriMesh};
@@ -158,19 +159,30 @@ impl RoughnessStencils {
         &self,
         mesh: &TriMesh,
         directions: &[[f64; 3]],
-        mut visit: impl FnMut(usize, &VertexRoughness),
+        mut visit: impl FnMut(usize, &VertexRoughness) + Send,
     ) {
         let n = self.ring_len.len();
         assert_eq!(directions.len(), n, "one direction per vertex");
         assert_eq!(mesh.vertex_count(), n, "the stencils' mesh");
-        for first in (0..n).step_by(CHUNK) {
-            let rows: Vec<VertexRoughness> = (first..n.min(first + CHUNK))
+        let chunk = |first: usize| -> Vec<VertexRoughness> {
+            (first..n.min(first + CHUNK))
                 .into_par_iter()
                 .map(|v| self.vertex_derivatives(mesh, v, directions))
-                .collect();
-            for (k, row) in rows.iter().enumerate() {
-                visit(first + k, row);
-            }
+                .collect()
+        };
+        // Chunk k + 1 is computed while chunk k is visited (in vertex order).
+        let mut current = chunk(0);
+        for first in (0..n).step_by(CHUNK) {
+            let next_first = first + CHUNK;
+            let (next, ()) = rayon::join(
+                || (next_first < n).then(|| chunk(next_first)),
+                || {
+                    for (k, row) in current.iter().enumerate() {
+                        visit(first + k, row);
+                    }
+                },
+            );
+            current = next.unwrap_or_default();
         }
     }
 
@@ -202,42 +214,103 @@ impl RoughnessStencils {
         }
         let h = radius(&x);
         let ring = self.ring_len[v];
-        let mut out = zero.clone();
-        // ∂R_k/∂s_a for every residual k and point a: (3 m) × p.
-        let mut dr = vec![[0.0; 3]; (p - 1) * p];
-        let mut factor = 0.0;
-        for first in (0..p).step_by(LANES) {
-            let xd = seeded_points(&x, ids, directions, first);
-            let Some((residuals, f)) = residuals(&xd, ring, h) else {
-                return zero;
-            };
-            let s = residuals
-                .iter()
-                .fold(DualN::constant(0.0), |acc, &r| acc + dot(r, r))
-                * f;
-            out.roughness = s.v;
-            factor = f.v;
-            for l in 0..LANES.min(p - first) {
-                out.gradient[first + l] = s.d[l];
-                for (k, r) in residuals.iter().enumerate() {
-                    dr[k * p + first + l] = r.map(|c| c.d[l]);
+        let m = p - 1;
+        let kept: Vec<bool> = (0..p).map(|k| k > 0).collect();
+        let fit = (m >= 9 && h > 0.0)
+            .then(|| CubicFitSensitivity::new(&x, ring, true, &kept, 1.0 / h))
+            .flatten();
+        let frames = frame_derivatives(&x, ids, directions, ring, true);
+        let (Some(fit), Some(frames)) = (fit, frames) else {
+            return zero;
+        };
+        let mut out = zero;
+        let r = fit.residuals();
+        let mean_d2 = x[1..]
+            .iter()
+            .fold(0.0, |acc, &e| acc + dot(sub(e, x[0]), sub(e, x[0])))
+            / m as f64;
+        let factor = 1.0 / (m as f64 * mean_d2 * mean_d2);
+        let sum = r[1..].iter().fold(0.0, |acc, &e| acc + dot(e, e));
+        out.roughness = sum * factor;
+        // ∂R/∂s, column a (point a) contiguous with 3m rows, row c·m + l − 1 the coordinate c
+        // of R_l: the direct changes − B M⁻¹ X_a (module docs of `cubic_sensitivity`:
+        // δr_l = δd_l − Cᵀδb_l − δCᵀ b_l, δC = M⁻¹ X), B the basis rows (m × 9).
+        let rows = 3 * m;
+        let mut dr = vec![0.0; rows * p];
+        // (B M⁻¹)ᵀ, 9 × m, row k contiguous.
+        let inverse = fit.inverse();
+        let basis = fit.basis();
+        let mut y = vec![0.0; 9 * m];
+        for (l, bl) in basis[1..].iter().enumerate() {
+            for (c, &blc) in bl.iter().enumerate() {
+                for k in 0..9 {
+                    y[k * m + l] += blc * inverse[c][k];
                 }
             }
         }
+        // The residuals in the rows' order.
+        let stacked: Vec<f64> = (0..3)
+            .flat_map(|c| r[1..].iter().map(move |e| e[c]))
+            .collect();
+        let mut direct = Vec::new();
+        for (a, &j) in ids.iter().enumerate() {
+            let change = fit.change(
+                a,
+                directions[j as usize],
+                frames.get(a).copied(),
+                &mut direct,
+            );
+            let column = &mut dr[a * rows..(a + 1) * rows];
+            for &(l, e) in &direct {
+                for c in 0..3 {
+                    column[c * m + l - 1] += e[c];
+                }
+            }
+            for (k, xk) in change.x.iter().enumerate() {
+                let yk = &y[k * m..(k + 1) * m];
+                for c in 0..3 {
+                    axpy(-xk[c], yk, &mut column[c * m..(c + 1) * m]);
+                }
+            }
+            let d_sum = dot_product(&stacked, column);
+            let d_factor = -2.0 * factor * (change.squared_distance_change / m as f64) / mean_d2;
+            out.gradient[a] = d_factor * sum + factor * 2.0 * d_sum;
+        }
         for a in 0..p {
+            let ca = &dr[a * rows..(a + 1) * rows];
             for b in a..p {
-                let g: f64 = (0..p - 1)
-                    .map(|k| {
-                        let (u, w) = (dr[k * p + a], dr[k * p + b]);
-                        u[0] * w[0] + u[1] * w[1] + u[2] * w[2]
-                    })
-                    .sum();
-                out.gauss_newton[a * p + b] = 2.0 * factor * g;
-                out.gauss_newton[b * p + a] = 2.0 * factor * g;
+                let g = 2.0 * factor * dot_product(ca, &dr[b * rows..(b + 1) * rows]);
+                out.gauss_newton[a * p + b] = g;
+                out.gauss_newton[b * p + a] = g;
             }
         }
         out
     }
+}
+
+/// `y += s x`.
+fn axpy(s: f64, x: &[f64], y: &mut [f64]) {
+    for (yi, xi) in y.iter_mut().zip(x) {
+        *yi += s * xi;
+    }
+}
+
+/// `x · y` with four interleaved partial sums (a fixed order: the same bits on every run).
+fn dot_product(x: &[f64], y: &[f64]) -> f64 {
+    let mut acc = [0.0; 4];
+    let (xc, yc) = (x.chunks_exact(4), y.chunks_exact(4));
+    let tail: f64 = xc
+        .remainder()
+        .iter()
+        .zip(yc.remainder())
+        .map(|(a, b)| a * b)
+        .sum();
+    for (a, b) in xc.zip(yc) {
+        for i in 0..4 {
+            acc[i] += a[i] * b[i];
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
 }
 
 /// Vertex `v`'s neighbourhood (module docs) and its one-ring length; empty for open fans.
@@ -362,6 +435,64 @@ mod tests {
         bumped.set_positions(p).unwrap();
         let rough: f64 = st.roughness(&bumped).iter().sum();
         assert!(rough > 10.0 * smooth, "{smooth} {rough}");
+    }
+
+    /// The adjoint derivatives (`cubic_sensitivity`) equal forward dual numbers through the
+    /// whole fit to rounding: gradient and Gauss–Newton block.
+    #[test]
+    fn adjoint_derivatives_equal_the_dual_numbers_of_the_roughness() {
+        use crate::dual::DualN;
+        use crate::jacobian::{seeded_points, LANES};
+        let mesh = irregular_sphere();
+        let conn = Connectivity::build(&mesh).unwrap();
+        let st = RoughnessStencils::new(&conn);
+        let dirs: Vec<[f64; 3]> = (0..mesh.vertex_count())
+            .map(|i| {
+                let t = i as f64 * 0.754_877_666_2;
+                [(t * 3.1).sin(), (t * 1.7).cos(), (t * 2.3).sin() + 0.3]
+            })
+            .collect();
+        let mut rows = Vec::new();
+        st.for_each_derivative(&mesh, &dirs, |_, r| rows.push(r.clone()));
+        for v in (0..mesh.vertex_count()).step_by(11) {
+            let ids = st.neighbourhood(v);
+            let (p, x) = (ids.len(), st.points(&mesh, v));
+            let mut gradient = vec![0.0; p];
+            let mut dr = vec![[0.0; 3]; (p - 1) * p];
+            for first in (0..p).step_by(LANES) {
+                let xd = seeded_points(&x, ids, &dirs, first);
+                let (res, f) = residuals(&xd, st.ring_len[v], radius(&x)).unwrap();
+                let s = res.iter().fold(DualN::constant(0.0), |a, &r| a + dot(r, r)) * f;
+                for l in 0..LANES.min(p - first) {
+                    gradient[first + l] = s.d[l];
+                    for (k, r) in res.iter().enumerate() {
+                        dr[k * p + first + l] = r.map(|c| c.d[l]);
+                    }
+                }
+            }
+            let scale = gradient.iter().fold(0.0f64, |m, g| m.max(g.abs()));
+            for (a, g) in gradient.iter().enumerate() {
+                assert!(
+                    (g - rows[v].gradient[a]).abs() < 1e-10 * scale,
+                    "vertex {v} point {a}"
+                );
+            }
+            let factor = rows[v].roughness / res_sum(&x, st.ring_len[v]);
+            let gn = &rows[v].gauss_newton;
+            let gn_scale = gn.iter().fold(0.0f64, |m, g| m.max(g.abs()));
+            for a in 0..p {
+                for b in 0..p {
+                    let g: f64 = (0..p - 1).map(|k| dot(dr[k * p + a], dr[k * p + b])).sum();
+                    assert!((2.0 * factor * g - gn[a * p + b]).abs() < 1e-10 * gn_scale);
+                }
+            }
+        }
+    }
+
+    /// `Σ_k |R_k|²` of the points `x`.
+    fn res_sum(x: &[[f64; 3]], ring_len: usize) -> f64 {
+        let (r, _) = residuals(x, ring_len, radius(x)).unwrap();
+        r.iter().map(|&e| dot(e, e)).sum()
     }
 
     #[test]
