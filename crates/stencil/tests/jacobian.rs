@@ -138,3 +138,42 @@ fn dual_jacobian_of_the_cubic_fits_matches_central_differences() {
         }
     }
 }
+
+/// The cubic fit's derivatives (curvature Jacobian and roughness, both by the adjoint) on a mesh
+/// of more than one roughness chunk (4096 vertices): the same bits in pools of one and two
+/// threads.
+#[test]
+fn cubic_derivatives_are_bit_identical_for_one_and_two_threads() {
+    use quadfit_stencil::RoughnessStencils;
+    let mesh = irregular_sphere(5, 3);
+    assert!(
+        mesh.vertex_count() > 2 * 4096,
+        "{} vertices",
+        mesh.vertex_count()
+    );
+    let conn = Connectivity::build(&mesh).unwrap();
+    let mut opts = FitOptions::cubic();
+    opts.hold_cull = true;
+    let run = || {
+        let st = compute_stencils_with(&mesh, &conn, &opts, StencilStorage::default());
+        let d = st.normals();
+        let jac = st.curvature_jacobian(&mesh, &conn, &d);
+        let rough = RoughnessStencils::of_stencils(&st, &conn);
+        let mut rows = Vec::new();
+        rough.for_each_derivative(&mesh, &d, |v, r| rows.push((v, r.clone())));
+        (jac, rows)
+    };
+    let results: Vec<_> = [1, 2]
+        .into_iter()
+        .map(|threads| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(run)
+        })
+        .collect();
+    assert!(results[0].1.iter().enumerate().all(|(k, (v, _))| k == *v));
+    assert!(results[0].1.iter().any(|(_, r)| r.roughness > 0.0));
+    assert_eq!(results[0], results[1]);
+}
