@@ -80,11 +80,22 @@ impl GramPattern {
     /// `jk` the values of `J_H`, `J_K` on the stencil pattern and `weights[i] = [w_HH, w_HK,
     /// w_KK]` (PSD).
     pub fn assemble(&mut self, stencils: CsrView, jh: &[f64], jk: &[f64], weights: &[[f64; 3]]) {
+        self.values.fill(0.0);
+        self.add_products(stencils, jh, jk, weights);
+    }
+
+    /// [`GramPattern::assemble`] added to the values already there (row by row, in parallel).
+    pub fn add_products(
+        &mut self,
+        stencils: CsrView,
+        jh: &[f64],
+        jk: &[f64],
+        weights: &[[f64; 3]],
+    ) {
         let (row_ptr, col_idx) = (&self.row_ptr, &self.col_idx);
         let (tp, t) = (&self.transpose_ptr, &self.transpose);
         let rows = split_rows(&mut self.values, row_ptr);
         rows.into_par_iter().enumerate().for_each(|(j, out)| {
-            out.fill(0.0);
             let cols = &col_idx[row_ptr[j]..row_ptr[j + 1]];
             for &(i, e) in &t[tp[j]..tp[j + 1]] {
                 let [whh, whk, wkk] = weights[i];
@@ -93,9 +104,14 @@ impl GramPattern {
                 }
                 let (a_h, a_k) = (jh[e], jk[e]);
                 let left = [a_h * whh + a_k * whk, a_h * whk + a_k * wkk];
+                // Both column lists are sorted: one merge finds every position.
+                let mut pos = 0;
                 for f in stencils.row_ptr()[i]..stencils.row_ptr()[i + 1] {
                     let l = stencils.col_idx()[f];
-                    let pos = cols.binary_search(&l).expect("l shares a stencil with j");
+                    while cols[pos] < l {
+                        pos += 1;
+                    }
+                    debug_assert_eq!(cols[pos], l, "l shares a stencil with j");
                     out[pos] += left[0] * jh[f] + left[1] * jk[f];
                 }
             }

@@ -38,7 +38,8 @@
 //! `P` is the optional roughness penalty of the curvature energies ([`crate::roughness_penalty`],
 //! [`EnergyFlow::with_roughness_penalty`]; on by default in [`crate::FlowOptions::new`]).
 //! `A` are the barycentric vertex areas, `J_i = [∂H_i/∂s; ∂K_i/∂s]` the exact derivatives of the
-//! fitted curvatures (`quadfit_stencil::MeshStencils::curvature_jacobian`), `L` the cotangent
+//! fitted curvatures (`quadfit_stencil::MeshStencils::curvature_jacobian`; with the penalty,
+//! `curvature_jacobian_with_roughness`, one pass for both), `L` the cotangent
 //! Laplacian (only as a positive semi-definite model and metric: the energy and its gradient are
 //! exact). For surface diffusion the step solves `(A/τ + ½ L A⁻¹ L) s* = ½ L A⁻¹ g`, projected in
 //! the `diag(A)` metric onto the exact linearised volume constraints `Σ_{j ∈ c} (∂V_c/∂s_j) s_j = 0`
@@ -680,7 +681,17 @@ impl EnergyFlow {
         match &self.objective {
             Objective::Curvature(f) => {
                 let st = self.state.ops().stencils();
-                let jac = st.curvature_jacobian(mesh, &self.state.conn, d);
+                let conn = &self.state.conn;
+                let gram = self.gram.as_mut().expect("curvature objective");
+                // With the penalty: its blocks first, then JᵀWJ added (one pass for both
+                // derivatives, `quadfit_stencil::MeshStencils::curvature_jacobian_with_roughness`).
+                let (jac, penalty) = match &self.roughness {
+                    Some(r) => {
+                        let (model, jac) = r.model_with_jacobian(st, conn, mesh, d, areas, gram);
+                        (jac, Some(model))
+                    }
+                    None => (st.curvature_jacobian(mesh, conn, d), None),
+                };
                 let hk: Vec<(f64, f64)> = st
                     .vertices()
                     .iter()
@@ -692,12 +703,10 @@ impl EnergyFlow {
                     .zip(areas)
                     .map(|(&(h, k), &a)| psd_part(f.hessian(h, k)).map(|w| a * w))
                     .collect();
-                let gram = self.gram.as_mut().expect("curvature objective");
-                gram.assemble(pattern, &jac.mean, &jac.gaussian, &weights);
-                let penalty = self
-                    .roughness
-                    .as_ref()
-                    .map(|r| r.model(mesh, d, areas, gram));
+                match penalty {
+                    Some(_) => gram.add_products(pattern, &jac.mean, &jac.gaussian, &weights),
+                    None => gram.assemble(pattern, &jac.mean, &jac.gaussian, &weights),
+                }
                 let gradient = curvature_gradient(
                     f.as_ref(),
                     mesh,

@@ -22,7 +22,7 @@
 
 use crate::gram::GramPattern;
 use quadfit_mesh::{Connectivity, TriMesh};
-use quadfit_stencil::{MeshStencils, RoughnessStencils};
+use quadfit_stencil::{CurvatureJacobian, MeshStencils, RoughnessStencils, VertexRoughness};
 
 /// The default weight `β` of the curvature energies' penalty (`docs/design.md` 4.1, *The
 /// roughness penalty*, for how it was chosen).
@@ -63,21 +63,26 @@ impl RoughnessPenalty {
     }
 
     /// The penalty's part of the model at `mesh` for the displacements along `d`, with vertex
-    /// areas `areas`; its Gauss–Newton matrix is added to `gram`'s values (whose pattern holds
-    /// every neighbourhood's block: [`RoughnessPenalty::new`]). Vertices are summed in
-    /// increasing order (thread-count independent).
-    pub(crate) fn model(
+    /// areas `areas`, and the curvature Jacobian of `stencils` (the fit the penalty was built
+    /// for), in one pass ([`MeshStencils::curvature_jacobian_with_roughness`]). `gram`'s values
+    /// are set to the penalty's Gauss–Newton matrix (its pattern holds every neighbourhood's
+    /// block: [`RoughnessPenalty::new`]), for the curvature part to be added. Vertices are summed
+    /// in increasing order (thread-count independent).
+    pub(crate) fn model_with_jacobian(
         &self,
+        stencils: &MeshStencils,
+        conn: &Connectivity,
         mesh: &TriMesh,
         d: &[[f64; 3]],
         areas: &[f64],
         gram: &mut GramPattern,
-    ) -> PenaltyModel {
+    ) -> (PenaltyModel, CurvatureJacobian) {
         let n = mesh.vertex_count();
         let mut fit_gradient = vec![0.0; n];
         let mut density = vec![0.0; n];
+        gram.values.fill(0.0);
         let mut order = Vec::new();
-        self.stencils.for_each_derivative(mesh, d, |i, r| {
+        let visit = |i: usize, r: &VertexRoughness| {
             let c = self.weight * areas[i];
             density[i] = self.weight * r.roughness;
             let ids = self.stencils.neighbourhood(i);
@@ -102,10 +107,14 @@ impl RoughnessPenalty {
                     gram.values[row.start + pos] += c * r.gauss_newton[a * p + b];
                 }
             }
-        });
-        PenaltyModel {
+        };
+        let jacobian = stencils
+            .curvature_jacobian_with_roughness(mesh, conn, d, &self.stencils, visit)
+            .expect("the curvature energies' fit has a Jacobian (checked by EnergyFlow::new)");
+        let model = PenaltyModel {
             density,
             fit_gradient,
-        }
+        };
+        (model, jacobian)
     }
 }

@@ -55,6 +55,24 @@ pub struct CurvatureJacobian {
     pub finite_difference_vertices: usize,
 }
 
+impl CurvatureJacobian {
+    /// An empty Jacobian with room for `entries` stencil entries.
+    pub(crate) fn with_capacity(entries: usize) -> Self {
+        Self {
+            mean: Vec::with_capacity(entries),
+            gaussian: Vec::with_capacity(entries),
+            finite_difference_vertices: 0,
+        }
+    }
+
+    /// Appends the next vertex's row (stored order), a central difference when `fd`.
+    pub(crate) fn push_row(&mut self, row: &[(f64, f64)], fd: bool) {
+        self.finite_difference_vertices += usize::from(fd);
+        self.mean.extend(row.iter().map(|e| e.0));
+        self.gaussian.extend(row.iter().map(|e| e.1));
+    }
+}
+
 /// Why [`MeshStencils::try_curvature_jacobian`] cannot differentiate the fit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
 pub enum JacobianError {
@@ -521,31 +539,29 @@ impl MeshStencils {
         let cull = cull_normals(mesh, conn, options);
         let rows: Vec<(Vec<(f64, f64)>, bool)> = (0..n)
             .into_par_iter()
-            .map(|v| self.vertex_jacobian(mesh, conn, v, directions, &cull))
+            .map(|v| {
+                self.vertex_jacobian(mesh, conn, v, directions, &cull, |s, kept| {
+                    cubic_curvature_derivatives(s, directions, kept)
+                })
+            })
             .collect();
-        let total = self.indices().len();
-        let (mut mean, mut gaussian) = (Vec::with_capacity(total), Vec::with_capacity(total));
-        let mut finite_difference_vertices = 0;
-        for (row, fd) in rows {
-            finite_difference_vertices += usize::from(fd);
-            mean.extend(row.iter().map(|e| e.0));
-            gaussian.extend(row.iter().map(|e| e.1));
+        let mut jacobian = CurvatureJacobian::with_capacity(self.indices().len());
+        for (row, fd) in &rows {
+            jacobian.push_row(row, *fd);
         }
-        Ok(CurvatureJacobian {
-            mean,
-            gaussian,
-            finite_difference_vertices,
-        })
+        Ok(jacobian)
     }
 
-    /// One row in the stored order, and whether it is a finite difference.
-    fn vertex_jacobian(
+    /// One row in the stored order, and whether it is a finite difference; the plain cubic
+    /// fit's derivatives (fit order) come from `plain_cubic(stencil, kept)`.
+    pub(crate) fn vertex_jacobian(
         &self,
         mesh: &TriMesh,
         conn: &Connectivity,
         v: usize,
         directions: &[[f64; 3]],
         cull: &[[f64; 3]],
+        plain_cubic: impl FnOnce(&OrderedStencil, &[bool]) -> Option<Vec<(f64, f64)>>,
     ) -> (Vec<(f64, f64)>, bool) {
         let stored = &self.indices()[self.offsets()[v]..self.offsets()[v + 1]];
         let mut row = vec![(0.0, 0.0); stored.len()];
@@ -569,7 +585,7 @@ impl MeshStencils {
                 if corrected {
                     dual_derivatives(&s, directions, |x| cubic_curvature(&s, x, &kept, true))
                 } else {
-                    cubic_curvature_derivatives(&s, directions, &kept)
+                    plain_cubic(&s, &kept)
                 }
             })
         } else {

@@ -179,8 +179,7 @@ pub(crate) fn cubic_curvature_derivatives(
 ) -> Option<Vec<(f64, f64)>> {
     let inv_h = 1.0 / s.radius();
     let fit = CubicFitSensitivity::new(&s.points, s.ring_len, s.closed, kept, inv_h)?;
-    let [mean, gauss] = curvature_row_gradients(fit.coefficients(), inv_h)?;
-    let (mean, gauss) = (fit.solve(&mean), fit.solve(&gauss));
+    let adjoints = curvature_adjoints(&fit, inv_h)?;
     let frames = frame_derivatives(&s.points, &s.ids, directions, s.ring_len, s.closed)?;
     let mut direct = Vec::new();
     Some(
@@ -194,10 +193,25 @@ pub(crate) fn cubic_curvature_derivatives(
                     frames.get(k).copied(),
                     &mut direct,
                 );
-                (inner(&mean, &change.x), inner(&gauss, &change.x))
+                curvature_change(&adjoints, &change.x)
             })
             .collect(),
     )
+}
+
+/// `[M⁻¹ ∂H/∂C, M⁻¹ ∂K/∂C]` of the fit (`1/inv_h` its basis scale): `δH = ⟨Λ_H, X⟩`,
+/// `δK = ⟨Λ_K, X⟩` ([`curvature_change`]); `None` without a tangent plane.
+pub(crate) fn curvature_adjoints(
+    fit: &CubicFitSensitivity,
+    inv_h: f64,
+) -> Option<[Coefficients; 2]> {
+    let [mean, gauss] = curvature_row_gradients(fit.coefficients(), inv_h)?;
+    Some([fit.solve(&mean), fit.solve(&gauss)])
+}
+
+/// `(δH, δK)` of a change `X` of the fit, by its [`curvature_adjoints`].
+pub(crate) fn curvature_change(adjoints: &[Coefficients; 2], x: &Coefficients) -> (f64, f64) {
+    (inner(&adjoints[0], x), inner(&adjoints[1], x))
 }
 
 /// `∂H/∂C` and `∂K/∂C` (9×3 each; rows 5–8 zero) of [`curvature_of_scaled_rows`] of the first

@@ -72,6 +72,7 @@ mod operators;
 mod options;
 mod parametrization;
 mod roughness;
+mod shared_derivatives;
 mod vertex;
 mod vertex_curvature;
 

@@ -31,6 +31,7 @@ use crate::cubic_sensitivity::{frame_derivatives, CubicFitSensitivity};
 use crate::dual::{dot, norm, sub, Real};
 use crate::jacobian::tangent_frame_parameters;
 use crate::jacobian_cubic::{cubic_basis, cubic_coefficients, row_weights};
+use crate::jacobian_cubic::{curvature_adjoints, curvature_change};
 use crate::mesh_pass::{k_ring, planned_ids, MeshStencils};
 use quadfit_mesh::{Connectivity, TriMesh};
 use rayon::prelude::*;
@@ -159,31 +160,21 @@ impl RoughnessStencils {
         &self,
         mesh: &TriMesh,
         directions: &[[f64; 3]],
-        mut visit: impl FnMut(usize, &VertexRoughness) + Send,
+        visit: impl FnMut(usize, &VertexRoughness) + Send,
     ) {
         let n = self.ring_len.len();
         assert_eq!(directions.len(), n, "one direction per vertex");
         assert_eq!(mesh.vertex_count(), n, "the stencils' mesh");
-        let chunk = |first: usize| -> Vec<VertexRoughness> {
-            (first..n.min(first + CHUNK))
-                .into_par_iter()
-                .map(|v| self.vertex_derivatives(mesh, v, directions))
-                .collect()
-        };
-        // Chunk k + 1 is computed while chunk k is visited (in vertex order).
-        let mut current = chunk(0);
-        for first in (0..n).step_by(CHUNK) {
-            let next_first = first + CHUNK;
-            let (next, ()) = rayon::join(
-                || (next_first < n).then(|| chunk(next_first)),
-                || {
-                    for (k, row) in current.iter().enumerate() {
-                        visit(first + k, row);
-                    }
-                },
-            );
-            current = next.unwrap_or_default();
-        }
+        in_chunks(
+            n,
+            |v| self.vertex_derivatives(mesh, v, directions, false).0,
+            visit,
+        );
+    }
+
+    /// The vertex count.
+    pub(crate) fn vertex_count(&self) -> usize {
+        self.ring_len.len()
     }
 
     fn points(&self, mesh: &TriMesh, v: usize) -> Vec<[f64; 3]> {
@@ -194,13 +185,17 @@ impl RoughnessStencils {
             .collect()
     }
 
-    /// [`VertexRoughness`] of vertex `v`.
-    fn vertex_derivatives(
+    /// [`VertexRoughness`] of vertex `v`, and with `curvature` the derivatives `(∂H/∂s_a,
+    /// ∂K/∂s_a)` of the same fit's curvature (the plain cubic fit of the curvature Jacobian
+    /// with nothing culled: [`crate::jacobian_cubic`]'s `cubic_curvature_derivatives`), in the
+    /// neighbourhood's order (`None` without a fit).
+    pub(crate) fn vertex_derivatives(
         &self,
         mesh: &TriMesh,
         v: usize,
         directions: &[[f64; 3]],
-    ) -> VertexRoughness {
+        curvature: bool,
+    ) -> (VertexRoughness, Option<Vec<(f64, f64)>>) {
         let ids = self.neighbourhood(v);
         let p = ids.len();
         let x = self.points(mesh, v);
@@ -210,7 +205,7 @@ impl RoughnessStencils {
             gauss_newton: vec![0.0; p * p],
         };
         if x.is_empty() {
-            return zero;
+            return (zero, None);
         }
         let h = radius(&x);
         let ring = self.ring_len[v];
@@ -221,8 +216,17 @@ impl RoughnessStencils {
             .flatten();
         let frames = frame_derivatives(&x, ids, directions, ring, true);
         let (Some(fit), Some(frames)) = (fit, frames) else {
-            return zero;
+            return (zero, None);
         };
+        let adjoints = if curvature {
+            match curvature_adjoints(&fit, 1.0 / h) {
+                Some(a) => Some(a),
+                None => return (zero, None),
+            }
+        } else {
+            None
+        };
+        let mut curvature_row = Vec::with_capacity(if curvature { p } else { 0 });
         let mut out = zero;
         let r = fit.residuals();
         let mean_d2 = x[1..]
@@ -275,6 +279,9 @@ impl RoughnessStencils {
             let d_sum = dot_product(&stacked, column);
             let d_factor = -2.0 * factor * (change.squared_distance_change / m as f64) / mean_d2;
             out.gradient[a] = d_factor * sum + factor * 2.0 * d_sum;
+            if let Some(adjoints) = &adjoints {
+                curvature_row.push(curvature_change(adjoints, &change.x));
+            }
         }
         for a in 0..p {
             let ca = &dr[a * rows..(a + 1) * rows];
@@ -284,7 +291,36 @@ impl RoughnessStencils {
                 out.gauss_newton[b * p + a] = g;
             }
         }
-        out
+        (out, adjoints.map(|_| curvature_row))
+    }
+}
+
+/// Calls `visit(v, compute(v))` for `v = 0 … n − 1` in order: chunks of [`CHUNK`] vertices
+/// computed in parallel (each vertex sequentially), chunk `k + 1` while chunk `k` is visited.
+/// Bit-identical whatever the thread count.
+pub(crate) fn in_chunks<R: Send + Sync>(
+    n: usize,
+    compute: impl Fn(usize) -> R + Sync,
+    mut visit: impl FnMut(usize, &R) + Send,
+) {
+    let chunk = |first: usize| -> Vec<R> {
+        (first..n.min(first + CHUNK))
+            .into_par_iter()
+            .map(&compute)
+            .collect()
+    };
+    let mut current = chunk(0);
+    for first in (0..n).step_by(CHUNK) {
+        let next_first = first + CHUNK;
+        let (next, ()) = rayon::join(
+            || (next_first < n).then(|| chunk(next_first)),
+            || {
+                for (k, row) in current.iter().enumerate() {
+                    visit(first + k, row);
+                }
+            },
+        );
+        current = next.unwrap_or_default();
     }
 }
 

@@ -177,3 +177,50 @@ fn cubic_derivatives_are_bit_identical_for_one_and_two_threads() {
     assert!(results[0].1.iter().any(|(_, r)| r.roughness > 0.0));
     assert_eq!(results[0], results[1]);
 }
+
+/// The one-pass Jacobian and roughness derivatives equal the two separate passes bit for bit,
+/// on a sphere (every vertex shares its fit) and a grid folded by 117° (stencils across the
+/// crease lose their far-side points to the held cull; those vertices are computed apart).
+#[test]
+fn one_pass_jacobian_and_roughness_equal_the_separate_passes() {
+    use quadfit_mesh::shapes::{graph_grid, GraphSurface};
+    use quadfit_stencil::RoughnessStencils;
+    let mut folded = graph_grid(
+        12,
+        &GraphSurface {
+            amplitude: 0.0,
+            ..GraphSurface::default()
+        },
+    );
+    let angle = 0.65 * std::f64::consts::PI;
+    let p = folded
+        .positions()
+        .iter()
+        .map(|&[x, y, _]| {
+            if x > 0.0 {
+                [x * angle.cos(), y, x * angle.sin()]
+            } else {
+                [x, y, 0.0]
+            }
+        })
+        .collect();
+    folded.set_positions(p).unwrap();
+    for mesh in [irregular_sphere(3, 5), folded] {
+        let conn = Connectivity::build(&mesh).unwrap();
+        let mut opts = FitOptions::cubic();
+        opts.hold_cull = true;
+        let st = compute_stencils_with(&mesh, &conn, &opts, StencilStorage::default());
+        let d = directions(mesh.vertex_count());
+        let rough = RoughnessStencils::of_stencils(&st, &conn);
+        let mut apart = Vec::new();
+        rough.for_each_derivative(&mesh, &d, |_, r| apart.push(r.clone()));
+        let mut together = Vec::new();
+        let jac = st
+            .curvature_jacobian_with_roughness(&mesh, &conn, &d, &rough, |_, r| {
+                together.push(r.clone())
+            })
+            .unwrap();
+        assert_eq!(jac, st.curvature_jacobian(&mesh, &conn, &d));
+        assert_eq!(together, apart);
+    }
+}
