@@ -529,14 +529,8 @@ impl MeshStencils {
         conn: &Connectivity,
         directions: &[[f64; 3]],
     ) -> Result<CurvatureJacobian, JacobianError> {
-        let options = self.options();
-        if !options.has_curvature_jacobian() {
-            return Err(JacobianError::CubicRefit);
-        }
+        let cull = self.jacobian_cull(mesh, conn, directions)?;
         let n = self.vertex_count();
-        assert_eq!(directions.len(), n, "one direction per vertex");
-        assert_eq!(mesh.vertex_count(), n, "the stencils' mesh");
-        let cull = cull_normals(mesh, conn, options);
         let rows: Vec<(Vec<(f64, f64)>, bool)> = (0..n)
             .into_par_iter()
             .map(|v| {
@@ -550,6 +544,27 @@ impl MeshStencils {
             jacobian.push_row(row, *fd);
         }
         Ok(jacobian)
+    }
+
+    /// The cull normals of the Jacobian's cubic fits, after checking the inputs: the error
+    /// of [`MeshStencils::try_curvature_jacobian`].
+    ///
+    /// # Panics
+    /// If `directions` or `mesh` do not have this stencil set's vertex count.
+    pub(crate) fn jacobian_cull(
+        &self,
+        mesh: &TriMesh,
+        conn: &Connectivity,
+        directions: &[[f64; 3]],
+    ) -> Result<Vec<[f64; 3]>, JacobianError> {
+        let options = self.options();
+        if !options.has_curvature_jacobian() {
+            return Err(JacobianError::CubicRefit);
+        }
+        let n = self.vertex_count();
+        assert_eq!(directions.len(), n, "one direction per vertex");
+        assert_eq!(mesh.vertex_count(), n, "the stencils' mesh");
+        Ok(cull_normals(mesh, conn, options))
     }
 
     /// One row in the stored order, and whether it is a finite difference; the plain cubic

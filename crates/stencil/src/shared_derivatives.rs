@@ -13,7 +13,7 @@
 
 use crate::jacobian::{CurvatureJacobian, JacobianError};
 use crate::jacobian_cubic::cubic_curvature_derivatives;
-use crate::mesh_pass::{cull_normals, MeshStencils};
+use crate::mesh_pass::MeshStencils;
 use crate::roughness::{in_chunks, RoughnessStencils, VertexRoughness};
 use quadfit_mesh::{Connectivity, TriMesh};
 
@@ -35,19 +35,13 @@ impl MeshStencils {
         roughness: &RoughnessStencils,
         mut visit: impl FnMut(usize, &VertexRoughness) + Send,
     ) -> Result<CurvatureJacobian, JacobianError> {
-        let options = self.options();
-        if !options.has_curvature_jacobian() {
-            return Err(JacobianError::CubicRefit);
-        }
+        let cull = self.jacobian_cull(mesh, conn, directions)?;
         let n = self.vertex_count();
-        assert_eq!(directions.len(), n, "one direction per vertex");
-        assert_eq!(mesh.vertex_count(), n, "the stencils' mesh");
         assert_eq!(
             roughness.vertex_count(),
             n,
             "the roughness of these stencils"
         );
-        let cull = cull_normals(mesh, conn, options);
         let mut jacobian = CurvatureJacobian::with_capacity(self.indices().len());
         in_chunks(
             n,

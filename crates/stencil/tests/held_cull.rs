@@ -1,33 +1,13 @@
 //! The cubic fits' held cull ([`FitOptions::hold_cull`]): refreshed stencils keep the planning
 //! pass's kept points, so the curvatures are continuous in the positions.
 
-use quadfit_mesh::shapes::{graph_grid, torus_grid, GraphSurface};
+use quadfit_mesh::shapes::{folded_grid, torus_grid};
 use quadfit_mesh::{Connectivity, TriMesh};
 use quadfit_stencil::{compute_stencils, FitOptions};
 
-/// The flat grid on `[−1, 1]²` (12 × 12 cells) folded along `x = 0`: the half `x > 0` turned by
-/// `angle` about the `y` axis, `(x, y) ↦ (x cos θ, y, x sin θ)`.
+/// The flat grid on `[−1, 1]²` (12 × 12 cells) folded along `x = 0` by `angle`.
 fn folded(angle: f64) -> TriMesh {
-    let mut mesh = graph_grid(
-        12,
-        &GraphSurface {
-            amplitude: 0.0,
-            ..GraphSurface::default()
-        },
-    );
-    let p = mesh
-        .positions()
-        .iter()
-        .map(|&[x, y, _]| {
-            if x > 0.0 {
-                [x * angle.cos(), y, x * angle.sin()]
-            } else {
-                [x, y, 0.0]
-            }
-        })
-        .collect();
-    mesh.set_positions(p).unwrap();
-    mesh
+    folded_grid(12, angle)
 }
 
 /// The largest `|H_i|` change when stencils planned on the fold at `π/2 − δ` are refreshed

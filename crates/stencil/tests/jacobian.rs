@@ -183,28 +183,8 @@ fn cubic_derivatives_are_bit_identical_for_one_and_two_threads() {
 /// crease lose their far-side points to the held cull; those vertices are computed apart).
 #[test]
 fn one_pass_jacobian_and_roughness_equal_the_separate_passes() {
-    use quadfit_mesh::shapes::{graph_grid, GraphSurface};
     use quadfit_stencil::RoughnessStencils;
-    let mut folded = graph_grid(
-        12,
-        &GraphSurface {
-            amplitude: 0.0,
-            ..GraphSurface::default()
-        },
-    );
-    let angle = 0.65 * std::f64::consts::PI;
-    let p = folded
-        .positions()
-        .iter()
-        .map(|&[x, y, _]| {
-            if x > 0.0 {
-                [x * angle.cos(), y, x * angle.sin()]
-            } else {
-                [x, y, 0.0]
-            }
-        })
-        .collect();
-    folded.set_positions(p).unwrap();
+    let folded = quadfit_mesh::shapes::folded_grid(12, 0.65 * std::f64::consts::PI);
     for mesh in [irregular_sphere(3, 5), folded] {
         let conn = Connectivity::build(&mesh).unwrap();
         let mut opts = FitOptions::cubic();

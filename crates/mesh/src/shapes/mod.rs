@@ -28,6 +28,7 @@
 mod edge_flip;
 mod ellipsoid;
 mod ellipsoid_mesh;
+mod folded_grid;
 mod graph;
 mod graph_grid;
 mod icosphere;
@@ -44,6 +45,7 @@ mod valence_irregular;
 
 pub use ellipsoid::Ellipsoid;
 pub use ellipsoid_mesh::ellipsoid_mesh;
+pub use folded_grid::folded_grid;
 pub use graph::GraphSurface;
 pub use graph_grid::graph_grid;
 pub use icosphere::icosphere;
