@@ -218,14 +218,11 @@ impl RoughnessStencils {
         let (Some(fit), Some(frames)) = (fit, frames) else {
             return (zero, None);
         };
-        let adjoints = if curvature {
-            match curvature_adjoints(&fit, 1.0 / h) {
-                Some(a) => Some(a),
-                None => return (zero, None),
-            }
-        } else {
-            None
-        };
+        // Without a tangent plane the curvature has no derivatives (the Jacobian then takes
+        // central differences), but the roughness still does.
+        let adjoints = curvature
+            .then(|| curvature_adjoints(&fit, 1.0 / h))
+            .flatten();
         let mut curvature_row = Vec::with_capacity(if curvature { p } else { 0 });
         let mut out = zero;
         let r = fit.residuals();
@@ -237,21 +234,10 @@ impl RoughnessStencils {
         let sum = r[1..].iter().fold(0.0, |acc, &e| acc + dot(e, e));
         out.roughness = sum * factor;
         // ∂R/∂s, column a (point a) contiguous with 3m rows, row c·m + l − 1 the coordinate c
-        // of R_l: the direct changes − B M⁻¹ X_a (module docs of `cubic_sensitivity`:
-        // δr_l = δd_l − Cᵀδb_l − δCᵀ b_l, δC = M⁻¹ X), B the basis rows (m × 9).
+        // of R_l (module docs of `cubic_sensitivity`: δr_l = δd_l − Cᵀδb_l − δCᵀ b_l).
         let rows = 3 * m;
         let mut dr = vec![0.0; rows * p];
-        // (B M⁻¹)ᵀ, 9 × m, row k contiguous.
-        let inverse = fit.inverse();
-        let basis = fit.basis();
-        let mut y = vec![0.0; 9 * m];
-        for (l, bl) in basis[1..].iter().enumerate() {
-            for (c, &blc) in bl.iter().enumerate() {
-                for k in 0..9 {
-                    y[k * m + l] += blc * inverse[c][k];
-                }
-            }
-        }
+        let y = basis_times_inverse(&fit, m);
         // The residuals in the rows' order.
         let stacked: Vec<f64> = (0..3)
             .flat_map(|c| r[1..].iter().map(move |e| e[c]))
@@ -265,17 +251,7 @@ impl RoughnessStencils {
                 &mut direct,
             );
             let column = &mut dr[a * rows..(a + 1) * rows];
-            for &(l, e) in &direct {
-                for c in 0..3 {
-                    column[c * m + l - 1] += e[c];
-                }
-            }
-            for (k, xk) in change.x.iter().enumerate() {
-                let yk = &y[k * m..(k + 1) * m];
-                for c in 0..3 {
-                    axpy(-xk[c], yk, &mut column[c * m..(c + 1) * m]);
-                }
-            }
+            residual_change(column, &direct, &change.x, &y, m);
             let d_sum = dot_product(&stacked, column);
             let d_factor = -2.0 * factor * (change.squared_distance_change / m as f64) / mean_d2;
             out.gradient[a] = d_factor * sum + factor * 2.0 * d_sum;
@@ -283,14 +259,7 @@ impl RoughnessStencils {
                 curvature_row.push(curvature_change(adjoints, &change.x));
             }
         }
-        for a in 0..p {
-            let ca = &dr[a * rows..(a + 1) * rows];
-            for b in a..p {
-                let g = 2.0 * factor * dot_product(ca, &dr[b * rows..(b + 1) * rows]);
-                out.gauss_newton[a * p + b] = g;
-                out.gauss_newton[b * p + a] = g;
-            }
-        }
+        out.gauss_newton = gram_of_columns(&dr, rows, 2.0 * factor);
         (out, adjoints.map(|_| curvature_row))
     }
 }
@@ -322,6 +291,57 @@ pub(crate) fn in_chunks<R: Send + Sync>(
         );
         current = next.unwrap_or_default();
     }
+}
+
+/// `(B M⁻¹)ᵀ` (9 × m, row `k` contiguous), `B` the fit's basis rows `b_1 … b_m` (m × 9).
+fn basis_times_inverse(fit: &CubicFitSensitivity, m: usize) -> Vec<f64> {
+    let inverse = fit.inverse();
+    let mut y = vec![0.0; 9 * m];
+    for (l, bl) in fit.basis()[1..].iter().enumerate() {
+        for (c, &blc) in bl.iter().enumerate() {
+            for k in 0..9 {
+                y[k * m + l] += blc * inverse[c][k];
+            }
+        }
+    }
+    y
+}
+
+/// One column of `∂R/∂s` (3m rows, row `c·m + l − 1`): the direct changes `(l, δd_l − Cᵀδb_l)`
+/// minus `B δC = B M⁻¹ X`, with `y = (B M⁻¹)ᵀ` ([`basis_times_inverse`]).
+fn residual_change(
+    column: &mut [f64],
+    direct: &[(usize, [f64; 3])],
+    x: &[[f64; 3]; 9],
+    y: &[f64],
+    m: usize,
+) {
+    for &(l, e) in direct {
+        for c in 0..3 {
+            column[c * m + l - 1] += e[c];
+        }
+    }
+    for (k, xk) in x.iter().enumerate() {
+        let yk = &y[k * m..(k + 1) * m];
+        for c in 0..3 {
+            axpy(-xk[c], yk, &mut column[c * m..(c + 1) * m]);
+        }
+    }
+}
+
+/// `scale · DᵀD` (p × p, row-major, symmetric) of the columns of `d` (`p` of them, `rows` each).
+fn gram_of_columns(d: &[f64], rows: usize, scale: f64) -> Vec<f64> {
+    let p = d.len() / rows;
+    let mut g = vec![0.0; p * p];
+    for a in 0..p {
+        let ca = &d[a * rows..(a + 1) * rows];
+        for b in a..p {
+            let value = scale * dot_product(ca, &d[b * rows..(b + 1) * rows]);
+            g[a * p + b] = value;
+            g[b * p + a] = value;
+        }
+    }
+    g
 }
 
 /// `y += s x`.
