@@ -107,11 +107,7 @@ impl GramPattern {
                 // Both column lists are sorted: one merge finds every position.
                 let mut pos = 0;
                 for f in stencils.row_ptr()[i]..stencils.row_ptr()[i + 1] {
-                    let l = stencils.col_idx()[f];
-                    while cols[pos] < l {
-                        pos += 1;
-                    }
-                    debug_assert_eq!(cols[pos], l, "l shares a stencil with j");
+                    pos = position_from(cols, pos, stencils.col_idx()[f]);
                     out[pos] += left[0] * jh[f] + left[1] * jk[f];
                 }
             }
@@ -124,6 +120,17 @@ impl GramPattern {
         CsrView::try_new(n, n, &self.row_ptr, &self.col_idx, &self.values)
             .expect("the Gram pattern is a valid CSR pattern")
     }
+}
+
+/// The position of column `l` in the sorted `cols`, searched forward from `from` (a merge
+/// step: callers visit their columns in increasing order). `l` must be in `cols[from..]`.
+pub(crate) fn position_from(cols: &[usize], from: usize, l: usize) -> usize {
+    let mut pos = from;
+    while cols[pos] < l {
+        pos += 1;
+    }
+    debug_assert_eq!(cols[pos], l, "the column lies in the pattern");
+    pos
 }
 
 #[cfg(test)]

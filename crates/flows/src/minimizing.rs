@@ -952,15 +952,11 @@ mod tests {
     use super::*;
     use crate::defect_caps::DEFECT_TOLERANCE;
     use crate::energy::{Helfrich, TotalCurvature, Willmore};
-    use quadfit_mesh::shapes::{icosphere, valence_irregular, IrregularOptions, Sphere};
+    use quadfit_mesh::shapes::valence_irregular_sphere;
 
     /// A valence-irregular sphere with a bump, so H and K vary.
     fn bumpy() -> TriMesh {
-        let sphere = Sphere {
-            center: [0.0; 3],
-            radius: 1.0,
-        };
-        let m = valence_irregular(&icosphere(3, 1.0), &sphere, 3, &IrregularOptions::default());
+        let m = valence_irregular_sphere(3, 3);
         let p = m
             .positions()
             .iter()

@@ -20,7 +20,7 @@
 //! one-ring plans (the paper scheme, the adaptive scheme's well-posed one-rings) and open fans
 //! carry no penalty.
 
-use crate::gram::GramPattern;
+use crate::gram::{position_from, GramPattern};
 use quadfit_mesh::{Connectivity, TriMesh};
 use quadfit_stencil::{CurvatureJacobian, MeshStencils, RoughnessStencils, VertexRoughness};
 
@@ -99,11 +99,7 @@ impl RoughnessPenalty {
                 let cols = &gram.col_idx[row.clone()];
                 let mut pos = 0;
                 for &b in &order {
-                    let l = ids[b] as usize;
-                    while cols[pos] < l {
-                        pos += 1;
-                    }
-                    debug_assert_eq!(cols[pos], l, "the neighbourhood lies in a stencil");
+                    pos = position_from(cols, pos, ids[b] as usize);
                     gram.values[row.start + pos] += c * r.gauss_newton[a * p + b];
                 }
             }

@@ -30,9 +30,9 @@
 //! the adjoint. The residuals change by `δr_l = δd_l − Cᵀδb_l − δCᵀ b_l`.
 
 use crate::dual::{cross, dot, sub, DualN};
-use crate::jacobian::{seeded_points, tangent_frame, LANES};
+use crate::jacobian::{frame_parameters, seeded_points, tangent_frame, LANES};
 use crate::jacobian_cubic::EquilibratedCholesky;
-use crate::jacobian_cubic::{cubic_basis, cubic_normal_equations, row_weights};
+use crate::jacobian_cubic::{cubic_basis, cubic_normal_equations, cubic_residual, row_weights};
 
 /// A 9×3 matrix, rows = the cubic basis, columns = the coordinates.
 pub(crate) type Coefficients = [[f64; 3]; 9];
@@ -87,9 +87,7 @@ impl CubicFitSensitivity {
     ) -> Option<Self> {
         let frame = tangent_frame(x, ring_len, closed)?;
         let d: Vec<[f64; 3]> = x.iter().map(|&p| sub(p, x[0])).collect();
-        let q: Vec<[f64; 2]> = std::iter::once([0.0, 0.0])
-            .chain(d[1..].iter().map(|&e| [dot(e, frame[0]), dot(e, frame[1])]))
-            .collect();
+        let q = frame_parameters(&frame, x);
         let weights = row_weights(&d, kept)?;
         let (m, r) = cubic_normal_equations(&q, &d, &weights, inv_h);
         let factor = EquilibratedCholesky::new(&m)?;
@@ -98,7 +96,7 @@ impl CubicFitSensitivity {
         let residuals: Vec<[f64; 3]> = d
             .iter()
             .zip(&b)
-            .map(|(dl, bl)| std::array::from_fn(|c| residual(dl[c], bl, &coef, c)))
+            .map(|(&dl, bl)| cubic_residual(dl, bl, &coef))
             .collect();
         let w: Vec<f64> = weights.iter().map(|x| x.unwrap_or(0.0)).collect();
         let mut eps_change = [[0.0; 3]; 9];
@@ -261,11 +259,6 @@ impl CubicFitSensitivity {
             .collect();
         Tilt { x: out.x, direct }
     }
-}
-
-/// `d_c − Σ_k b_k C_kc` (the order of [`crate::roughness`]'s residuals).
-fn residual(d: f64, b: &[f64; 9], coef: &Coefficients, c: usize) -> f64 {
-    (0..9).fold(d, |acc, k| acc - b[k] * coef[k][c])
 }
 
 /// `x += s · b ⊗ v`.

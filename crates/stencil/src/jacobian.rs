@@ -143,12 +143,9 @@ impl OrderedStencil {
         }
     }
 
+    /// `h = max_k |x_k − x_0|` ([`crate::cubic`]'s `radius`).
     pub(crate) fn radius(&self) -> f64 {
-        let c = self.points[0];
-        self.points
-            .iter()
-            .map(|&p| norm(sub(p, c)))
-            .fold(0.0, f64::max)
+        crate::cubic::radius(&self.points)
     }
 }
 
@@ -212,15 +209,19 @@ pub(crate) fn tangent_frame_parameters<T: Real>(
     ring_len: usize,
     closed: bool,
 ) -> Option<Vec<[T; 2]>> {
-    let [t1, t2] = tangent_frame(x, ring_len, closed)?;
+    Some(frame_parameters(&tangent_frame(x, ring_len, closed)?, x))
+}
+
+/// `q_k = ((x_k − x_0)·t₁, (x_k − x_0)·t₂)` in the frame `[t₁, t₂]` (`q_0 = 0`).
+pub(crate) fn frame_parameters<T: Real>(frame: &[[T; 3]; 2], x: &[[T; 3]]) -> Vec<[T; 2]> {
     let c = x[0];
     let zero = T::constant(0.0);
     let mut q = vec![[zero, zero]];
     q.extend(x[1..].iter().map(|&p| {
         let d = sub(p, c);
-        [dot(d, t1), dot(d, t2)]
+        [dot(d, frame[0]), dot(d, frame[1])]
     }));
-    Some(q)
+    q
 }
 
 /// The tangent frame `[t₁, t₂]` of [`tangent_frame_parameters`]: `n` the area-weighted fan

@@ -89,6 +89,11 @@ impl<T: Real> EquilibratedCholesky<T> {
     }
 }
 
+/// The residual `d − Cᵀ b` of one point of the cubic fit (`d = x_k − x_0`, `b` its basis row).
+pub(crate) fn cubic_residual<T: Real>(d: [T; 3], b: &[T; 9], coef: &[[T; 3]; 9]) -> [T; 3] {
+    std::array::from_fn(|c| (0..9).fold(d[c], |acc, a| acc - b[a] * coef[a][c]))
+}
+
 /// The weighted normal equations `M = Σ_k W_k b_k b_kᵀ` (9×9), `R = Σ_k W_k b_k (x_k − x_0)ᵀ`
 /// (9×3) of the cubic fit, `d_k = x_k − x_0`.
 pub(crate) fn cubic_normal_equations<T: Real>(

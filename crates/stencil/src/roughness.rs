@@ -27,10 +27,11 @@
 //! Gauss–Newton matrix `(2/(m ρ⁴)) Σ_k (∂R_k/∂s)ᵀ(∂R_k/∂s)` over the neighbourhood (the scale
 //! `ρ` held).
 
+use crate::cubic::radius;
 use crate::cubic_sensitivity::{frame_derivatives, CubicFitSensitivity};
-use crate::dual::{dot, norm, sub, Real};
+use crate::dual::{dot, sub, Real};
 use crate::jacobian::tangent_frame_parameters;
-use crate::jacobian_cubic::{cubic_basis, cubic_coefficients, row_weights};
+use crate::jacobian_cubic::{cubic_basis, cubic_coefficients, cubic_residual, row_weights};
 use crate::jacobian_cubic::{curvature_adjoints, curvature_change};
 use crate::mesh_pass::{k_ring, planned_ids, MeshStencils};
 use quadfit_mesh::{Connectivity, TriMesh};
@@ -387,12 +388,6 @@ fn neighbourhood(conn: &Connectivity, v: usize) -> (Vec<u32>, usize) {
     (ids, one.neighbors().len())
 }
 
-/// The largest distance from the centre: the basis scale `h`, held constant (it scales the
-/// basis, which leaves the fit unchanged).
-fn radius(x: &[[f64; 3]]) -> f64 {
-    x.iter().map(|&p| norm(sub(p, x[0]))).fold(0.0, f64::max)
-}
-
 /// `σ` of the points `x` (module docs); `None` without a tangent plane or a positive definite
 /// normal matrix.
 fn roughness_of<T: Real>(x: &[[T; 3]], ring_len: usize, h: f64) -> Option<T> {
@@ -413,10 +408,7 @@ fn residuals<T: Real>(x: &[[T; 3]], ring_len: usize, h: f64) -> Option<(Vec<[T; 
     let w = row_weights(&d, &kept)?;
     let coef = cubic_coefficients(&q, &d, &w, inv_h)?;
     let residuals: Vec<[T; 3]> = (1..x.len())
-        .map(|k| {
-            let b = cubic_basis(q[k], inv_h);
-            std::array::from_fn(|c| (0..9).fold(d[k][c], |acc, a| acc - b[a] * coef[a][c]))
-        })
+        .map(|k| cubic_residual(d[k], &cubic_basis(q[k], inv_h), &coef))
         .collect();
     let mean_d2 = d[1..]
         .iter()
@@ -429,32 +421,20 @@ fn residuals<T: Real>(x: &[[T; 3]], ring_len: usize, h: f64) -> Option<(Vec<[T; 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use quadfit_mesh::shapes::{icosphere, valence_irregular, IrregularOptions, Sphere};
+    use crate::dual::norm;
+    use quadfit_mesh::shapes::valence_irregular_sphere;
 
     fn irregular_sphere() -> TriMesh {
-        let sphere = Sphere {
-            center: [0.0; 3],
-            radius: 1.0,
-        };
-        valence_irregular(&icosphere(2, 1.0), &sphere, 3, &IrregularOptions::default())
+        valence_irregular_sphere(2, 3)
     }
 
     /// `Σ_i A_i σ_i` on valence-irregular unit spheres, levels 2–5: order 4 in `h` (module
     /// docs), fitted by least squares over the levels.
     #[test]
     fn roughness_of_a_smooth_surface_vanishes_at_order_four() {
-        let sphere = Sphere {
-            center: [0.0; 3],
-            radius: 1.0,
-        };
         let (mut lh, mut ls) = (Vec::new(), Vec::new());
         for level in 2..=5 {
-            let mesh = valence_irregular(
-                &icosphere(level, 1.0),
-                &sphere,
-                3,
-                &IrregularOptions::default(),
-            );
+            let mesh = valence_irregular_sphere(level, 3);
             let conn = Connectivity::build(&mesh).unwrap();
             let sigma = RoughnessStencils::new(&conn).roughness(&mesh);
             let mean = sigma.iter().sum::<f64>() / sigma.len() as f64;
@@ -475,11 +455,7 @@ mod tests {
 
     #[test]
     fn a_bump_at_the_mesh_scale_raises_the_roughness_by_the_curvature_it_hides() {
-        let sphere = Sphere {
-            center: [0.0; 3],
-            radius: 1.0,
-        };
-        let mesh = valence_irregular(&icosphere(4, 1.0), &sphere, 3, &IrregularOptions::default());
+        let mesh = valence_irregular_sphere(4, 3);
         let conn = Connectivity::build(&mesh).unwrap();
         let st = RoughnessStencils::new(&conn);
         let smooth: f64 = st.roughness(&mesh).iter().sum();
