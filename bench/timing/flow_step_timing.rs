@@ -2,13 +2,15 @@
 //! `cargo bench --bench flow_step`, which covers the sizes criterion can sample in minutes).
 //!
 //! ```text
-//! /usr/bin/time -v cargo run --release --example flow_step_timing -- LEVEL mcf|willmore|sd energy|lu|bicgstab [STEPS]
+//! /usr/bin/time -v cargo run --release --example flow_step_timing -- LEVEL mcf|willmore|sd energy|energy-model|energy-cotangent|lu|bicgstab [STEPS]
 //! ```
 //! prints the set-up time and the time of each step (and, apart, of observing its result) at
 //! τ = 1e-3 on the unit icosphere of the given level: `energy` is the default energy step
-//! (`docs/design.md` 4.1), `lu` and `bicgstab` the semi-implicit schemes with that solver (with
+//! (`docs/design.md` 4.1; `energy-model` and `energy-cotangent` force the curvature energies'
+//! preconditioner, `docs/design.md` 4.7), `lu` and `bicgstab` the semi-implicit schemes with that solver (with
 //! its iterations and residual).
 
+use quadfit::flows::minimizing::ModelPreconditioner;
 use quadfit::flows::{Flow, FlowKind, FlowOptions, SolverKind, Stepping};
 use quadfit::mesh::shapes::icosphere;
 use std::time::Instant;
@@ -36,6 +38,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         options.stepping = Stepping::SemiImplicit;
         options.solver = solver;
     }
+    options.model_preconditioner = match method {
+        "energy-model" => ModelPreconditioner::Model,
+        "energy-cotangent" => ModelPreconditioner::Cotangent,
+        _ => ModelPreconditioner::Auto,
+    };
     let mut flow = Flow::new(mesh, options)?;
     println!(
         "{kind:?}, {method}, {n} vertices: set-up {:.3} s",

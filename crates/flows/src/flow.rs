@@ -14,7 +14,7 @@ use crate::energy::{Helfrich, TotalCurvature, Willmore};
 use crate::error::{FlowError, StepReport};
 use crate::fourth_order::{FourthOrderFlow, FourthOrderKind};
 use crate::mcf::MeanCurvatureFlow;
-use crate::minimizing::{EnergyFlow, LineSearch, Objective};
+use crate::minimizing::{EnergyFlow, LineSearch, ModelPreconditioner, Objective};
 use crate::observe::Observation;
 use crate::roughness_penalty::DEFAULT_ROUGHNESS_PENALTY;
 use crate::solver::SolverKind;
@@ -123,6 +123,9 @@ pub struct FlowOptions {
     /// [`DEFAULT_ROUGHNESS_PENALTY`] for the curvature energies and `0` otherwise; the area
     /// flows and the semi-implicit schemes ignore it.
     pub roughness_penalty: f64,
+    /// Which factor preconditions a curvature energy step's solve
+    /// ([`crate::minimizing::ModelPreconditioner`]; the default chooses by size).
+    pub model_preconditioner: ModelPreconditioner,
 }
 
 impl FlowOptions {
@@ -151,6 +154,7 @@ impl FlowOptions {
             } else {
                 0.0
             },
+            model_preconditioner: ModelPreconditioner::Auto,
         }
     }
 }
@@ -440,7 +444,8 @@ fn energy_stepper(mesh: TriMesh, options: &FlowOptions) -> Result<EnergyFlow, Fl
         &options.fit,
     )?
     .with_redistribution(options.redistribution)
-    .with_roughness_penalty(options.roughness_penalty))
+    .with_roughness_penalty(options.roughness_penalty)
+    .with_model_preconditioner(options.model_preconditioner))
 }
 
 /// The semi-implicit scheme of `options.kind`.

@@ -23,6 +23,7 @@
 
 mod boundary;
 pub mod cholesky;
+pub mod cotangent_preconditioner;
 mod defect_caps;
 pub mod energy;
 mod error;

@@ -35,6 +35,12 @@
 //! | [`Objective::Area`] | `Σ_f |f|` | `diag(A)` | `−L` (cotangent) | `V = 2H` (mean curvature flow) |
 //! | [`Objective::AreaAtFixedVolume`] | `Σ_f |f|` | `H⁻¹`: `(½ A⁻¹(−L)A⁻¹)⁺` | `−L` | `V = −ΔH` (surface diffusion) |
 //!
+//! Step 2's solve is PCG with a kept Cholesky factor ([`crate::model_solver`]): of an earlier
+//! step's model matrix, or for the curvature energies on meshes above
+//! [`COTANGENT_PRECONDITIONER_ABOVE`] vertices (or by [`EnergyFlow::with_model_preconditioner`])
+//! of the narrower cotangent matrix `A/τ + L diag(w) L` (`docs/design.md` 4.7, *Cotangent
+//! preconditioner*), so that the 4-ring pattern of `B` is never factored there.
+//!
 //! `P` is the optional roughness penalty of the curvature energies ([`crate::roughness_penalty`],
 //! [`EnergyFlow::with_roughness_penalty`]; on by default in [`crate::FlowOptions::new`]).
 //! `A` are the barycentric vertex areas, `J_i = [∂H_i/∂s; ∂K_i/∂s]` the exact derivatives of the
@@ -48,6 +54,7 @@
 //! component's initial volume (two Newton steps per component) before its area is compared.
 
 use crate::boundary::{fixed_vertices, FixBoundary};
+use crate::cotangent_preconditioner::CotangentPreconditioner;
 use crate::defect_caps::{angle_defects, DefectCaps};
 use crate::energy::{psd_part, Energy};
 use crate::error::{FlowError, StepReport};
@@ -109,6 +116,42 @@ struct Model {
     h_minus_one: bool,
     /// `a_j = ∂V/∂s_j` where the volume is kept: steps are projected onto `aᵀs = 0`.
     volume_gradient: Option<Vec<f64>>,
+    /// `W_HH,i = A_i (f_HH)₊` of a curvature energy (`N`; empty for the area objectives): the
+    /// weights of the cotangent preconditioner.
+    mean_weights: Vec<f64>,
+}
+
+/// Vertex count above which [`ModelPreconditioner::Auto`] preconditions the curvature energies'
+/// solves with the cotangent matrix (`docs/design.md` 4.7, *Cotangent preconditioner*): the
+/// factor of the 4-ring model took 8.8 GB at 655k vertices, that of the 2-ring cotangent matrix
+/// 1.3 GB.
+pub const COTANGENT_PRECONDITIONER_ABOVE: usize = 200_000;
+
+/// Which matrix's Cholesky factor preconditions the curvature energies' model solves (module
+/// docs; the area objectives always use their own model's).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ModelPreconditioner {
+    /// [`ModelPreconditioner::Cotangent`] above [`COTANGENT_PRECONDITIONER_ABOVE`] vertices,
+    /// [`ModelPreconditioner::Model`] otherwise.
+    #[default]
+    Auto,
+    /// The model matrix of an earlier step (4-ring pattern with the cubic fit).
+    Model,
+    /// `A/τ + L diag(w) L` with the cotangent `L` (2-ring pattern); the model's own factor if
+    /// PCG does not converge with it.
+    Cotangent,
+}
+
+impl ModelPreconditioner {
+    /// Whether a curvature energy on a mesh of `vertices` vertices is preconditioned by the
+    /// cotangent matrix.
+    pub fn is_cotangent_for(self, vertices: usize) -> bool {
+        match self {
+            Self::Auto => vertices > COTANGENT_PRECONDITIONER_ABOVE,
+            Self::Model => false,
+            Self::Cotangent => true,
+        }
+    }
 }
 
 /// A candidate that passed the constraints, with what its evaluation found.
@@ -255,6 +298,9 @@ pub struct EnergyFlow {
     /// The curvature energies' roughness penalty ([`crate::roughness_penalty`]); `None` when
     /// off and for the area objectives.
     roughness: Option<RoughnessPenalty>,
+    /// The cotangent preconditioner of a curvature energy's solves, where used
+    /// ([`ModelPreconditioner`]).
+    preconditioner: Option<CotangentPreconditioner>,
 }
 
 /// How a step ended when it did not stall.
@@ -331,7 +377,18 @@ impl EnergyFlow {
             energy,
             last: LineSearch::default(),
             roughness: None,
-        })
+            preconditioner: None,
+        }
+        .with_model_preconditioner(ModelPreconditioner::Auto))
+    }
+
+    /// Chooses the factor that preconditions a curvature energy's model solves (no effect on the
+    /// area objectives).
+    pub fn with_model_preconditioner(mut self, p: ModelPreconditioner) -> Self {
+        let cotangent = p.is_cotangent_for(self.state.mesh.vertex_count());
+        self.preconditioner = (cotangent && matches!(self.objective, Objective::Curvature(_)))
+            .then(|| CotangentPreconditioner::new(&self.state.mesh));
+        self
     }
 
     /// Adds the roughness penalty `β Σ_i A_i σ_i` with `β = weight` to a curvature energy
@@ -553,10 +610,17 @@ impl EnergyFlow {
         // The previous solve's solution, held entries zeroed (held rows are identity rows with a
         // zero right-hand side).
         let guess = self.last_solution.take().map(|v| held_zero(&v));
-        let (mut s, solve) = self
-            .solver
-            .solve_from(system, rhs, guess.as_deref())
-            .map_err(|source| FlowError::Solve { step, source })?;
+        let solved = match (&mut self.preconditioner, model.hessian) {
+            (Some(p), Hessian::Gram) => {
+                let (mesh, tau) = (&self.state.mesh, self.state.tau);
+                self.solver
+                    .solve_preconditioned_from(system, rhs, guess.as_deref(), || {
+                        p.matrix(mesh, areas, &model.mean_weights, tau, held)
+                    })
+            }
+            _ => self.solver.solve_from(system, rhs, guess.as_deref()),
+        };
+        let (mut s, solve) = solved.map_err(|source| FlowError::Solve { step, source })?;
         self.last_solution = Some(s.clone());
         let residual = solve.residual;
         self.iterations = solve.iterations.max(1);
@@ -722,6 +786,7 @@ impl EnergyFlow {
                     hessian: Hessian::Gram,
                     h_minus_one: false,
                     volume_gradient: None,
+                    mean_weights: weights.iter().map(|w| w[0]).collect(),
                 }
             }
             Objective::Area => {
@@ -732,6 +797,7 @@ impl EnergyFlow {
                     hessian: Hessian::NegatedCotan,
                     h_minus_one: false,
                     volume_gradient: None,
+                    mean_weights: Vec::new(),
                 }
             }
             Objective::AreaAtFixedVolume => {
@@ -747,6 +813,7 @@ impl EnergyFlow {
                         .volumes
                         .as_ref()
                         .map(|k| k.restrict(&project(&volume_gradient(mesh), d))),
+                    mean_weights: Vec::new(),
                 }
             }
         }
@@ -927,7 +994,14 @@ fn curvature_gradient(
 
 /// `out` ← the values of `sign·M + diag(A)/τ` on the pattern of `M`, with fixed vertices' rows and
 /// columns replaced by the identity (`out` reused between calls: no allocation per round).
-fn add_metric(m: CsrView, sign: f64, areas: &[f64], tau: f64, fixed: &[bool], out: &mut Vec<f64>) {
+pub(crate) fn add_metric(
+    m: CsrView,
+    sign: f64,
+    areas: &[f64],
+    tau: f64,
+    fixed: &[bool],
+    out: &mut Vec<f64>,
+) {
     out.clear();
     out.extend(m.values().iter().map(|&x| sign * x));
     for i in 0..m.nrows() {
@@ -1218,6 +1292,68 @@ mod tests {
         eprintln!("largest defect excess: without caps {free:e}, with {capped:e}");
         assert!(free > 0.0, "{free}");
         assert!(capped <= 0.0, "{capped}");
+    }
+
+    /// `steps` Willmore steps (cubic fit with the cull held, default penalty) on [`bumpy`] with
+    /// the preconditioner `p`: the energies after each step and the flow.
+    fn willmore_steps(p: ModelPreconditioner, steps: usize) -> (Vec<f64>, EnergyFlow) {
+        let options = crate::FlowOptions::new(crate::FlowKind::Willmore, 1e-4);
+        let mut flow = EnergyFlow::new(
+            bumpy(),
+            Objective::Curvature(Arc::new(Willmore)),
+            1e-4,
+            FixBoundary::None,
+            &options.fit,
+        )
+        .unwrap()
+        .with_roughness_penalty(options.roughness_penalty)
+        .with_model_preconditioner(p);
+        let energies = (0..steps)
+            .map(|_| {
+                flow.step().unwrap();
+                flow.energy()
+            })
+            .collect();
+        (energies, flow)
+    }
+
+    #[test]
+    fn the_cotangent_preconditioner_never_factors_the_model_and_gives_its_steps() {
+        let (own, own_flow) = willmore_steps(ModelPreconditioner::Model, 4);
+        let (cotangent, flow) = willmore_steps(ModelPreconditioner::Cotangent, 4);
+        assert!(own_flow.solver.factorizations() >= 1);
+        assert_eq!(own_flow.solver.preconditioner_factorizations(), 0);
+        // The 4-ring model matrix is never factored; PCG converges with the 2-ring factor.
+        assert_eq!(flow.solver.factorizations(), 0);
+        assert!(flow.solver.preconditioner_factorizations() >= 1);
+        assert!(flow.iterations > 1, "PCG, not a direct solve");
+        // Both solve the same model to PCG's tolerance: the same energies to ~1e-6.
+        for (a, b) in own.iter().zip(&cotangent) {
+            assert!((a - b).abs() <= 1e-6 * a.abs(), "{own:?} vs {cotangent:?}");
+        }
+        assert!(cotangent.windows(2).all(|w| w[1] <= w[0]), "{cotangent:?}");
+    }
+
+    #[test]
+    fn the_automatic_preconditioner_is_the_cotangent_one_above_the_size_limit() {
+        let auto = ModelPreconditioner::Auto;
+        assert!(!auto.is_cotangent_for(COTANGENT_PRECONDITIONER_ABOVE));
+        assert!(auto.is_cotangent_for(COTANGENT_PRECONDITIONER_ABOVE + 1));
+        assert!(ModelPreconditioner::Cotangent.is_cotangent_for(10));
+        assert!(!ModelPreconditioner::Model.is_cotangent_for(usize::MAX));
+        let (_, flow) = willmore_steps(ModelPreconditioner::Auto, 1);
+        assert!(flow.preconditioner.is_none() && flow.solver.factorizations() == 1);
+        // The area objectives keep their own model's factor.
+        let mcf = EnergyFlow::new(
+            bumpy(),
+            Objective::Area,
+            1e-4,
+            FixBoundary::None,
+            &FitOptions::default(),
+        )
+        .unwrap()
+        .with_model_preconditioner(ModelPreconditioner::Cotangent);
+        assert!(mcf.preconditioner.is_none());
     }
 
     #[test]

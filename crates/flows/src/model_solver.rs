@@ -12,6 +12,14 @@
 //! the kept factor too: any SPD preconditioner leaves PCG's solution that of the matrix. The
 //! solve's accuracy only shapes the step direction: the energy step's line search is on the exact
 //! energy, and `gᵀs < 0` is checked on the `s` it gets.
+//!
+//! [`ModelSolver::solve_preconditioned_from`] keeps instead the factor of a narrower SPD matrix
+//! `P` that the caller builds on demand (the curvature energies' cotangent preconditioner,
+//! [`crate::cotangent_preconditioner`]): PCG on `S` with up to [`PRECONDITIONER_ITERATIONS`]
+//! iterations; `P` is rebuilt and refactored when a solve needs more than twice (plus 10) the
+//! iterations of the first solve after its last factorization, or does not converge; when even a
+//! fresh `P` does not make PCG converge (or `P` cannot be factored), `S` itself is factored and
+//! the solver keeps to `S`'s factor from then on, as [`ModelSolver::solve_from`].
 
 use crate::cholesky::CholeskySolver;
 use crate::solver::{pcg_from, SolveError};
@@ -21,6 +29,9 @@ use quadfit_assembly::CsrView;
 pub const PCG_TOLERANCE: f64 = 1e-6;
 /// PCG iterations above which the factor is renewed by a direct solve.
 pub const REFACTOR_AFTER: usize = 12;
+/// PCG iterations allowed with the factor of a narrower preconditioner
+/// ([`ModelSolver::solve_preconditioned_from`]) before it is refactored, or `S` factored.
+pub const PRECONDITIONER_ITERATIONS: usize = 400;
 
 /// What one [`ModelSolver::solve`] did.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -31,6 +42,9 @@ pub struct ModelSolve {
     pub iterations: usize,
     /// Whether the matrix was factored (a direct solve).
     pub factored: bool,
+    /// Whether a narrower preconditioner was factored for this solve
+    /// ([`ModelSolver::solve_preconditioned_from`]).
+    pub preconditioner_factored: bool,
 }
 
 /// Solves SPD model systems, reusing one Cholesky factor across steps as a preconditioner
@@ -44,6 +58,25 @@ pub struct ModelSolver {
     factorizations: usize,
     /// Whether the kept factor is rounded to `f32` after each factorization.
     single_precision: bool,
+    /// What the kept factor is of, for [`ModelSolver::solve_preconditioned_from`].
+    kept: Kept,
+    /// Factorizations of a narrower preconditioner so far.
+    preconditioner_factorizations: usize,
+}
+
+/// What [`ModelSolver`]'s kept factor is of.
+#[derive(Debug, Default, Clone, Copy, PartialEq, Eq)]
+enum Kept {
+    /// A model matrix `S` (or nothing yet).
+    #[default]
+    Model,
+    /// A narrower preconditioner `P`; PCG needed `fresh` iterations in the first solve after
+    /// its factorization (`None` until then).
+    Preconditioner { fresh: Option<usize> },
+    /// A narrower preconditioner that should be rebuilt before the next solve.
+    StalePreconditioner,
+    /// `S` itself, after a narrower preconditioner failed: the solver no longer builds `P`.
+    ModelAfterPreconditioner,
 }
 
 impl ModelSolver {
@@ -62,9 +95,98 @@ impl ModelSolver {
         }
     }
 
-    /// Numeric factorizations done so far.
+    /// Numeric factorizations of model matrices done so far.
     pub fn factorizations(&self) -> usize {
         self.factorizations
+    }
+
+    /// Numeric factorizations of narrower preconditioners done so far
+    /// ([`ModelSolver::solve_preconditioned_from`]).
+    pub fn preconditioner_factorizations(&self) -> usize {
+        self.preconditioner_factorizations
+    }
+
+    /// Solves `S s = b` as [`ModelSolver::solve_from`], but preconditions PCG with the kept factor
+    /// of the SPD matrix `preconditioner()` (`N×N`, both triangles; built only when the solver
+    /// needs a new factor of it) instead of a factor of `S` (module docs). Errors as
+    /// [`ModelSolver::solve`]; a `P` that cannot be factored is not an error (`S` is factored).
+    pub fn solve_preconditioned_from<'p>(
+        &mut self,
+        s: CsrView,
+        b: Vec<f64>,
+        guess: Option<&[f64]>,
+        preconditioner: impl FnOnce() -> CsrView<'p>,
+    ) -> Result<(Vec<f64>, ModelSolve), SolveError> {
+        if self.kept == Kept::ModelAfterPreconditioner {
+            return self.solve_from(s, b, guess);
+        }
+        let n = s.nrows();
+        if let Kept::Preconditioner { fresh: Some(fresh) } = self.kept {
+            if self.factored && self.cholesky.factor_order() == Some(n) {
+                if let Some((x, solve)) = self.narrow_pcg(s, &b, guess) {
+                    if solve.iterations > 2 * fresh + 10 {
+                        self.kept = Kept::StalePreconditioner;
+                    }
+                    return Ok((x, solve));
+                }
+            }
+        }
+        // A fresh factor of P.
+        let p = preconditioner();
+        self.factored = false;
+        let factored = p.nrows() == n && self.cholesky.solve(p, &mut []).is_ok();
+        if factored {
+            if self.single_precision {
+                self.cholesky.keep_in_single_precision();
+            }
+            self.factored = true;
+            self.preconditioner_factorizations += 1;
+            self.kept = Kept::Preconditioner { fresh: None };
+            if let Some((x, solve)) = self.narrow_pcg(s, &b, guess) {
+                self.kept = Kept::Preconditioner {
+                    fresh: Some(solve.iterations),
+                };
+                return Ok((
+                    x,
+                    ModelSolve {
+                        preconditioner_factored: true,
+                        ..solve
+                    },
+                ));
+            }
+        }
+        self.kept = Kept::ModelAfterPreconditioner;
+        self.factored = false;
+        self.solve_from(s, b, guess)
+    }
+
+    /// PCG on `s` with the kept factor and [`PRECONDITIONER_ITERATIONS`]; `None` when it does not
+    /// converge or breaks down.
+    fn narrow_pcg(
+        &mut self,
+        s: CsrView,
+        b: &[f64],
+        guess: Option<&[f64]>,
+    ) -> Option<(Vec<f64>, ModelSolve)> {
+        let cholesky = &mut self.cholesky;
+        let (x, stats) = pcg_from(
+            s,
+            b,
+            guess,
+            |r, z| cholesky.apply_inverse(r, z),
+            PCG_TOLERANCE,
+            PRECONDITIONER_ITERATIONS,
+        )
+        .ok()?;
+        stats.converged.then_some((
+            x,
+            ModelSolve {
+                residual: stats.residual,
+                iterations: stats.iterations,
+                factored: false,
+                preconditioner_factored: false,
+            },
+        ))
     }
 
     /// Solves `S s = b` (`S`: `N×N` SPD CSR with both triangles, `b`: `N`): PCG with the kept
@@ -107,6 +229,7 @@ impl ModelSolver {
                             residual: stats.residual,
                             iterations: stats.iterations,
                             factored: false,
+                            preconditioner_factored: false,
                         },
                     ));
                 }
@@ -126,6 +249,7 @@ impl ModelSolver {
                 residual,
                 iterations: 0,
                 factored: true,
+                preconditioner_factored: false,
             },
         ))
     }
@@ -229,6 +353,78 @@ mod tests {
             .solve(cycle(&[0.2; 10]).view(), vec![1.0; 10])
             .unwrap();
         assert!(small.factored && x.len() == 10);
+    }
+
+    #[test]
+    fn a_narrow_preconditioner_is_kept_across_nearby_matrices() {
+        let n: usize = 400;
+        let b: Vec<f64> = (0..n).map(|i| (i as f64 * 0.3).cos()).collect();
+        let base: Vec<f64> = (0..n).map(|i| 0.1 + 0.01 * (i % 7) as f64).collect();
+        // P: the same cycle with a uniform diagonal, S: the cycle with `base`.
+        let p = cycle(&vec![0.12; n]);
+        let mut solver = ModelSolver::with_single_precision_preconditioner();
+        let mut built = 0;
+        let s = cycle(&base);
+        let (x, first) = solver
+            .solve_preconditioned_from(s.view(), b.clone(), None, || {
+                built += 1;
+                p.view()
+            })
+            .unwrap();
+        assert!(first.preconditioner_factored && !first.factored && first.iterations > 1);
+        assert!(relative_residual(s.view(), &x, &b) <= 2.0 * PCG_TOLERANCE);
+        let near = cycle(&base.iter().map(|c| c * 1.01).collect::<Vec<_>>());
+        let (x, second) = solver
+            .solve_preconditioned_from(near.view(), b.clone(), None, || {
+                built += 1;
+                p.view()
+            })
+            .unwrap();
+        assert!(
+            !second.preconditioner_factored && !second.factored,
+            "{second:?}"
+        );
+        assert!(relative_residual(near.view(), &x, &b) <= 2.0 * PCG_TOLERANCE);
+        assert_eq!((built, solver.preconditioner_factorizations()), (1, 1));
+        assert_eq!(solver.factorizations(), 0);
+    }
+
+    #[test]
+    fn a_preconditioner_that_fails_gives_way_to_the_models_own_factor() {
+        // A nearly singular path Laplacian (CG needs about n iterations) with P = I: PCG does
+        // not converge within PRECONDITIONER_ITERATIONS, so S is factored, and kept.
+        let n: usize = 3000;
+        let s = cycle(&vec![1e-6; n]);
+        let identity =
+            CsrMatrix::try_new(n, n, (0..=n).collect(), (0..n).collect(), vec![1.0; n]).unwrap();
+        let b: Vec<f64> = (0..n).map(|i| if i < n / 2 { 1.0 } else { -1.0 }).collect();
+        let mut solver = ModelSolver::new();
+        let mut built = 0;
+        let (x, first) = solver
+            .solve_preconditioned_from(s.view(), b.clone(), None, || {
+                built += 1;
+                identity.view()
+            })
+            .unwrap();
+        assert!(first.factored, "{first:?}");
+        assert!(relative_residual(s.view(), &x, &b) < 1e-10);
+        let (_, second) = solver
+            .solve_preconditioned_from(s.view(), b.clone(), None, || {
+                built += 1;
+                identity.view()
+            })
+            .unwrap();
+        assert!(!second.factored && second.iterations <= 1, "{second:?}");
+        assert_eq!((built, solver.factorizations()), (1, 1));
+        assert_eq!(solver.preconditioner_factorizations(), 1);
+        // A P that cannot be factored (indefinite) is not an error either.
+        let mut solver = ModelSolver::new();
+        let indefinite = cycle(&vec![-3.0; n]);
+        let (x, solve) = solver
+            .solve_preconditioned_from(s.view(), b.clone(), None, || indefinite.view())
+            .unwrap();
+        assert!(solve.factored && solver.preconditioner_factorizations() == 0);
+        assert!(relative_residual(s.view(), &x, &b) < 1e-10);
     }
 
     #[test]

@@ -3,6 +3,7 @@
 //! Helfrich with `C = −1/r₀` → the sphere of radius `r₀`, total curvature = Willmore at `4τ`,
 //! surface diffusion keeps the volume, mean curvature flow follows `r² = r₀² − 4t`.
 
+use quadfit_flows::minimizing::ModelPreconditioner;
 use quadfit_flows::{Flow, FlowKind, FlowOptions};
 use quadfit_mesh::shapes::{
     ellipsoid_mesh, icosphere, valence_irregular_sphere as irregular_sphere,
@@ -337,6 +338,16 @@ fn energy_steps_are_bit_identical_for_one_and_two_threads() {
                 }
                 out.push(flow.mesh().positions().to_vec());
             }
+            // Willmore with the cotangent preconditioner (the default above 200k vertices).
+            let options = FlowOptions {
+                model_preconditioner: ModelPreconditioner::Cotangent,
+                ..FlowOptions::new(FlowKind::Willmore, 1e-3)
+            };
+            let mut flow = Flow::new(m.clone(), options).unwrap();
+            for _ in 0..3 {
+                flow.step().unwrap();
+            }
+            out.push(flow.mesh().positions().to_vec());
             out
         }));
     }

@@ -1,0 +1,74 @@
+//! The cotangent preconditioner of the curvature energies' model solves (`docs/design.md` 4.7,
+//! *Cotangent preconditioner*).
+//!
+//! The model of a curvature energy step is `S = diag(A)/τ + B` with `B = Σ_i J_iᵀ W_i J_i`
+//! ([`crate::gram`]) plus the roughness penalty's blocks. The cubic fit's `J_i` reach over the
+//! 2-ring, so `S` has the 4-ring pattern, and its Cholesky factor is most of the step's memory
+//! (8.8 GB at 655k vertices). With `∂H/∂s ≈ ½Δ = ½ A⁻¹L` (the cotangent Laplacian `L`, `A` the
+//! barycentric areas), `J_HᵀW_HH J_H ≈ ¼ Lᵀ A⁻¹ W_HH A⁻¹ L`, so
+//!
+//! ```text
+//! P = diag(A)/τ + L diag(w) L,      w_k = W_HH,k / (4 A_k²),   W_HH,k = A_k (f_HH)₊,k
+//! ```
+//!
+//! is SPD on any mesh with positive areas (`L` symmetric), has the 2-ring pattern, and agrees
+//! with `S` in its leading bi-Laplacian part (Willmore: `w = 1/(2A)`). Rows of held vertices are
+//! identity rows, as in `S`. PCG on `S` preconditioned by `P`'s factor
+//! ([`crate::model_solver::ModelSolver::solve_preconditioned_from`]) took 10 iterations on
+//! icospheres of 40k and 164k vertices (τ = 1e-3), 49 and 56 on valence-irregular spheres of
+//! 40k and 164k, 21–131 on four shared meshes (τ̂ = 1e-7); `P` built from the paper fit's
+//! `B` (also 2-ring) took 10 on icospheres but 373 and over 2000 on the irregular ones.
+
+use crate::minimizing::add_metric;
+use crate::product::SquarePattern;
+use quadfit_assembly::cotan::CotanLaplacian;
+use quadfit_assembly::CsrView;
+use quadfit_mesh::TriMesh;
+
+/// Builds `P` (module docs) on a pattern fixed by the mesh's faces.
+#[derive(Debug)]
+pub struct CotangentPreconditioner {
+    /// `L` of the last [`CotangentPreconditioner::matrix`] (values rewritten in place).
+    cotan: CotanLaplacian,
+    /// `L diag(w) L` on its pattern.
+    square: SquarePattern,
+    /// The values of `P` on `square`'s pattern.
+    values: Vec<f64>,
+}
+
+impl CotangentPreconditioner {
+    /// The pattern of `P` for meshes with the faces of `mesh`.
+    pub fn new(mesh: &TriMesh) -> Self {
+        let cotan = CotanLaplacian::new(mesh);
+        let square = SquarePattern::new(cotan.view());
+        Self {
+            cotan,
+            square,
+            values: Vec::new(),
+        }
+    }
+
+    /// `P` at `mesh` (same faces as at [`CotangentPreconditioner::new`]) for the vertex areas
+    /// `areas` (`N`), the Gauss–Newton weights `w_hh[k] = W_HH,k` (`N`, `≥ 0`), the step `tau`
+    /// and the held vertices `held` (`N`).
+    pub fn matrix(
+        &mut self,
+        mesh: &TriMesh,
+        areas: &[f64],
+        w_hh: &[f64],
+        tau: f64,
+        held: &[bool],
+    ) -> CsrView<'_> {
+        self.cotan.update(mesh).expect("the faces of the flow");
+        let w: Vec<f64> = w_hh
+            .iter()
+            .zip(areas)
+            .map(|(&w, &a)| w.max(0.0) / (4.0 * a * a).max(f64::MIN_POSITIVE))
+            .collect();
+        self.square.multiply(self.cotan.view(), |_, k| w[k]);
+        let m = self.square.view();
+        add_metric(m, 1.0, areas, tau, held, &mut self.values);
+        CsrView::try_new(m.nrows(), m.ncols(), m.row_ptr(), m.col_idx(), &self.values)
+            .expect("the pattern of L diag(w) L")
+    }
+}
