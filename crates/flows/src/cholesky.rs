@@ -340,7 +340,9 @@ impl CholeskySolver {
     /// * a matrix that is not positive definite (a pivot `≤ 0` or NaN, e.g. an indefinite or
     ///   singular matrix, or a missing diagonal entry) is [`SolveError::NotPositiveDefinite`];
     /// * a non-finite entry of `a` is [`SolveError::Numeric`], a non-square `a` or a failed
-    ///   analysis (out of memory, index overflow) [`SolveError::Symbolic`];
+    ///   analysis (index overflow) [`SolveError::Symbolic`];
+    /// * a factor (or its workspace) that cannot be allocated is [`SolveError::OutOfMemory`], not
+    ///   an abort of the process;
     /// * a non-finite solution, or a residual above [`DIRECT_RESIDUAL_TOLERANCE`] (an
     ///   ill-conditioned or unsymmetric `a`), is [`SolveError::Inaccurate`].
     ///
@@ -368,13 +370,12 @@ impl CholeskySolver {
             return Ok(0.0);
         }
 
-        let out_of_memory =
-            |what: &str| SolveError::Numeric(format!("Cholesky: out of memory ({what})"));
+        let out_of_memory = |what: &str| SolveError::OutOfMemory(format!("Cholesky {what}"));
         // The values of the triangle faer factors, placed while the pattern is checked.
         let mut tri_values = Vec::new();
         let same_pattern = self.analysis.as_ref().is_some_and(|s| {
-            tri_values = vec![0.0; s.triangle.idx.len()];
-            s.matches(a, Some(&mut tri_values))
+            tri_values = zeros(s.triangle.idx.len());
+            tri_values.len() == s.triangle.idx.len() && s.matches(a, Some(&mut tri_values))
         });
         if !same_pattern {
             self.analysis = None;
@@ -389,7 +390,10 @@ impl CholeskySolver {
                 Some(p) => Triangle::new(a, p.arrays().1, lower),
                 None => Triangle::new(a, &(0..n).collect::<Vec<_>>(), lower),
             };
-            let l_values = vec![0.0; symbolic.len_val()];
+            let l_values = zeros(symbolic.len_val());
+            if l_values.len() != symbolic.len_val() {
+                return Err(out_of_memory("factor values"));
+            }
             let split = match symbolic.raw() {
                 SymbolicCholeskyRaw::Supernodal(sn) => SubtreeSplit::of(sn),
                 SymbolicCholeskyRaw::Simplicial(_) => None,
@@ -403,7 +407,10 @@ impl CholeskySolver {
                 single: false,
                 split,
             };
-            tri_values = vec![0.0; analysis.triangle.idx.len()];
+            tri_values = zeros(analysis.triangle.idx.len());
+            if tri_values.len() != analysis.triangle.idx.len() {
+                return Err(out_of_memory("matrix triangle"));
+            }
             let placed = analysis.matches(a, Some(&mut tri_values));
             debug_assert!(placed, "a matrix has its own pattern");
             self.analysis = Some(analysis);
@@ -495,8 +502,12 @@ fn analyse(
         ..Default::default()
     };
     let symbolic = |ord: SymmetricOrdering<'_, usize>| {
-        factorize_symbolic_cholesky(at, Side::Lower, ord, params)
-            .map_err(|e| SolveError::Symbolic(format!("Cholesky: {e:?}")))
+        factorize_symbolic_cholesky(at, Side::Lower, ord, params).map_err(|e| match e {
+            faer::sparse::FaerError::OutOfMemory => {
+                SolveError::OutOfMemory("Cholesky symbolic analysis".into())
+            }
+            e => SolveError::Symbolic(format!("Cholesky: {e:?}")),
+        })
     };
     let (amd, nd) = rayon::join(
         || symbolic(SymmetricOrdering::Amd),
@@ -642,6 +653,17 @@ fn split_solve<T: Scalar>(
             }
         }
     }
+}
+
+/// `n` zeros, or an empty vector when they cannot be allocated (the callers turn that into
+/// [`SolveError::OutOfMemory`] instead of aborting the process).
+fn zeros(n: usize) -> Vec<f64> {
+    let mut v = Vec::new();
+    if v.try_reserve_exact(n).is_err() {
+        return Vec::new();
+    }
+    v.resize(n, 0.0);
+    v
 }
 
 #[cfg(test)]
@@ -818,6 +840,16 @@ mod tests {
             assert_close(&x, &expected, 1e-10);
             assert_eq!(solver.analyses, 2);
         }
+    }
+
+    #[test]
+    fn storage_that_cannot_be_allocated_is_an_empty_vector_not_an_abort() {
+        assert_eq!(zeros(5), vec![0.0; 5]);
+        assert!(zeros(0).is_empty());
+        // More than any address space: try_reserve fails, the caller reports OutOfMemory.
+        assert!(zeros(usize::MAX / 4).is_empty());
+        let e = SolveError::OutOfMemory("Cholesky factor values".into());
+        assert_eq!(e.to_string(), "out of memory: Cholesky factor values");
     }
 
     #[test]

@@ -109,7 +109,8 @@ impl ModelSolver {
     /// Solves `S s = b` as [`ModelSolver::solve_from`], but preconditions PCG with the kept factor
     /// of the SPD matrix `preconditioner()` (`N×N`, both triangles; built only when the solver
     /// needs a new factor of it) instead of a factor of `S` (module docs). Errors as
-    /// [`ModelSolver::solve`]; a `P` that cannot be factored is not an error (`S` is factored).
+    /// [`ModelSolver::solve`]; a `P` that cannot be factored is not an error (`S` is factored),
+    /// except when its factor does not fit in memory ([`SolveError::OutOfMemory`]).
     pub fn solve_preconditioned_from<'p>(
         &mut self,
         s: CsrView,
@@ -134,7 +135,16 @@ impl ModelSolver {
         // A fresh factor of P.
         let p = preconditioner();
         self.factored = false;
-        let factored = p.nrows() == n && self.cholesky.solve(p, &mut []).is_ok();
+        // An indefinite or non-finite P gives way to S's own factor; a P whose factor does not
+        // fit in memory is an error (S's factor is larger).
+        let factored = match p.nrows() == n {
+            true => match self.cholesky.solve(p, &mut []) {
+                Ok(_) => true,
+                Err(e @ SolveError::OutOfMemory(_)) => return Err(e),
+                Err(_) => false,
+            },
+            false => false,
+        };
         if factored {
             if self.single_precision {
                 self.cholesky.keep_in_single_precision();

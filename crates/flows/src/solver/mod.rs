@@ -36,12 +36,17 @@ use thiserror::Error;
 /// A linear solve failed.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum SolveError {
-    /// The symbolic analysis failed (out of memory, index overflow).
-    #[error("symbolic LU analysis failed: {0}")]
+    /// The symbolic analysis of an LU or Cholesky factorization failed (index overflow; LU also
+    /// out of memory).
+    #[error("symbolic analysis failed: {0}")]
     Symbolic(String),
     /// The numeric factorization failed (a zero pivot: the matrix is singular).
     #[error("LU factorization failed: {0}")]
     Numeric(String),
+    /// A factorization's storage could not be allocated (`what` it was for): the matrix's
+    /// factor does not fit in memory.
+    #[error("out of memory: {0}")]
+    OutOfMemory(String),
     /// A Cholesky factorization met a pivot that is not positive (zero, negative or NaN): the
     /// matrix is not symmetric positive definite (indefinite, singular, or its diagonal is
     /// missing an entry).
