@@ -1334,6 +1334,55 @@ mod tests {
         assert!(cotangent.windows(2).all(|w| w[1] <= w[0]), "{cotangent:?}");
     }
 
+    /// An open, bumpy graph patch with its boundary and first ring fixed (C1): the cotangent
+    /// preconditioner's held rows are identity rows like the model's, so both give the same
+    /// steps, and the held vertices do not move.
+    #[test]
+    fn the_cotangent_preconditioner_holds_c1_boundaries_like_the_model() {
+        use quadfit_mesh::shapes::{graph_grid, GraphSurface};
+        let patch = graph_grid(16, &GraphSurface::default());
+        let run = |p: ModelPreconditioner| {
+            let options = crate::FlowOptions::new(crate::FlowKind::Willmore, 1e-5);
+            let mut flow = EnergyFlow::new(
+                patch.clone(),
+                Objective::Curvature(Arc::new(Willmore)),
+                1e-5,
+                FixBoundary::C1,
+                &options.fit,
+            )
+            .unwrap()
+            .with_roughness_penalty(options.roughness_penalty)
+            .with_model_preconditioner(p);
+            let energies: Vec<f64> = (0..3)
+                .map(|_| {
+                    flow.step().unwrap();
+                    flow.energy()
+                })
+                .collect();
+            (energies, flow)
+        };
+        let (own, _) = run(ModelPreconditioner::Model);
+        let (cotangent, flow) = run(ModelPreconditioner::Cotangent);
+        assert_eq!(flow.solver.factorizations(), 0);
+        for (a, b) in own.iter().zip(&cotangent) {
+            assert!((a - b).abs() <= 1e-6 * a.abs(), "{own:?} vs {cotangent:?}");
+        }
+        assert!(cotangent[2] < cotangent[0], "{cotangent:?}");
+        let fixed = &flow.state.fixed;
+        assert!(fixed.iter().any(|&f| f) && fixed.iter().any(|&f| !f));
+        for ((p, q), &f) in flow
+            .mesh()
+            .positions()
+            .iter()
+            .zip(patch.positions())
+            .zip(fixed)
+        {
+            if f {
+                assert_eq!(p, q);
+            }
+        }
+    }
+
     #[test]
     fn the_automatic_preconditioner_is_the_cotangent_one_above_the_size_limit() {
         let auto = ModelPreconditioner::Auto;
