@@ -12,6 +12,7 @@ use std::path::{Path, PathBuf};
 
 use clap::ValueEnum;
 use indicatif::{ProgressBar, ProgressStyle};
+use quadfit_flows::minimizing::ModelPreconditioner;
 use quadfit_flows::tangential::Redistribution;
 use quadfit_flows::{
     FixBoundary, Flow, FlowError, FlowKind, FlowOptions, Observation, Preserve, SolverKind,
@@ -78,6 +79,18 @@ pub enum SolverArg {
     Lu,
     /// BiCGStab with ILU(1), warm-started.
     Bicgstab,
+}
+
+/// Which factor preconditions the curvature energies' model solves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PreconditionerArg {
+    /// The cotangent matrix above 200 000 vertices, the model's own factor below.
+    Auto,
+    /// The factor of an earlier step's model (fewest iterations; with the cubic fit a 4-ring
+    /// factor, 8.8 GB at 655k vertices).
+    Model,
+    /// The factor of the cotangent matrix `A/τ + L diag(w) L` (2-ring pattern, less memory).
+    Cotangent,
 }
 
 /// Arguments of `quadfit fair`.
@@ -149,6 +162,11 @@ pub struct FairArgs {
     /// Linear solver (auto: sparse LU below 200 000 vertices, BiCGStab with ILU(1) above).
     #[arg(long, value_enum, default_value = "auto")]
     pub solver: SolverArg,
+    /// Preconditioner of the curvature energies' steps (willmore, helfrich, total-curvature;
+    /// `docs/design.md` 4.7). The result is the same to the solver's tolerance; only time and
+    /// memory differ.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub preconditioner: PreconditionerArg,
     /// Repair first, as `curvature --repair` does: drop zero-area and duplicated faces, split
     /// non-manifold vertices and edges into manifold fans (the copies are appended after the
     /// input's vertices and flow independently), re-orient faces. The output is the repaired
@@ -224,6 +242,11 @@ impl FairArgs {
             SolverArg::Auto => None,
             SolverArg::Lu => Some(SolverKind::Lu),
             SolverArg::Bicgstab => Some(SolverKind::BiCgStab),
+        };
+        o.model_preconditioner = match self.preconditioner {
+            PreconditionerArg::Auto => ModelPreconditioner::Auto,
+            PreconditionerArg::Model => ModelPreconditioner::Model,
+            PreconditionerArg::Cotangent => ModelPreconditioner::Cotangent,
         };
         o
     }

@@ -4,7 +4,7 @@ mod common;
 
 use common::*;
 use quadfit_mesh::io::{read_path, write_path, VertexAttributes};
-use quadfit_mesh::shapes::{graph_grid, icosphere, GraphSurface};
+use quadfit_mesh::shapes::{graph_grid, icosphere, valence_irregular_sphere, GraphSurface};
 
 fn write(dir: &std::path::Path, name: &str, mesh: &quadfit_mesh::TriMesh) -> std::path::PathBuf {
     let path = dir.join(name);
@@ -276,6 +276,62 @@ fn roughness_penalty_is_checked_and_enters_the_flows_energy() {
     assert!((off - w).abs() <= 1e-12 * w, "{off} {w}");
     let (on, w) = first_row(&[]);
     assert!(on > w, "{on} {w}");
+}
+
+/// `--preconditioner model` and `cotangent` solve the same model (to PCG's tolerance): the
+/// same energies to 1e-6; an unknown value is a usage error.
+#[test]
+fn preconditioner_choices_give_the_same_willmore_steps() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write(dir.path(), "sphere.ply", &valence_irregular_sphere(3, 3));
+    let out = dir.path().join("out.ply");
+    let log = dir.path().join("log.csv");
+    let run = |choice: &str| {
+        quadfit(&[
+            "fair",
+            s(&input),
+            "-o",
+            s(&out),
+            "--flow",
+            "willmore",
+            "--dt",
+            "1e-4",
+            "--steps",
+            "3",
+            "--preconditioner",
+            choice,
+            "--log",
+            s(&log),
+        ])
+    };
+    let energies = |choice: &str| -> Vec<f64> {
+        let o = run(choice);
+        assert!(o.status.success(), "{choice}: {}", stderr(&o));
+        let text = std::fs::read_to_string(&log).unwrap();
+        let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+        let col = header.iter().position(|h| *h == "energy").unwrap();
+        text.lines()
+            .skip(1)
+            .map(|l| l.split(',').nth(col).unwrap().parse().unwrap())
+            .collect()
+    };
+    let model = energies("model");
+    let cotangent = energies("cotangent");
+    assert_eq!(model.len(), 4);
+    for (a, b) in model.iter().zip(&cotangent) {
+        assert!(
+            (a - b).abs() <= 1e-6 * a.abs(),
+            "{model:?} vs {cotangent:?}"
+        );
+    }
+    assert!(cotangent[3] < cotangent[0], "{cotangent:?}");
+    let bad = run("ilu");
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(
+        stderr(&bad).contains("--preconditioner"),
+        "{}",
+        stderr(&bad)
+    );
 }
 
 /// `--relative-dt` reads `--dt` as τ̂: τ = τ̂ (A/4π)² for the fourth-order flows, so a sphere of

@@ -11,6 +11,7 @@ use numpy::{PyArray1, PyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict};
+use quadfit_flows::minimizing::ModelPreconditioner;
 use quadfit_flows::tangential::Redistribution;
 use quadfit_flows::{
     FixBoundary, Flow, FlowKind, FlowOptions, Observation, Preserve, SolverKind, Stepping,
@@ -62,6 +63,7 @@ struct FairArgs<'a> {
     scheme: Option<&'a str>,
     roughness_penalty: Option<f64>,
     solver: &'a str,
+    preconditioner: &'a str,
 }
 
 impl FairArgs<'_> {
@@ -136,6 +138,15 @@ impl FairArgs<'_> {
                 ("auto", None),
                 ("lu", Some(SolverKind::Lu)),
                 ("bicgstab", Some(SolverKind::BiCgStab)),
+            ],
+        )?;
+        o.model_preconditioner = choice(
+            "preconditioner",
+            self.preconditioner,
+            &[
+                ("auto", ModelPreconditioner::Auto),
+                ("model", ModelPreconditioner::Model),
+                ("cotangent", ModelPreconditioner::Cotangent),
             ],
         )?;
         Ok(o)
@@ -222,7 +233,8 @@ type FairResult<'py> = (
 /// every step until the callback returned `False`, succeeded).
 #[pyfunction]
 #[pyo3(signature = (v, f, steps, args_callback, flow, dt, relative_dt, spontaneous_curvature,
-    stepping, redistribution, fix_boundary, preserve, adaptive, energy_tolerance, scheme, roughness_penalty, solver))]
+    stepping, redistribution, fix_boundary, preserve, adaptive, energy_tolerance, scheme, roughness_penalty, solver,
+    preconditioner))]
 #[allow(clippy::too_many_arguments)]
 pub fn fair<'py>(
     py: Python<'py>,
@@ -243,6 +255,7 @@ pub fn fair<'py>(
     scheme: Option<&str>,
     roughness_penalty: Option<f64>,
     solver: &str,
+    preconditioner: &str,
 ) -> PyResult<FairResult<'py>> {
     let steps = usize::try_from(steps).map_err(|_| {
         PyValueError::new_err(format!("steps must be a non-negative integer; got {steps}"))
@@ -261,6 +274,7 @@ pub fn fair<'py>(
         scheme,
         roughness_penalty,
         solver,
+        preconditioner,
     };
     let mesh = input::mesh(v, f)?;
     let options = args.options(mesh.area())?;

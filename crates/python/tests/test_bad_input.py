@@ -143,6 +143,8 @@ BAD_FAIR = [
     (dict(dt=1e-3, fix_boundary="c2"), ValueError, 'fix_boundary must be one of "none", "c0", "c1"'),
     (dict(dt=1e-3, preserve="mass"), ValueError, 'preserve must be one of "volume", "area"'),
     (dict(dt=1e-3, solver="cg"), ValueError, 'solver must be one of "auto", "lu", "bicgstab"'),
+    (dict(dt=1e-3, preconditioner="ilu"), ValueError,
+     'preconditioner must be one of "auto", "model", "cotangent"'),
     (dict(dt=1e-3, scheme="x"), ValueError, "scheme must be one of"),
     (dict(dt=1e-3, energy_tolerance=-1.0), ValueError, "energy_tolerance must be a non-negative number"),
     (dict(dt=1e-3, preserve="volume", fix_boundary="c0"), ValueError, "cannot be combined with fixed boundary"),

@@ -102,6 +102,15 @@ def test_roughness_penalty_enters_the_curvature_energy_and_rejects_bad_weights(s
             quadfit.fair(V, F, flow="willmore", steps=1, dt=1e-6, roughness_penalty=bad)
 
 
+def test_preconditioner_choices_give_the_same_curvature_energy_steps(spot):
+    V, F = spot
+    runs = {p: quadfit.fair(V, F, flow="willmore", steps=3, dt=1e-7, relative_dt=True,
+                            preconditioner=p)[1] for p in ("model", "cotangent")}
+    # Both solve the same model to PCG's tolerance; only the factor behind it differs.
+    np.testing.assert_allclose(runs["cotangent"]["energy"], runs["model"]["energy"], rtol=1e-6)
+    assert (runs["cotangent"]["solver_iterations"][1:] > 1).all()
+
+
 def test_relative_dt_scales_with_the_area():
     V, F = icosphere(3)
     _, log1 = quadfit.fair(V, F, steps=1, dt=1e-3, relative_dt=True)

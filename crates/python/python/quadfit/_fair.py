@@ -47,6 +47,7 @@ def fair(
     scheme: Optional[str] = None,
     roughness_penalty: Optional[float] = None,
     solver: str = "auto",
+    preconditioner: str = "auto",
     callback: Optional[Callback] = None,
 ) -> Tuple[npt.NDArray[np.float64], Dict[str, npt.NDArray[Any]]]:
     """Run ``steps`` steps of a geometric flow on the mesh ``V``, ``F``; the options are
@@ -86,9 +87,14 @@ def fair(
     * ``roughness_penalty``: weight β of the curvature energies' penalty ``β Σ A_i σ_i``,
       ``σ_i`` the mean squared residual of vertex i's cubic 2-ring fit over ρ⁴ (O(h⁴) on
       smooth surfaces): without it the flows roughen meshes where their fits do not see it
-      (``docs/design.md`` 4.1). ``0`` turns it off; default (``None``): the library's, 10.
+      (``docs/design.md`` 4.1). ``0`` turns it off; default (``None``): the library's, 30.
       Ignored by mcf and surface diffusion.
     * ``solver``: ``"auto"``, ``"lu"`` or ``"bicgstab"`` (the semi-implicit schemes).
+    * ``preconditioner``: ``"auto"``, ``"model"`` or ``"cotangent"``: which Cholesky factor
+      preconditions the curvature energies' steps (``docs/design.md`` 4.7). ``"model"``: an
+      earlier step's model (fewest iterations, a 4-ring factor with the cubic fit);
+      ``"cotangent"``: the 2-ring matrix ``A/τ + L diag(w) L`` (less memory); ``"auto"``:
+      cotangent above 200 000 vertices. The steps agree to the solver's tolerance.
     * ``callback``: called after every step as ``callback(step, V, observation)``, ``V`` a
       fresh float64 (N, 3) copy of the positions and ``observation`` a dict of that step's
       log entries; returning ``False`` stops the flow (any other value continues).
@@ -123,6 +129,7 @@ def fair(
         scheme,
         roughness_penalty,
         solver,
+        preconditioner,
     )
     if failure is not None:
         raise FlowFailed(failure, V_new, log)

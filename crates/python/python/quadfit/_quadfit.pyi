@@ -50,5 +50,6 @@ def fair(
     scheme: Optional[str],
     roughness_penalty: Optional[float],
     solver: str,
+    preconditioner: str,
 ) -> Tuple[_F64, Dict[str, npt.NDArray[Any]], Optional[str]]: ...
 def _panic_for_test(message: str) -> None: ...
