@@ -370,13 +370,15 @@ impl CholeskySolver {
             return Ok(0.0);
         }
 
-        let out_of_memory = |what: &str| SolveError::OutOfMemory(format!("Cholesky {what}"));
         // The values of the triangle faer factors, placed while the pattern is checked.
         let mut tri_values = Vec::new();
-        let same_pattern = self.analysis.as_ref().is_some_and(|s| {
-            tri_values = zeros(s.triangle.idx.len());
-            tri_values.len() == s.triangle.idx.len() && s.matches(a, Some(&mut tri_values))
-        });
+        let same_pattern = match &self.analysis {
+            Some(s) => {
+                tri_values = zeros(s.triangle.idx.len(), "matrix triangle")?;
+                s.matches(a, Some(&mut tri_values))
+            }
+            None => false,
+        };
         if !same_pattern {
             self.analysis = None;
             self.solve_buffer = None;
@@ -390,10 +392,7 @@ impl CholeskySolver {
                 Some(p) => Triangle::new(a, p.arrays().1, lower),
                 None => Triangle::new(a, &(0..n).collect::<Vec<_>>(), lower),
             };
-            let l_values = zeros(symbolic.len_val());
-            if l_values.len() != symbolic.len_val() {
-                return Err(out_of_memory("factor values"));
-            }
+            let l_values = zeros(symbolic.len_val(), "factor values")?;
             let split = match symbolic.raw() {
                 SymbolicCholeskyRaw::Supernodal(sn) => SubtreeSplit::of(sn),
                 SymbolicCholeskyRaw::Simplicial(_) => None,
@@ -407,10 +406,7 @@ impl CholeskySolver {
                 single: false,
                 split,
             };
-            tri_values = zeros(analysis.triangle.idx.len());
-            if tri_values.len() != analysis.triangle.idx.len() {
-                return Err(out_of_memory("matrix triangle"));
-            }
+            tri_values = zeros(analysis.triangle.idx.len(), "matrix triangle")?;
             let placed = analysis.matches(a, Some(&mut tri_values));
             debug_assert!(placed, "a matrix has its own pattern");
             self.analysis = Some(analysis);
@@ -436,7 +432,7 @@ impl CholeskySolver {
                         usize,
                         f64,
                     >(sn, self.par, Default::default()))
-                    .map_err(|_| out_of_memory("Cholesky factorization workspace"))?;
+                    .map_err(|_| out_of_memory("factorization workspace"))?;
                 supernodal::factorize_supernodal_numeric_llt(
                     &mut analysis.l_values,
                     a_tri,
@@ -453,7 +449,7 @@ impl CholeskySolver {
                         usize,
                         f64,
                     >(n))
-                    .map_err(|_| out_of_memory("Cholesky factorization workspace"))?;
+                    .map_err(|_| out_of_memory("factorization workspace"))?;
                 simplicial::factorize_simplicial_numeric_llt(
                     &mut analysis.l_values,
                     a_tri,
@@ -471,7 +467,7 @@ impl CholeskySolver {
 
         let mut rhs = Mat::from_fn(n, b.len(), |i, j| b[j][i]);
         let mut mem = MemBuffer::try_new(symbolic.solve_in_place_scratch::<f64>(b.len(), Par::Seq))
-            .map_err(|_| out_of_memory("Cholesky solve workspace"))?;
+            .map_err(|_| out_of_memory("solve workspace"))?;
         llt.solve_in_place_with_conj(Conj::No, rhs.as_mut(), Par::Seq, MemStack::new(&mut mem));
 
         let accepted = accept_direct_solutions(a, rhs.as_ref(), b);
@@ -503,9 +499,7 @@ fn analyse(
     };
     let symbolic = |ord: SymmetricOrdering<'_, usize>| {
         factorize_symbolic_cholesky(at, Side::Lower, ord, params).map_err(|e| match e {
-            faer::sparse::FaerError::OutOfMemory => {
-                SolveError::OutOfMemory("Cholesky symbolic analysis".into())
-            }
+            faer::sparse::FaerError::OutOfMemory => out_of_memory("symbolic analysis"),
             e => SolveError::Symbolic(format!("Cholesky: {e:?}")),
         })
     };
@@ -655,15 +649,18 @@ fn split_solve<T: Scalar>(
     }
 }
 
-/// `n` zeros, or an empty vector when they cannot be allocated (the callers turn that into
-/// [`SolveError::OutOfMemory`] instead of aborting the process).
-fn zeros(n: usize) -> Vec<f64> {
+/// `n` zeros, or [`SolveError::OutOfMemory`] naming `what` they were for when they cannot be
+/// allocated (instead of aborting the process).
+fn zeros(n: usize, what: &str) -> Result<Vec<f64>, SolveError> {
     let mut v = Vec::new();
-    if v.try_reserve_exact(n).is_err() {
-        return Vec::new();
-    }
+    v.try_reserve_exact(n).map_err(|_| out_of_memory(what))?;
     v.resize(n, 0.0);
-    v
+    Ok(v)
+}
+
+/// [`SolveError::OutOfMemory`] for the Cholesky storage `what` was for.
+fn out_of_memory(what: &str) -> SolveError {
+    SolveError::OutOfMemory(format!("Cholesky {what}"))
 }
 
 #[cfg(test)]
@@ -843,12 +840,12 @@ mod tests {
     }
 
     #[test]
-    fn storage_that_cannot_be_allocated_is_an_empty_vector_not_an_abort() {
-        assert_eq!(zeros(5), vec![0.0; 5]);
-        assert!(zeros(0).is_empty());
-        // More than any address space: try_reserve fails, the caller reports OutOfMemory.
-        assert!(zeros(usize::MAX / 4).is_empty());
-        let e = SolveError::OutOfMemory("Cholesky factor values".into());
+    fn storage_that_cannot_be_allocated_is_an_error_not_an_abort() {
+        assert_eq!(zeros(5, "x"), Ok(vec![0.0; 5]));
+        assert_eq!(zeros(0, "x"), Ok(Vec::new()));
+        // More than any address space: try_reserve fails.
+        let e = zeros(usize::MAX / 4, "factor values").unwrap_err();
+        assert_eq!(e, SolveError::OutOfMemory("Cholesky factor values".into()));
         assert_eq!(e.to_string(), "out of memory: Cholesky factor values");
     }
 

@@ -49,21 +49,21 @@ impl CotangentPreconditioner {
     }
 
     /// `P` at `mesh` (same faces as at [`CotangentPreconditioner::new`]) for the vertex areas
-    /// `areas` (`N`), the Gauss–Newton weights `w_hh[k] = W_HH,k` (`N`, `≥ 0`), the step `tau`
-    /// and the held vertices `held` (`N`).
+    /// `areas` (`N`), the Gauss–Newton weights `weights[k] = [W_HH, W_HK, W_KK]_k` (`N`; only
+    /// `W_HH` enters, clamped at 0), the step `tau` and the held vertices `held` (`N`).
     pub fn matrix(
         &mut self,
         mesh: &TriMesh,
         areas: &[f64],
-        w_hh: &[f64],
+        weights: &[[f64; 3]],
         tau: f64,
         held: &[bool],
     ) -> CsrView<'_> {
         self.cotan.update(mesh).expect("the faces of the flow");
-        let w: Vec<f64> = w_hh
+        let w: Vec<f64> = weights
             .iter()
             .zip(areas)
-            .map(|(&w, &a)| w.max(0.0) / (4.0 * a * a).max(f64::MIN_POSITIVE))
+            .map(|(w, &a)| w[0].max(0.0) / (4.0 * a * a).max(f64::MIN_POSITIVE))
             .collect();
         self.square.multiply(self.cotan.view(), |_, k| w[k]);
         let m = self.square.view();

@@ -116,9 +116,9 @@ struct Model {
     h_minus_one: bool,
     /// `a_j = ∂V/∂s_j` where the volume is kept: steps are projected onto `aᵀs = 0`.
     volume_gradient: Option<Vec<f64>>,
-    /// `W_HH,i = A_i (f_HH)₊` of a curvature energy (`N`; empty for the area objectives): the
-    /// weights of the cotangent preconditioner.
-    mean_weights: Vec<f64>,
+    /// The Gauss–Newton weights `W_i` (`[w_HH, w_HK, w_KK]`, `N`) of a curvature energy, which
+    /// the cotangent preconditioner also takes; empty for the area objectives.
+    weights: Vec<[f64; 3]>,
 }
 
 /// Vertex count above which [`ModelPreconditioner::Auto`] preconditions the curvature energies'
@@ -615,7 +615,7 @@ impl EnergyFlow {
                 let (mesh, tau) = (&self.state.mesh, self.state.tau);
                 self.solver
                     .solve_preconditioned_from(system, rhs, guess.as_deref(), || {
-                        p.matrix(mesh, areas, &model.mean_weights, tau, held)
+                        p.matrix(mesh, areas, &model.weights, tau, held)
                     })
             }
             _ => self.solver.solve_from(system, rhs, guess.as_deref()),
@@ -786,7 +786,7 @@ impl EnergyFlow {
                     hessian: Hessian::Gram,
                     h_minus_one: false,
                     volume_gradient: None,
-                    mean_weights: weights.iter().map(|w| w[0]).collect(),
+                    weights,
                 }
             }
             Objective::Area => {
@@ -797,7 +797,7 @@ impl EnergyFlow {
                     hessian: Hessian::NegatedCotan,
                     h_minus_one: false,
                     volume_gradient: None,
-                    mean_weights: Vec::new(),
+                    weights: Vec::new(),
                 }
             }
             Objective::AreaAtFixedVolume => {
@@ -813,7 +813,7 @@ impl EnergyFlow {
                         .volumes
                         .as_ref()
                         .map(|k| k.restrict(&project(&volume_gradient(mesh), d))),
-                    mean_weights: Vec::new(),
+                    weights: Vec::new(),
                 }
             }
         }
@@ -1297,12 +1297,23 @@ mod tests {
     /// `steps` Willmore steps (cubic fit with the cull held, default penalty) on [`bumpy`] with
     /// the preconditioner `p`: the energies after each step and the flow.
     fn willmore_steps(p: ModelPreconditioner, steps: usize) -> (Vec<f64>, EnergyFlow) {
-        let options = crate::FlowOptions::new(crate::FlowKind::Willmore, 1e-4);
+        willmore_steps_on(bumpy(), FixBoundary::None, 1e-4, p, steps)
+    }
+
+    /// [`willmore_steps`] on `mesh` with `boundary` held and the step `tau`.
+    fn willmore_steps_on(
+        mesh: TriMesh,
+        boundary: FixBoundary,
+        tau: f64,
+        p: ModelPreconditioner,
+        steps: usize,
+    ) -> (Vec<f64>, EnergyFlow) {
+        let options = crate::FlowOptions::new(crate::FlowKind::Willmore, tau);
         let mut flow = EnergyFlow::new(
-            bumpy(),
+            mesh,
             Objective::Curvature(Arc::new(Willmore)),
-            1e-4,
-            FixBoundary::None,
+            tau,
+            boundary,
             &options.fit,
         )
         .unwrap()
@@ -1341,26 +1352,7 @@ mod tests {
     fn the_cotangent_preconditioner_holds_c1_boundaries_like_the_model() {
         use quadfit_mesh::shapes::{graph_grid, GraphSurface};
         let patch = graph_grid(16, &GraphSurface::default());
-        let run = |p: ModelPreconditioner| {
-            let options = crate::FlowOptions::new(crate::FlowKind::Willmore, 1e-5);
-            let mut flow = EnergyFlow::new(
-                patch.clone(),
-                Objective::Curvature(Arc::new(Willmore)),
-                1e-5,
-                FixBoundary::C1,
-                &options.fit,
-            )
-            .unwrap()
-            .with_roughness_penalty(options.roughness_penalty)
-            .with_model_preconditioner(p);
-            let energies: Vec<f64> = (0..3)
-                .map(|_| {
-                    flow.step().unwrap();
-                    flow.energy()
-                })
-                .collect();
-            (energies, flow)
-        };
+        let run = |p| willmore_steps_on(patch.clone(), FixBoundary::C1, 1e-5, p, 3);
         let (own, _) = run(ModelPreconditioner::Model);
         let (cotangent, flow) = run(ModelPreconditioner::Cotangent);
         assert_eq!(flow.solver.factorizations(), 0);

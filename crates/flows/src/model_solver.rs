@@ -71,8 +71,8 @@ enum Kept {
     #[default]
     Model,
     /// A narrower preconditioner `P`; PCG needed `fresh` iterations in the first solve after
-    /// its factorization (`None` until then).
-    Preconditioner { fresh: Option<usize> },
+    /// its factorization.
+    Preconditioner { fresh: usize },
     /// A narrower preconditioner that should be rebuilt before the next solve.
     StalePreconditioner,
     /// `S` itself, after a narrower preconditioner failed: the solver no longer builds `P`.
@@ -122,14 +122,13 @@ impl ModelSolver {
             return self.solve_from(s, b, guess);
         }
         let n = s.nrows();
-        if let Kept::Preconditioner { fresh: Some(fresh) } = self.kept {
-            if self.factored && self.cholesky.factor_order() == Some(n) {
-                if let Some((x, solve)) = self.narrow_pcg(s, &b, guess) {
-                    if solve.iterations > 2 * fresh + 10 {
-                        self.kept = Kept::StalePreconditioner;
-                    }
-                    return Ok((x, solve));
+        if let Kept::Preconditioner { fresh } = self.kept {
+            if let Some((x, solve)) = self.kept_factor_pcg(s, &b, guess, PRECONDITIONER_ITERATIONS)
+            {
+                if solve.iterations > 2 * fresh + 10 {
+                    self.kept = Kept::StalePreconditioner;
                 }
+                return Ok((x, solve));
             }
         }
         // A fresh factor of P.
@@ -151,10 +150,10 @@ impl ModelSolver {
             }
             self.factored = true;
             self.preconditioner_factorizations += 1;
-            self.kept = Kept::Preconditioner { fresh: None };
-            if let Some((x, solve)) = self.narrow_pcg(s, &b, guess) {
+            if let Some((x, solve)) = self.kept_factor_pcg(s, &b, guess, PRECONDITIONER_ITERATIONS)
+            {
                 self.kept = Kept::Preconditioner {
-                    fresh: Some(solve.iterations),
+                    fresh: solve.iterations,
                 };
                 return Ok((
                     x,
@@ -170,14 +169,21 @@ impl ModelSolver {
         self.solve_from(s, b, guess)
     }
 
-    /// PCG on `s` with the kept factor and [`PRECONDITIONER_ITERATIONS`]; `None` when it does not
-    /// converge or breaks down.
-    fn narrow_pcg(
+    /// PCG on `s` preconditioned by the kept factor, to [`PCG_TOLERANCE`] within `limit`
+    /// iterations; `None` without a kept factor of `s`'s order, or when PCG does not converge
+    /// or breaks down. A kept factor of the same order preconditions any SPD matrix: PCG's
+    /// convergence, not a pattern check (41 ms at 655k vertices, 5 % of an mcf step), decides
+    /// whether it still fits.
+    fn kept_factor_pcg(
         &mut self,
         s: CsrView,
         b: &[f64],
         guess: Option<&[f64]>,
+        limit: usize,
     ) -> Option<(Vec<f64>, ModelSolve)> {
+        if !(self.factored && self.cholesky.factor_order() == Some(s.nrows())) {
+            return None;
+        }
         let cholesky = &mut self.cholesky;
         let (x, stats) = pcg_from(
             s,
@@ -185,7 +191,7 @@ impl ModelSolver {
             guess,
             |r, z| cholesky.apply_inverse(r, z),
             PCG_TOLERANCE,
-            PRECONDITIONER_ITERATIONS,
+            limit,
         )
         .ok()?;
         stats.converged.then_some((
@@ -218,32 +224,9 @@ impl ModelSolver {
         b: Vec<f64>,
         guess: Option<&[f64]>,
     ) -> Result<(Vec<f64>, ModelSolve), SolveError> {
-        // A kept factor of the same order preconditions any SPD matrix: PCG's convergence, not
-        // a pattern check (41 ms at 655k vertices, 5 % of an mcf step), decides whether it
-        // still fits; a direct solve analyses a new pattern again.
-        if self.factored && self.cholesky.factor_order() == Some(s.nrows()) {
-            let cholesky = &mut self.cholesky;
-            let preconditioned = pcg_from(
-                s,
-                &b,
-                guess,
-                |r, z| cholesky.apply_inverse(r, z),
-                PCG_TOLERANCE,
-                REFACTOR_AFTER,
-            );
-            if let Ok((x, stats)) = preconditioned {
-                if stats.converged {
-                    return Ok((
-                        x,
-                        ModelSolve {
-                            residual: stats.residual,
-                            iterations: stats.iterations,
-                            factored: false,
-                            preconditioner_factored: false,
-                        },
-                    ));
-                }
-            }
+        // Otherwise a direct solve, which analyses a new pattern again.
+        if let Some(solved) = self.kept_factor_pcg(s, &b, guess, REFACTOR_AFTER) {
+            return Ok(solved);
         }
         self.factored = false;
         let mut x = vec![b];
