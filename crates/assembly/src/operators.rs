@@ -18,12 +18,14 @@ use quadfit_stencil::{
     compute_stencils_with, FitOptions, MeshStencils, RefreshError, StencilLayout, StencilStorage,
 };
 use rayon::prelude::*;
+use std::sync::Arc;
 
 /// Δ, □, ∇ and ◇ of one mesh as sparse matrices with a shared pattern.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Operators {
     stencils: MeshStencils,
-    col_idx: Vec<usize>,
+    /// The column indices, widened once; shared by clones (a refresh never changes them).
+    col_idx: Arc<[usize]>,
 }
 
 impl Operators {
@@ -41,23 +43,42 @@ impl Operators {
     /// assert!(lz.iter().zip(&z).all(|(l, z)| (l + 2.0 * z).abs() < 0.1));
     /// ```
     pub fn assemble(mesh: &TriMesh, conn: &Connectivity, opts: &FitOptions) -> Self {
-        Self::assemble_with(mesh, conn, opts, true)
+        Self::assemble_with(mesh, conn, opts, true, true)
     }
 
     /// Like [`Operators::assemble`] but only Δ and □: the vector operators ∇ and ◇ are neither
     /// computed nor stored (six of the eight weight arrays), which is what the flows need.
     pub fn assemble_scalar(mesh: &TriMesh, conn: &Connectivity, opts: &FitOptions) -> Self {
-        Self::assemble_with(mesh, conn, opts, false)
+        Self::assemble_with(mesh, conn, opts, true, false)
     }
 
-    fn assemble_with(mesh: &TriMesh, conn: &Connectivity, opts: &FitOptions, vector: bool) -> Self {
+    /// The fits of [`Operators::assemble`] (the per-vertex results, [`Operators::stencils`]) and
+    /// the operators' sparsity pattern ([`Operators::pattern`]) without any operator's weights:
+    /// what the curvature energies' steps use (`quadfit_flows::minimizing`), at about half the
+    /// memory of [`Operators::assemble_scalar`]. [`Operators::laplace`] and [`Operators::gh`]
+    /// panic on it; [`Operators::refresh`] refits as for the others.
+    pub fn records_only(mesh: &TriMesh, conn: &Connectivity, opts: &FitOptions) -> Self {
+        Self::assemble_with(mesh, conn, opts, false, false)
+    }
+
+    fn assemble_with(
+        mesh: &TriMesh,
+        conn: &Connectivity,
+        opts: &FitOptions,
+        scalar: bool,
+        vector: bool,
+    ) -> Self {
         let storage = StencilStorage {
             layout: StencilLayout::SortedColumns,
             vector_operators: vector,
+            scalar_operators: scalar,
         };
         let stencils = compute_stencils_with(mesh, conn, opts, storage);
-        let col_idx = stencils.indices().par_iter().map(|&j| j as usize).collect();
-        Self { stencils, col_idx }
+        let col_idx: Vec<usize> = stencils.indices().par_iter().map(|&j| j as usize).collect();
+        Self {
+            stencils,
+            col_idx: col_idx.into(),
+        }
     }
 
     /// Re-assembles the values for new positions of the same mesh; the pattern is unchanged
@@ -76,12 +97,42 @@ impl Operators {
         self.stencils.vertex_count()
     }
     /// The Laplace–Beltrami operator Δ (N×N), eq. (3.5).
+    ///
+    /// # Panics
+    /// After [`Operators::records_only`], which stores no weights.
     pub fn laplace(&self) -> CsrView<'_> {
-        self.view(self.stencils.laplace_weights())
+        self.view(self.scalar_weights(self.stencils.laplace_weights()))
     }
     /// The Giaquinta–Hildebrandt operator □ (N×N), eq. (3.6).
+    ///
+    /// # Panics
+    /// After [`Operators::records_only`].
     pub fn gh(&self) -> CsrView<'_> {
-        self.view(self.stencils.gh_weights())
+        self.view(self.scalar_weights(self.stencils.gh_weights()))
+    }
+
+    fn scalar_weights<'a>(&self, weights: &'a [f64]) -> &'a [f64] {
+        assert!(
+            self.stencils.has_scalar_operators(),
+            "these operators were assembled without weights (Operators::records_only)"
+        );
+        weights
+    }
+
+    /// The operators' sparsity pattern (N×N, sorted columns: row `i` is vertex `i`'s stencil)
+    /// with the caller's `values`, one per stored entry ([`Operators::nnz`]), e.g. a Jacobian
+    /// on the stencils.
+    ///
+    /// # Panics
+    /// If `values.len() != self.nnz()`.
+    pub fn pattern<'a>(&'a self, values: &'a [f64]) -> CsrView<'a> {
+        assert_eq!(values.len(), self.nnz(), "one value per stored entry");
+        self.view(values)
+    }
+
+    /// The number of stored entries of every operator (the stencils' total length).
+    pub fn nnz(&self) -> usize {
+        self.col_idx.len()
     }
     /// Whether ∇ and ◇ were assembled ([`Operators::assemble`], not
     /// [`Operators::assemble_scalar`]).

@@ -21,9 +21,10 @@ pub struct GramPattern {
     pub col_idx: Vec<usize>,
     /// Values of the last [`GramPattern::assemble`].
     pub values: Vec<f64>,
-    /// For column `j` of the stencil matrix: `(i, e)` with `e` the entry of `j` in row `i`.
+    /// For column `j` of the stencil matrix: `(i, k)` with `k` the position of `j` in row `i`
+    /// (vertex indices are `u32`, as the faces').
     transpose_ptr: Vec<usize>,
-    transpose: Vec<(usize, usize)>,
+    transpose: Vec<(u32, u32)>,
 }
 
 impl GramPattern {
@@ -41,31 +42,43 @@ impl GramPattern {
         let mut next = counts;
         let mut transpose = vec![(0, 0); stencils.nnz()];
         for i in 0..n {
-            for e in stencils.row_ptr()[i]..stencils.row_ptr()[i + 1] {
-                let j = stencils.col_idx()[e];
-                transpose[next[j]] = (i, e);
+            let (cols, _) = stencils.row(i);
+            for (k, &j) in cols.iter().enumerate() {
+                transpose[next[j]] = (i as u32, k as u32);
                 next[j] += 1;
             }
         }
-        let rows: Vec<Vec<usize>> = (0..n)
+        // Row `j`: the sorted union of the stencils that contain `j`, and `j`. Computed twice
+        // (lengths, then entries) so that only the exact pattern is ever stored.
+        let row_cols = |j: usize, cols: &mut Vec<usize>| {
+            cols.clear();
+            for &(i, _) in &transpose[transpose_ptr[j]..transpose_ptr[j + 1]] {
+                cols.extend_from_slice(stencils.row(i as usize).0);
+            }
+            cols.push(j);
+            cols.sort_unstable();
+            cols.dedup();
+        };
+        let lengths: Vec<usize> = (0..n)
             .into_par_iter()
-            .map(|j| {
-                let mut cols: Vec<usize> = transpose[transpose_ptr[j]..transpose_ptr[j + 1]]
-                    .iter()
-                    .flat_map(|&(i, _)| stencils.row(i).0.iter().copied())
-                    .collect();
-                cols.push(j);
-                cols.sort_unstable();
-                cols.dedup();
-                cols
+            .map_init(Vec::new, |cols, j| {
+                row_cols(j, cols);
+                cols.len()
             })
             .collect();
         let mut row_ptr = Vec::with_capacity(n + 1);
         row_ptr.push(0);
-        for r in &rows {
-            row_ptr.push(row_ptr[row_ptr.len() - 1] + r.len());
+        for len in lengths {
+            row_ptr.push(row_ptr[row_ptr.len() - 1] + len);
         }
-        let col_idx: Vec<usize> = rows.into_iter().flatten().collect();
+        let mut col_idx = vec![0; row_ptr[n]];
+        split_rows(&mut col_idx, &row_ptr)
+            .into_par_iter()
+            .enumerate()
+            .for_each_init(Vec::new, |cols, (j, out)| {
+                row_cols(j, cols);
+                out.copy_from_slice(cols);
+            });
         let values = vec![0.0; col_idx.len()];
         Self {
             row_ptr,
@@ -97,7 +110,8 @@ impl GramPattern {
         let rows = split_rows(&mut self.values, row_ptr);
         rows.into_par_iter().enumerate().for_each(|(j, out)| {
             let cols = &col_idx[row_ptr[j]..row_ptr[j + 1]];
-            for &(i, e) in &t[tp[j]..tp[j + 1]] {
+            for &(i, k) in &t[tp[j]..tp[j + 1]] {
+                let (i, e) = (i as usize, stencils.row_ptr()[i as usize] + k as usize);
                 let [whh, whk, wkk] = weights[i];
                 if whh == 0.0 && whk == 0.0 && wkk == 0.0 {
                     continue;

@@ -331,7 +331,8 @@ impl EnergyFlow {
                 });
             }
         }
-        let mut state = FlowState::new(mesh, tau, fit)?;
+        // The steps differentiate the fits and never apply Δ or □: no operator weights kept.
+        let mut state = FlowState::records_only(mesh, tau, fit)?;
         state.fixed = fixed_vertices(&state.mesh, &state.conn, boundary);
         // The area does not depend on the fit, which only gives the observed H: planned afresh
         // on every state, as `quadfit curvature` would (docs/design.md 4.4).
@@ -342,7 +343,7 @@ impl EnergyFlow {
             .then(|| KeptVolumes::new(&state.mesh, &state.conn, &state.fixed))
             .flatten();
         let gram = matches!(objective, Objective::Curvature(_))
-            .then(|| GramPattern::new(state.ops().laplace()));
+            .then(|| GramPattern::new(state.ops().pattern(&vec![0.0; state.ops().nnz()])));
         let cotan = (!matches!(objective, Objective::Curvature(_)))
             .then(|| CotanLaplacian::new(&state.mesh));
         let square = matches!(objective, Objective::AreaAtFixedVolume)
@@ -568,27 +569,6 @@ impl EnergyFlow {
             }
             _ => held_zero(&model.gradient),
         };
-        let (hessian, sign) = match model.hessian {
-            Hessian::Gram => (self.gram.as_ref().expect("curvature objective").view(), 1.0),
-            Hessian::NegatedCotan => (self.cotan.as_ref().expect("area objective").view(), -1.0),
-            Hessian::Square => (self.square.as_ref().expect("surface diffusion").view(), 1.0),
-        };
-        add_metric(
-            hessian,
-            sign,
-            areas,
-            self.state.tau,
-            held,
-            &mut self.system_values,
-        );
-        let system = CsrView::try_new(
-            hessian.nrows(),
-            hessian.ncols(),
-            hessian.row_ptr(),
-            hessian.col_idx(),
-            &self.system_values,
-        )
-        .expect("the pattern of the Hessian model");
         let rhs = match model.h_minus_one {
             false => g.iter().map(|x| -x).collect(),
             true => {
@@ -610,15 +590,47 @@ impl EnergyFlow {
         // The previous solve's solution, held entries zeroed (held rows are identity rows with a
         // zero right-hand side).
         let guess = self.last_solution.take().map(|v| held_zero(&v));
-        let solved = match (&mut self.preconditioner, model.hessian) {
-            (Some(p), Hessian::Gram) => {
-                let (mesh, tau) = (&self.state.mesh, self.state.tau);
-                self.solver
-                    .solve_preconditioned_from(system, rhs, guess.as_deref(), || {
-                        p.matrix(mesh, areas, &model.weights, tau, held)
-                    })
+        let tau = self.state.tau;
+        let solved = match model.hessian {
+            // The Gram matrix takes the metric in place (the curvature energies' largest
+            // matrix: no copy of its values), restored after the solve for the next round.
+            Hessian::Gram => {
+                let gram = self.gram.as_mut().expect("curvature objective");
+                let kept = add_metric_in_place(gram, areas, tau, held);
+                let system = gram.view();
+                let solved = match &mut self.preconditioner {
+                    Some(p) => {
+                        let mesh = &self.state.mesh;
+                        self.solver
+                            .solve_preconditioned_from(system, rhs, guess.as_deref(), || {
+                                p.matrix(mesh, areas, &model.weights, tau, held)
+                            })
+                    }
+                    None => self.solver.solve_from(system, rhs, guess.as_deref()),
+                };
+                for (p, v) in kept {
+                    gram.values[p] = v;
+                }
+                solved
             }
-            _ => self.solver.solve_from(system, rhs, guess.as_deref()),
+            Hessian::NegatedCotan | Hessian::Square => {
+                let (hessian, sign) = match model.hessian {
+                    Hessian::NegatedCotan => {
+                        (self.cotan.as_ref().expect("area objective").view(), -1.0)
+                    }
+                    _ => (self.square.as_ref().expect("surface diffusion").view(), 1.0),
+                };
+                add_metric(hessian, sign, areas, tau, held, &mut self.system_values);
+                let system = CsrView::try_new(
+                    hessian.nrows(),
+                    hessian.ncols(),
+                    hessian.row_ptr(),
+                    hessian.col_idx(),
+                    &self.system_values,
+                )
+                .expect("the pattern of the Hessian model");
+                self.solver.solve_from(system, rhs, guess.as_deref())
+            }
         };
         let (mut s, solve) = solved.map_err(|source| FlowError::Solve { step, source })?;
         self.last_solution = Some(s.clone());
@@ -747,30 +759,33 @@ impl EnergyFlow {
                 let st = self.state.ops().stencils();
                 let conn = &self.state.conn;
                 let gram = self.gram.as_mut().expect("curvature objective");
-                // With the penalty: its blocks first, then JᵀWJ added (one pass for both
-                // derivatives, `quadfit_stencil::MeshStencils::curvature_jacobian_with_roughness`).
-                let (jac, penalty) = match &self.roughness {
-                    Some(r) => {
-                        let (model, jac) = r.model_with_jacobian(st, conn, mesh, d, areas, gram);
-                        (jac, Some(model))
-                    }
-                    None => (st.curvature_jacobian(mesh, conn, d), None),
-                };
                 let hk: Vec<(f64, f64)> = st
                     .vertices()
                     .iter()
                     .map(|v| (v.mean_curvature, v.gaussian_curvature))
                     .collect();
-                let pattern = self.state.ops().laplace();
                 let weights: Vec<[f64; 3]> = hk
                     .iter()
                     .zip(areas)
                     .map(|(&(h, k), &a)| psd_part(f.hessian(h, k)).map(|w| a * w))
                     .collect();
-                match penalty {
-                    Some(_) => gram.add_products(pattern, &jac.mean, &jac.gaussian, &weights),
-                    None => gram.assemble(pattern, &jac.mean, &jac.gaussian, &weights),
-                }
+                // With the penalty: one pass for both derivatives
+                // (`quadfit_stencil::MeshStencils::curvature_jacobian_with_roughness`) writes the
+                // penalty's blocks with `J_iᵀW_iJ_i` added where the fit is shared, then `JᵀWJ`
+                // of the other vertices is added.
+                let (jac, penalty, rest) = match &self.roughness {
+                    Some(r) => {
+                        let (model, jac, rest) =
+                            r.model_with_jacobian(st, conn, mesh, d, areas, &weights, gram);
+                        (jac, Some(model), rest)
+                    }
+                    None => {
+                        gram.values.fill(0.0);
+                        (st.curvature_jacobian(mesh, conn, d), None, weights.clone())
+                    }
+                };
+                let pattern = self.state.ops().pattern(&jac.mean);
+                gram.add_products(pattern, &jac.mean, &jac.gaussian, &rest);
                 let gradient = curvature_gradient(
                     f.as_ref(),
                     mesh,
@@ -1021,6 +1036,39 @@ pub(crate) fn add_metric(
     }
 }
 
+/// [`add_metric`] of the Gram matrix (`sign = 1`) in place: `gram`'s values become those of
+/// `B + diag(A)/τ` with fixed vertices' rows and columns replaced by the identity, bit for bit
+/// as [`add_metric`] writes them; returns the positions it changed with their former values,
+/// to restore `B`.
+pub(crate) fn add_metric_in_place(
+    gram: &mut GramPattern,
+    areas: &[f64],
+    tau: f64,
+    fixed: &[bool],
+) -> Vec<(usize, f64)> {
+    let mut kept = Vec::new();
+    let n = gram.row_ptr.len() - 1;
+    for i in 0..n {
+        let r = gram.row_ptr[i]..gram.row_ptr[i + 1];
+        for (p, &j) in r.clone().zip(&gram.col_idx[r]) {
+            if fixed[i] || fixed[j] || i == j {
+                kept.push((p, gram.values[p]));
+            }
+            if fixed[i] || fixed[j] {
+                gram.values[p] = 0.0;
+            }
+            if i == j {
+                gram.values[p] += if fixed[i] {
+                    1.0
+                } else {
+                    areas[i].max(f64::MIN_POSITIVE) / tau
+                };
+            }
+        }
+    }
+    kept
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1094,7 +1142,13 @@ mod tests {
         let d = flow.directions();
         let areas = barycentric_areas(&flow.state.mesh);
         let g = flow.model(&d, &areas).gradient;
-        let ops = &flow.state.ops();
+        // The flow keeps no operator weights: Δ and □ of the same fit on the same mesh.
+        let ops =
+            &Operators::assemble_scalar(&flow.state.mesh, &flow.state.conn, &FitOptions::default());
+        assert_eq!(
+            ops.stencils().vertices(),
+            flow.state.ops().stencils().vertices()
+        );
         let v = ops.stencils().vertices();
         let fh: Vec<f64> = v
             .iter()
@@ -1373,6 +1427,85 @@ mod tests {
                 assert_eq!(p, q);
             }
         }
+    }
+
+    /// The model's Gram matrix (penalty blocks with `J_iᵀW_iJ_i` fused where the fit is shared)
+    /// against the penalty blocks alone plus `JᵀWJ` of every vertex, on a smooth mesh (every
+    /// vertex fused) and on a fold (culled vertices go the separate path).
+    #[test]
+    fn the_fused_gram_matrix_is_the_penalty_plus_the_curvature_part() {
+        let folded = quadfit_mesh::shapes::folded_grid(10, 0.65 * std::f64::consts::PI);
+        for (mesh, boundary) in [(bumpy(), FixBoundary::None), (folded, FixBoundary::C1)] {
+            let (_, mut flow) =
+                willmore_steps_on(mesh, boundary, 1e-4, ModelPreconditioner::Model, 0);
+            let d = flow.directions();
+            let areas = barycentric_areas(&flow.state.mesh);
+            let model = flow.model(&d, &areas);
+            let fused = flow.gram.clone().unwrap();
+            let (st, conn) = (flow.state.ops().stencils(), &flow.state.conn);
+            let mut apart = fused.clone();
+            let zero = vec![[0.0; 3]; model.weights.len()];
+            let (_, jac, rest) = flow.roughness.as_ref().unwrap().model_with_jacobian(
+                st,
+                conn,
+                &flow.state.mesh,
+                &d,
+                &areas,
+                &zero,
+                &mut apart,
+            );
+            assert_eq!(rest, zero);
+            // Which vertices were fused: all of the smooth mesh's, not all of the fold's.
+            let mut scratch = fused.clone();
+            let (_, _, unfused) = flow.roughness.as_ref().unwrap().model_with_jacobian(
+                st,
+                conn,
+                &flow.state.mesh,
+                &d,
+                &areas,
+                &model.weights,
+                &mut scratch,
+            );
+            let separate = unfused.iter().filter(|w| **w != [0.0; 3]).count();
+            match boundary {
+                FixBoundary::None => assert_eq!(separate, 0),
+                _ => assert!(separate > 0 && separate < unfused.len() / 2, "{separate}"),
+            }
+            let pattern = flow.state.ops().pattern(&jac.mean);
+            apart.add_products(pattern, &jac.mean, &jac.gaussian, &model.weights);
+            let scale = fused.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            assert!(scale > 0.0);
+            for (a, b) in fused.values.iter().zip(&apart.values) {
+                assert!((a - b).abs() <= 1e-12 * scale, "{a} vs {b}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_metric_in_place_equals_the_copy_and_is_undone() {
+        let (_, mut flow) = willmore_steps_on(
+            quadfit_mesh::shapes::folded_grid(8, 2.0),
+            FixBoundary::C1,
+            1e-4,
+            ModelPreconditioner::Model,
+            0,
+        );
+        let d = flow.directions();
+        let areas = barycentric_areas(&flow.state.mesh);
+        flow.model(&d, &areas);
+        let gram = flow.gram.as_mut().unwrap();
+        let before = gram.values.clone();
+        let fixed = &flow.state.fixed;
+        assert!(fixed.iter().any(|&f| f) && !fixed.iter().all(|&f| f));
+        let mut copy = Vec::new();
+        add_metric(gram.view(), 1.0, &areas, 1e-4, fixed, &mut copy);
+        let kept = add_metric_in_place(gram, &areas, 1e-4, fixed);
+        assert_eq!(gram.values, copy);
+        assert_ne!(gram.values, before);
+        for (p, v) in kept {
+            gram.values[p] = v;
+        }
+        assert_eq!(gram.values, before);
     }
 
     #[test]

@@ -83,7 +83,7 @@ impl SquarePattern {
 }
 
 /// The rows of a CSR value array as disjoint mutable slices (for filling rows in parallel).
-pub(crate) fn split_rows<'a>(values: &'a mut [f64], row_ptr: &[usize]) -> Vec<&'a mut [f64]> {
+pub(crate) fn split_rows<'a, T>(values: &'a mut [T], row_ptr: &[usize]) -> Vec<&'a mut [T]> {
     let mut rows = Vec::with_capacity(row_ptr.len().saturating_sub(1));
     let mut rest = values;
     for w in row_ptr.windows(2) {

@@ -14,8 +14,11 @@
 //! curvature fits do not see (or misread) costs `≈ β A (ε/ρ²)²`, the size of the curvature it
 //! hides. The penalty enters the step like the energy (module [`crate::minimizing`]): its exact
 //! gradient joins `g`, its Gauss–Newton matrix `2β Σ_i A_i/(m_i ρ_i⁴) Σ_k (∂R_k/∂s)ᵀ(∂R_k/∂s)`
-//! (positive semi-definite) joins the model `B`, and every candidate's `E_h + P` is what the
-//! line search compares. The neighbourhoods are those of the fit's 2- and 3-ring plans
+//! (positive semi-definite) joins the model `B` — each vertex's block scattered once, with the
+//! curvature part `J_iᵀ W_i J_i` of the same vertex added first wherever the two share their
+//! points (the shared fits of [`MeshStencils::curvature_jacobian_with_roughness`]), so that `B`
+//! needs no second pass there — and every candidate's `E_h + P` is what the line search
+//! compares. The neighbourhoods are those of the fit's 2- and 3-ring plans
 //! ([`quadfit_stencil::RoughnessStencils::of_stencils`]), so the blocks lie in `B`'s pattern;
 //! one-ring plans (the paper scheme, the adaptive scheme's well-posed one-rings) and open fans
 //! carry no penalty.
@@ -66,8 +69,13 @@ impl RoughnessPenalty {
     /// areas `areas`, and the curvature Jacobian of `stencils` (the fit the penalty was built
     /// for), in one pass ([`MeshStencils::curvature_jacobian_with_roughness`]). `gram`'s values
     /// are set to the penalty's Gauss–Newton matrix (its pattern holds every neighbourhood's
-    /// block: [`RoughnessPenalty::new`]), for the curvature part to be added. Vertices are summed
-    /// in increasing order (thread-count independent).
+    /// block: [`RoughnessPenalty::new`]) plus, at every vertex whose Jacobian row has the
+    /// block's points (the shared fits), the curvature part `J_iᵀ W_i J_i` with `W_i =
+    /// weights[i]` (`[w_HH, w_HK, w_KK]`, PSD), added to the block before it is scattered; the
+    /// returned weights are `weights` with those vertices' zeroed, for the curvature part of the
+    /// others to be added ([`GramPattern::add_products`]). Vertices are summed in increasing
+    /// order (thread-count independent).
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn model_with_jacobian(
         &self,
         stencils: &MeshStencils,
@@ -75,32 +83,34 @@ impl RoughnessPenalty {
         mesh: &TriMesh,
         d: &[[f64; 3]],
         areas: &[f64],
+        weights: &[[f64; 3]],
         gram: &mut GramPattern,
-    ) -> (PenaltyModel, CurvatureJacobian) {
+    ) -> (PenaltyModel, CurvatureJacobian, Vec<[f64; 3]>) {
         let n = mesh.vertex_count();
         let mut fit_gradient = vec![0.0; n];
         let mut density = vec![0.0; n];
+        let mut remaining = weights.to_vec();
         gram.values.fill(0.0);
-        let mut order = Vec::new();
-        let visit = |i: usize, r: &VertexRoughness| {
+        let mut block = BlockScratch::default();
+        let visit = |i: usize, r: &VertexRoughness, jacobian: &[(f64, f64)]| {
             let c = self.weight * areas[i];
             density[i] = self.weight * r.roughness;
             let ids = self.stencils.neighbourhood(i);
+            let stencil = &stencils.indices()[stencils.offsets()[i]..stencils.offsets()[i + 1]];
+            if block.load(ids, stencil, jacobian, weights[i]) {
+                remaining[i] = [0.0; 3];
+            }
             let p = ids.len();
-            // The block's columns in increasing vertex order, found in each sorted Gram row by
-            // one merge.
-            order.clear();
-            order.extend(0..p);
-            order.sort_unstable_by_key(|&b| ids[b]);
             for (a, &j) in ids.iter().enumerate() {
                 let j = j as usize;
                 fit_gradient[j] += c * r.gradient[a];
                 let row = gram.row_ptr[j]..gram.row_ptr[j + 1];
                 let cols = &gram.col_idx[row.clone()];
                 let mut pos = 0;
-                for &b in &order {
+                for (k, &b) in block.order.iter().enumerate() {
                     pos = position_from(cols, pos, ids[b] as usize);
-                    gram.values[row.start + pos] += c * r.gauss_newton[a * p + b];
+                    gram.values[row.start + pos] +=
+                        c * r.gauss_newton[a * p + b] + block.curvature_entry(a, k);
                 }
             }
         };
@@ -111,6 +121,62 @@ impl RoughnessPenalty {
             density,
             fit_gradient,
         };
-        (model, jacobian)
+        (model, jacobian, remaining)
+    }
+}
+
+/// One penalty block's column order and, where the vertex's Jacobian row has the block's points,
+/// the curvature part `[J_H, J_K]_a W [J_H, J_K]_bᵀ` of its entries.
+#[derive(Default)]
+struct BlockScratch {
+    /// The block's columns in increasing vertex order (`order[k]`: the neighbourhood position of
+    /// the `k`-th smallest vertex), so that one merge finds them in each sorted Gram row.
+    order: Vec<usize>,
+    /// `W [J_H, J_K]ᵀ` of each neighbourhood position (empty when not fused).
+    left: Vec<[f64; 2]>,
+    /// `[J_H, J_K]` in increasing vertex order (the Jacobian row's stored order).
+    sorted: Vec<(f64, f64)>,
+}
+
+impl BlockScratch {
+    /// Prepares the block of the neighbourhood `ids`; with the vertex's `stencil` (sorted) and
+    /// `jacobian` row on it, fuses the curvature part when both hold the same points and returns
+    /// whether it did.
+    fn load(
+        &mut self,
+        ids: &[u32],
+        stencil: &[u32],
+        jacobian: &[(f64, f64)],
+        [whh, whk, wkk]: [f64; 3],
+    ) -> bool {
+        self.order.clear();
+        self.order.extend(0..ids.len());
+        self.order.sort_unstable_by_key(|&b| ids[b]);
+        self.left.clear();
+        self.sorted.clear();
+        let same_points = ids.len() == stencil.len()
+            && stencil.len() == jacobian.len()
+            && self.order.iter().zip(stencil).all(|(&b, &j)| ids[b] == j);
+        if !same_points {
+            return false;
+        }
+        self.sorted.extend_from_slice(jacobian);
+        self.left.resize(ids.len(), [0.0; 2]);
+        for (&b, &(h, k)) in self.order.iter().zip(jacobian) {
+            self.left[b] = [h * whh + k * whk, h * whk + k * wkk];
+        }
+        true
+    }
+
+    /// The curvature part of entry (`a`, the `k`-th smallest column) of the block; zero when not
+    /// fused.
+    fn curvature_entry(&self, a: usize, k: usize) -> f64 {
+        match self.left.get(a) {
+            Some(l) => {
+                let (h, kk) = self.sorted[k];
+                l[0] * h + l[1] * kk
+            }
+            None => 0.0,
+        }
     }
 }

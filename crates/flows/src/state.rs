@@ -27,6 +27,9 @@ pub(crate) struct FlowState {
     /// when they are next asked for (the area objectives, whose `ops` only give the observed
     /// `H`, so a step nobody observes costs no fit; `docs/design.md` 4.4).
     pub replan: Option<FitOptions>,
+    /// Whether `ops` keep the fits' results and pattern only, no weights
+    /// ([`Operators::records_only`]): for steppers that never apply Δ or □.
+    records_only: bool,
 }
 
 /// A copy of the movable part of a state, to undo a step (adaptive time stepping).
@@ -40,11 +43,27 @@ pub(crate) struct Snapshot {
 impl FlowState {
     /// Connectivity and Δ, □ on the initial positions.
     pub fn new(mesh: TriMesh, tau: f64, fit: &FitOptions) -> Result<Self, FlowError> {
+        Self::with_storage(mesh, tau, fit, false)
+    }
+
+    /// [`FlowState::new`] with operators that keep the fits' results and pattern but no weights
+    /// ([`Operators::records_only`]; `ops().laplace()` panics): the energy steps, which
+    /// differentiate the fits themselves.
+    pub fn records_only(mesh: TriMesh, tau: f64, fit: &FitOptions) -> Result<Self, FlowError> {
+        Self::with_storage(mesh, tau, fit, true)
+    }
+
+    fn with_storage(
+        mesh: TriMesh,
+        tau: f64,
+        fit: &FitOptions,
+        records_only: bool,
+    ) -> Result<Self, FlowError> {
         if !(tau > 0.0 && tau.is_finite()) {
             return Err(FlowError::TimeStep(tau));
         }
         let conn = Connectivity::build(&mesh)?;
-        let ops = OnceLock::from(Operators::assemble_scalar(&mesh, &conn, fit));
+        let ops = OnceLock::from(assemble(&mesh, &conn, fit, records_only));
         let fixed = vec![false; mesh.vertex_count()];
         Ok(Self {
             mesh,
@@ -57,6 +76,7 @@ impl FlowState {
             last_residual: 0.0,
             last_iterations: 0,
             replan: None,
+            records_only,
         })
     }
 
@@ -115,7 +135,7 @@ impl FlowState {
                 .replan
                 .as_ref()
                 .expect("only fresh fits are left to be done");
-            Operators::assemble_scalar(&self.mesh, &self.conn, fit)
+            assemble(&self.mesh, &self.conn, fit, self.records_only)
         })
     }
 
@@ -182,5 +202,18 @@ impl FlowState {
         (0..3)
             .map(|c| self.mesh.positions().iter().map(|p| p[c]).collect())
             .collect()
+    }
+}
+
+/// Δ and □ of `mesh` ([`Operators::assemble_scalar`]), or only the fits' results and pattern.
+fn assemble(
+    mesh: &TriMesh,
+    conn: &Connectivity,
+    fit: &FitOptions,
+    records_only: bool,
+) -> Operators {
+    match records_only {
+        true => Operators::records_only(mesh, conn, fit),
+        false => Operators::assemble_scalar(mesh, conn, fit),
     }
 }

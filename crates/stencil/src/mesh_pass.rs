@@ -50,8 +50,13 @@ pub struct StencilStorage {
     /// Order of the points within each stencil.
     pub layout: StencilLayout,
     /// Whether the vector operators ∇ and ◇ are computed and stored (six of the eight weight
-    /// arrays); Δ and □ always are.
+    /// arrays); only with [`StencilStorage::scalar_operators`].
     pub vector_operators: bool,
+    /// Whether the weights of Δ and □ are stored (two arrays). Without them the pass keeps each
+    /// vertex's stencil indices, plan and result ([`MeshStencils::vertices`]) only, its fit
+    /// writing the weights into scratch: what a caller that needs the curvatures and the
+    /// stencils' pattern but no operator (the curvature energies' steps) stores.
+    pub scalar_operators: bool,
 }
 
 impl Default for StencilStorage {
@@ -60,6 +65,7 @@ impl Default for StencilStorage {
         Self {
             layout: StencilLayout::CenterFirst,
             vector_operators: true,
+            scalar_operators: true,
         }
     }
 }
@@ -144,15 +150,20 @@ impl MeshStencils {
     }
     /// Whether ∇ and ◇ weights are stored.
     pub fn has_vector_operators(&self) -> bool {
-        self.storage.vector_operators
+        self.storage.vector_operators && self.storage.scalar_operators
+    }
+    /// Whether Δ and □ weights are stored ([`StencilStorage::scalar_operators`]); without them
+    /// [`MeshStencils::laplace_weights`] and [`MeshStencils::gh_weights`] are empty.
+    pub fn has_scalar_operators(&self) -> bool {
+        self.storage.scalar_operators
     }
     /// The stencil of vertex `v`.
     pub fn stencil(&self, v: usize) -> VertexStencil<'_> {
         let r = self.offsets[v]..self.offsets[v + 1];
         VertexStencil {
             indices: &self.indices[r.clone()],
-            laplace: &self.laplace[r.clone()],
-            gh: &self.gh[r.clone()],
+            laplace: self.laplace.get(r.clone()).unwrap_or(&[]),
+            gh: self.gh.get(r.clone()).unwrap_or(&[]),
             grad: self
                 .grad
                 .each_ref()
@@ -396,11 +407,16 @@ pub fn compute_stencils_with(
         offsets.push(offsets.last().copied().unwrap_or(0) + p.map_or(1, |p| p.len));
     }
     let total = offsets[n];
-    let vector_len = if storage.vector_operators { total } else { 0 };
+    let scalar_len = if storage.scalar_operators { total } else { 0 };
+    let vector_len = if storage.vector_operators {
+        scalar_len
+    } else {
+        0
+    };
     let mut out = MeshStencils {
         indices: vec![0; total],
-        laplace: vec![0.0; total],
-        gh: vec![0.0; total],
+        laplace: vec![0.0; scalar_len],
+        gh: vec![0.0; scalar_len],
         grad: std::array::from_fn(|_| vec![0.0; vector_len]),
         diamond: std::array::from_fn(|_| vec![0.0; vector_len]),
         vertices: vec![VertexCurvature::unfitted([0.0; 3], VertexStatus::Isolated); n],
@@ -562,8 +578,8 @@ fn fill_blocks(mesh: &TriMesh, conn: &Connectivity, normals: &[[f64; 3]], out: &
             vertices,
             indices: take(&mut ind, len),
             weights: WeightSlices {
-                laplace: take(&mut lap, len),
-                gh: take(&mut gh, len),
+                laplace: take_or_empty(&mut lap, len),
+                gh: take_or_empty(&mut gh, len),
                 grad: grad.each_mut().map(|g| take_or_empty(g, len)),
                 diamond: dia.each_mut().map(|d| take_or_empty(d, len)),
             },
@@ -610,6 +626,9 @@ fn fill_block(
         mut weights,
     } = block;
     let base = offsets[first];
+    // Without stored weights the fits write theirs here (one pair per block).
+    let stored = !weights.laplace.is_empty() || vertices.is_empty();
+    let (mut laplace, mut gh) = (Vec::new(), Vec::new());
     for (k, result) in vertices.iter_mut().enumerate() {
         let v = first + k;
         let r = offsets[v] - base..offsets[v + 1] - base;
@@ -631,7 +650,21 @@ fn fill_block(
         if plan.extended() {
             ids[1 + ring.len()..].copy_from_slice(&s.points.extra_ids);
         }
-        let mut slices = weights.range(r);
+        let len = r.len();
+        let mut slices = if stored {
+            weights.range(r)
+        } else {
+            laplace.clear();
+            laplace.resize(len, 0.0);
+            gh.clear();
+            gh.resize(len, 0.0);
+            WeightSlices {
+                laplace: &mut laplace,
+                gh: &mut gh,
+                grad: [&mut [], &mut [], &mut []],
+                diamond: [&mut [], &mut [], &mut []],
+            }
+        };
         *result = fit_gathered(mesh, conn, v, frame.opts, &plan, s, &mut slices);
         if frame.layout == StencilLayout::SortedColumns {
             sort_row(ids, &mut slices, &mut s.sort);

@@ -20,8 +20,10 @@ use quadfit_mesh::{Connectivity, TriMesh};
 impl MeshStencils {
     /// [`MeshStencils::try_curvature_jacobian`] and
     /// [`RoughnessStencils::for_each_derivative`] of `roughness` (built for these stencils,
-    /// [`RoughnessStencils::of_stencils`]) in one pass (module docs): `visit(v, row)` is called
-    /// for every vertex in increasing order, and the Jacobian is returned. The values equal those
+    /// [`RoughnessStencils::of_stencils`]) in one pass (module docs): `visit(v, row, jacobian)`
+    /// is called for every vertex in increasing order, `jacobian` being vertex `v`'s row of the
+    /// Jacobian, `(∂H_v/∂s_j, ∂K_v/∂s_j)` in the stored order of its stencil (as
+    /// [`MeshStencils::indices`]), and the Jacobian is returned. The values equal those
     /// of the two separate calls to rounding. Chunks of vertices in parallel, each vertex
     /// sequential: bit-identical whatever the thread count.
     ///
@@ -33,7 +35,7 @@ impl MeshStencils {
         conn: &Connectivity,
         directions: &[[f64; 3]],
         roughness: &RoughnessStencils,
-        mut visit: impl FnMut(usize, &VertexRoughness) + Send,
+        mut visit: impl FnMut(usize, &VertexRoughness, &[(f64, f64)]) + Send,
     ) -> Result<CurvatureJacobian, JacobianError> {
         let cull = self.jacobian_cull(mesh, conn, directions)?;
         let n = self.vertex_count();
@@ -64,7 +66,7 @@ impl MeshStencils {
             },
             |v, ((row, fd), rough)| {
                 jacobian.push_row(row, *fd);
-                visit(v, rough);
+                visit(v, rough, row);
             },
         );
         Ok(jacobian)

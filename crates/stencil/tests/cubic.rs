@@ -67,6 +67,7 @@ fn consistency_identities_hold_for_every_cubic_fit() {
                 StencilStorage {
                     layout,
                     vector_operators: true,
+                    scalar_operators: true,
                 },
             );
             let mut cubic = 0;
@@ -295,6 +296,7 @@ fn with_threads(
                 StencilStorage {
                     layout,
                     vector_operators: true,
+                    scalar_operators: true,
                 },
             )
         })
@@ -332,6 +334,7 @@ fn refresh_equals_fresh_computation() {
             [true, false].map(|vector_operators| StencilStorage {
                 layout,
                 vector_operators,
+                scalar_operators: true,
             })
         });
     for (storage, opts) in storages.flat_map(|s| cubic_schemes().map(|o| (s, o))) {

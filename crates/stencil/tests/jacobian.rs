@@ -25,6 +25,7 @@ fn check(mesh: &TriMesh, opts: FitOptions, layout: StencilLayout) -> (f64, usize
     let storage = StencilStorage {
         layout,
         vector_operators: false,
+        scalar_operators: true,
     };
     let st = compute_stencils_with(mesh, &conn, &opts, storage);
     let d = directions(mesh.vertex_count());
@@ -195,12 +196,17 @@ fn one_pass_jacobian_and_roughness_equal_the_separate_passes() {
         let mut apart = Vec::new();
         rough.for_each_derivative(&mesh, &d, |_, r| apart.push(r.clone()));
         let mut together = Vec::new();
+        let mut rows = Vec::new();
         let jac = st
-            .curvature_jacobian_with_roughness(&mesh, &conn, &d, &rough, |_, r| {
-                together.push(r.clone())
+            .curvature_jacobian_with_roughness(&mesh, &conn, &d, &rough, |_, r, row| {
+                together.push(r.clone());
+                rows.extend_from_slice(row);
             })
             .unwrap();
         assert_eq!(jac, st.curvature_jacobian(&mesh, &conn, &d));
         assert_eq!(together, apart);
+        // The visit's rows are the Jacobian's, in its stored order.
+        let (mean, gaussian): (Vec<f64>, Vec<f64>) = rows.into_iter().unzip();
+        assert_eq!((mean, gaussian), (jac.mean, jac.gaussian));
     }
 }

@@ -244,6 +244,7 @@ fn sorted_layout_is_a_permutation_of_the_default_one() {
     let sorted = StencilStorage {
         layout: StencilLayout::SortedColumns,
         vector_operators: true,
+        scalar_operators: true,
     };
     let mut b = compute_stencils_with(&mesh, &conn, &opts, sorted);
     assert_eq!(b.layout(), StencilLayout::SortedColumns);
@@ -281,6 +282,7 @@ fn scalar_only_storage_keeps_laplace_and_gh() {
         let storage = StencilStorage {
             layout,
             vector_operators: false,
+            scalar_operators: true,
         };
         let mut scalar = compute_stencils_with(&mesh, &conn, &opts, storage);
         scalar.refresh(&mesh, &conn).unwrap();
@@ -294,6 +296,42 @@ fn scalar_only_storage_keeps_laplace_and_gh() {
         if layout == StencilLayout::CenterFirst {
             assert_eq!(bits(all.laplace_weights()), bits(scalar.laplace_weights()));
             assert_eq!(bits(all.gh_weights()), bits(scalar.gh_weights()));
+        }
+    }
+}
+
+/// Without any operator weights (records only), the records, stencil indices and the refresh
+/// are those of the full pass bit for bit, for the paper and the cubic fits, in both layouts.
+#[test]
+fn records_only_storage_keeps_the_records_and_the_pattern() {
+    use quadfit_stencil::{compute_stencils_with, StencilLayout, StencilStorage};
+    let mesh = irregular_sphere();
+    let conn = Connectivity::build(&mesh).unwrap();
+    let moved: Vec<[f64; 3]> = mesh
+        .positions()
+        .iter()
+        .map(|p| [p[0] * 1.1, p[1], p[2] * 0.9])
+        .collect();
+    let moved = quadfit_mesh::TriMesh::new(moved, mesh.faces().to_vec()).unwrap();
+    for opts in [FitOptions::default(), FitOptions::cubic()] {
+        for layout in [StencilLayout::CenterFirst, StencilLayout::SortedColumns] {
+            let storage = |scalar_operators| StencilStorage {
+                layout,
+                vector_operators: true,
+                scalar_operators,
+            };
+            let mut all = compute_stencils_with(&mesh, &conn, &opts, storage(true));
+            let mut records = compute_stencils_with(&mesh, &conn, &opts, storage(false));
+            assert!(!records.has_scalar_operators() && !records.has_vector_operators());
+            assert!(records.laplace_weights().is_empty() && records.gh_weights().is_empty());
+            assert!(records.grad_weights(0).is_empty() && records.stencil(3).laplace.is_empty());
+            for _ in 0..2 {
+                assert_eq!(record_bits(all.vertices()), record_bits(records.vertices()));
+                assert_eq!(all.indices(), records.indices());
+                assert_eq!(all.offsets(), records.offsets());
+                all.refresh(&moved, &conn).unwrap();
+                records.refresh(&moved, &conn).unwrap();
+            }
         }
     }
 }
