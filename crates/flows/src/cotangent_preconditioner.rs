@@ -19,38 +19,26 @@
 //! 40k and 164k, 21–131 on four shared meshes (τ̂ = 1e-7); `P` built from the paper fit's
 //! `B` (also 2-ring) took 10 on icospheres but 373 and over 2000 on the irregular ones.
 
-use crate::minimizing::add_metric;
+use crate::minimizing::add_metric_to_values;
 use crate::product::SquarePattern;
 use quadfit_assembly::cotan::CotanLaplacian;
 use quadfit_assembly::CsrView;
 use quadfit_mesh::TriMesh;
 
-/// Builds `P` (module docs) on a pattern fixed by the mesh's faces.
-#[derive(Debug)]
+/// Builds `P` (module docs) when a factorization needs it. The matrix lives from
+/// [`CotangentPreconditioner::matrix`] to [`CotangentPreconditioner::release`] only: PCG uses
+/// `P`'s factor, and at 655k vertices `L`, the pattern of `L diag(w) L` and `P`'s values took
+/// about 0.4 GB beside it (`docs/design.md` 4.1).
+#[derive(Debug, Default)]
 pub struct CotangentPreconditioner {
-    /// `L` of the last [`CotangentPreconditioner::matrix`] (values rewritten in place).
-    cotan: CotanLaplacian,
-    /// `L diag(w) L` on its pattern.
-    square: SquarePattern,
-    /// The values of `P` on `square`'s pattern.
-    values: Vec<f64>,
+    /// `P` on the pattern of `L diag(w) L`, from the last [`CotangentPreconditioner::matrix`].
+    square: Option<SquarePattern>,
 }
 
 impl CotangentPreconditioner {
-    /// The pattern of `P` for meshes with the faces of `mesh`.
-    pub fn new(mesh: &TriMesh) -> Self {
-        let cotan = CotanLaplacian::new(mesh);
-        let square = SquarePattern::new(cotan.view());
-        Self {
-            cotan,
-            square,
-            values: Vec::new(),
-        }
-    }
-
-    /// `P` at `mesh` (same faces as at [`CotangentPreconditioner::new`]) for the vertex areas
-    /// `areas` (`N`), the Gauss–Newton weights `weights[k] = [W_HH, W_HK, W_KK]_k` (`N`; only
-    /// `W_HH` enters, clamped at 0), the step `tau` and the held vertices `held` (`N`).
+    /// `P` at `mesh` for the vertex areas `areas` (`N`), the Gauss–Newton weights `weights[k] =
+    /// [W_HH, W_HK, W_KK]_k` (`N`; only `W_HH` enters, clamped at 0), the step `tau` and the
+    /// held vertices `held` (`N`); kept until [`CotangentPreconditioner::release`].
     pub fn matrix(
         &mut self,
         mesh: &TriMesh,
@@ -59,16 +47,26 @@ impl CotangentPreconditioner {
         tau: f64,
         held: &[bool],
     ) -> CsrView<'_> {
-        self.cotan.update(mesh).expect("the faces of the flow");
+        let cotan = CotanLaplacian::new(mesh);
         let w: Vec<f64> = weights
             .iter()
             .zip(areas)
             .map(|(w, &a)| w[0].max(0.0) / (4.0 * a * a).max(f64::MIN_POSITIVE))
             .collect();
-        self.square.multiply(self.cotan.view(), |_, k| w[k]);
-        let m = self.square.view();
-        add_metric(m, 1.0, areas, tau, held, &mut self.values);
-        CsrView::try_new(m.nrows(), m.ncols(), m.row_ptr(), m.col_idx(), &self.values)
-            .expect("the pattern of L diag(w) L")
+        let mut square = SquarePattern::new(cotan.view());
+        square.multiply(cotan.view(), |_, k| w[k]);
+        drop(cotan);
+        let SquarePattern {
+            row_ptr,
+            col_idx,
+            values,
+        } = &mut square;
+        add_metric_to_values(row_ptr, col_idx, values, areas, tau, held, |_, _| {});
+        self.square.insert(square).view()
+    }
+
+    /// Drops the matrix of the last [`CotangentPreconditioner::matrix`].
+    pub fn release(&mut self) {
+        self.square = None;
     }
 }

@@ -8,7 +8,7 @@
 //! parallel, each row summed over the stencils in increasing vertex order, so the result does not
 //! depend on the thread count.
 
-use crate::product::split_rows;
+use crate::product::{split_rows, union_pattern};
 use quadfit_assembly::CsrView;
 use rayon::prelude::*;
 
@@ -48,37 +48,13 @@ impl GramPattern {
                 next[j] += 1;
             }
         }
-        // Row `j`: the sorted union of the stencils that contain `j`, and `j`. Computed twice
-        // (lengths, then entries) so that only the exact pattern is ever stored.
-        let row_cols = |j: usize, cols: &mut Vec<usize>| {
-            cols.clear();
+        // Row `j`: the union of the stencils that contain `j`, and `j`.
+        let (row_ptr, col_idx) = union_pattern(n, |j, cols| {
             for &(i, _) in &transpose[transpose_ptr[j]..transpose_ptr[j + 1]] {
                 cols.extend_from_slice(stencils.row(i as usize).0);
             }
             cols.push(j);
-            cols.sort_unstable();
-            cols.dedup();
-        };
-        let lengths: Vec<usize> = (0..n)
-            .into_par_iter()
-            .map_init(Vec::new, |cols, j| {
-                row_cols(j, cols);
-                cols.len()
-            })
-            .collect();
-        let mut row_ptr = Vec::with_capacity(n + 1);
-        row_ptr.push(0);
-        for len in lengths {
-            row_ptr.push(row_ptr[row_ptr.len() - 1] + len);
-        }
-        let mut col_idx = vec![0; row_ptr[n]];
-        split_rows(&mut col_idx, &row_ptr)
-            .into_par_iter()
-            .enumerate()
-            .for_each_init(Vec::new, |cols, (j, out)| {
-                row_cols(j, cols);
-                out.copy_from_slice(cols);
-            });
+        });
         let values = vec![0.0; col_idx.len()];
         Self {
             row_ptr,

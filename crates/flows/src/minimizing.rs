@@ -388,7 +388,7 @@ impl EnergyFlow {
     pub fn with_model_preconditioner(mut self, p: ModelPreconditioner) -> Self {
         let cotangent = p.is_cotangent_for(self.state.mesh.vertex_count());
         self.preconditioner = (cotangent && matches!(self.objective, Objective::Curvature(_)))
-            .then(|| CotangentPreconditioner::new(&self.state.mesh));
+            .then(CotangentPreconditioner::default);
         self
     }
 
@@ -601,10 +601,14 @@ impl EnergyFlow {
                 let solved = match &mut self.preconditioner {
                     Some(p) => {
                         let mesh = &self.state.mesh;
-                        self.solver
-                            .solve_preconditioned_from(system, rhs, guess.as_deref(), || {
-                                p.matrix(mesh, areas, &model.weights, tau, held)
-                            })
+                        let solved = self.solver.solve_preconditioned_from(
+                            system,
+                            rhs,
+                            guess.as_deref(),
+                            || p.matrix(mesh, areas, &model.weights, tau, held),
+                        );
+                        p.release();
+                        solved
                     }
                     None => self.solver.solve_from(system, rhs, guess.as_deref()),
                 };
@@ -1047,18 +1051,36 @@ pub(crate) fn add_metric_in_place(
     fixed: &[bool],
 ) -> Vec<(usize, f64)> {
     let mut kept = Vec::new();
-    let n = gram.row_ptr.len() - 1;
-    for i in 0..n {
-        let r = gram.row_ptr[i]..gram.row_ptr[i + 1];
-        for (p, &j) in r.clone().zip(&gram.col_idx[r]) {
+    let (row_ptr, col_idx) = (&gram.row_ptr, &gram.col_idx);
+    let values = &mut gram.values;
+    add_metric_to_values(row_ptr, col_idx, values, areas, tau, fixed, |p, v| {
+        kept.push((p, v))
+    });
+    kept
+}
+
+/// [`add_metric`] with `sign = 1` into the values of the CSR matrix (`row_ptr`, `col_idx`,
+/// `values`) itself, `changed(position, former value)` called for every entry it changes.
+pub(crate) fn add_metric_to_values(
+    row_ptr: &[usize],
+    col_idx: &[usize],
+    values: &mut [f64],
+    areas: &[f64],
+    tau: f64,
+    fixed: &[bool],
+    mut changed: impl FnMut(usize, f64),
+) {
+    for i in 0..row_ptr.len() - 1 {
+        let r = row_ptr[i]..row_ptr[i + 1];
+        for (p, &j) in r.clone().zip(&col_idx[r]) {
             if fixed[i] || fixed[j] || i == j {
-                kept.push((p, gram.values[p]));
+                changed(p, values[p]);
             }
             if fixed[i] || fixed[j] {
-                gram.values[p] = 0.0;
+                values[p] = 0.0;
             }
             if i == j {
-                gram.values[p] += if fixed[i] {
+                values[p] += if fixed[i] {
                     1.0
                 } else {
                     areas[i].max(f64::MIN_POSITIVE) / tau
@@ -1066,7 +1088,6 @@ pub(crate) fn add_metric_in_place(
             }
         }
     }
-    kept
 }
 
 #[cfg(test)]

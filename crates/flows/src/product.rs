@@ -23,27 +23,11 @@ pub struct SquarePattern {
 impl SquarePattern {
     /// The pattern of `Δ Δ` for the pattern of `delta` (values zero).
     pub fn new(delta: CsrView) -> Self {
-        let n = delta.nrows();
-        let rows: Vec<Vec<usize>> = (0..n)
-            .into_par_iter()
-            .map(|i| {
-                let mut cols: Vec<usize> = delta
-                    .row(i)
-                    .0
-                    .iter()
-                    .flat_map(|&k| delta.row(k).0.iter().copied())
-                    .collect();
-                cols.sort_unstable();
-                cols.dedup();
-                cols
-            })
-            .collect();
-        let mut row_ptr = Vec::with_capacity(n + 1);
-        row_ptr.push(0);
-        for r in &rows {
-            row_ptr.push(row_ptr.last().copied().unwrap_or(0) + r.len());
-        }
-        let col_idx: Vec<usize> = rows.into_iter().flatten().collect();
+        let (row_ptr, col_idx) = union_pattern(delta.nrows(), |i, cols| {
+            for &k in delta.row(i).0 {
+                cols.extend_from_slice(delta.row(k).0);
+            }
+        });
         let values = vec![0.0; col_idx.len()];
         Self {
             row_ptr,
@@ -80,6 +64,43 @@ impl SquarePattern {
         CsrView::try_new(n, n, &self.row_ptr, &self.col_idx, &self.values)
             .expect("the product pattern is a valid CSR pattern")
     }
+}
+
+/// The CSR pattern (`row_ptr`, sorted `col_idx`) of `n` rows, row `i` the sorted and
+/// deduplicated columns that `row_cols(i, cols)` appends to the empty `cols`. Rows in parallel,
+/// twice (lengths, then entries), so that only the exact pattern is ever stored: a product
+/// pattern's rows hold many repeats before the dedup (361 columns for 61 in a 4-ring row).
+pub(crate) fn union_pattern(
+    n: usize,
+    row_cols: impl Fn(usize, &mut Vec<usize>) + Sync,
+) -> (Vec<usize>, Vec<usize>) {
+    let sorted_row = |i: usize, cols: &mut Vec<usize>| {
+        cols.clear();
+        row_cols(i, cols);
+        cols.sort_unstable();
+        cols.dedup();
+    };
+    let lengths: Vec<usize> = (0..n)
+        .into_par_iter()
+        .map_init(Vec::new, |cols, i| {
+            sorted_row(i, cols);
+            cols.len()
+        })
+        .collect();
+    let mut row_ptr = Vec::with_capacity(n + 1);
+    row_ptr.push(0);
+    for len in lengths {
+        row_ptr.push(row_ptr[row_ptr.len() - 1] + len);
+    }
+    let mut col_idx = vec![0; row_ptr[n]];
+    split_rows(&mut col_idx, &row_ptr)
+        .into_par_iter()
+        .enumerate()
+        .for_each_init(Vec::new, |cols, (i, out)| {
+            sorted_row(i, cols);
+            out.copy_from_slice(cols);
+        });
+    (row_ptr, col_idx)
 }
 
 /// The rows of a CSR value array as disjoint mutable slices (for filling rows in parallel).
