@@ -24,7 +24,8 @@ use std::sync::Arc;
 #[derive(Debug, Clone, PartialEq)]
 pub struct Operators {
     stencils: MeshStencils,
-    /// The column indices, widened once; shared by clones (a refresh never changes them).
+    /// The column indices, widened once; shared by clones (a refresh never changes them). Empty
+    /// for [`Operators::records_only`].
     col_idx: Arc<[usize]>,
 }
 
@@ -52,11 +53,12 @@ impl Operators {
         Self::assemble_with(mesh, conn, opts, true, false)
     }
 
-    /// The fits of [`Operators::assemble`] (the per-vertex results, [`Operators::stencils`]) and
-    /// the operators' sparsity pattern ([`Operators::pattern`]) without any operator's weights:
-    /// what the curvature energies' steps use (`quadfit_flows::minimizing`), at about half the
-    /// memory of [`Operators::assemble_scalar`]. [`Operators::laplace`] and [`Operators::gh`]
-    /// panic on it; [`Operators::refresh`] refits as for the others.
+    /// The fits of [`Operators::assemble`] (the per-vertex results and the stencils' pattern,
+    /// [`Operators::stencils`]) without any operator's weights and without the widened `usize`
+    /// column indices of the CSR views: what the curvature energies' steps use
+    /// (`quadfit_flows::minimizing`, which reads the pattern from the stencils), at about a third
+    /// of the memory of [`Operators::assemble_scalar`]. [`Operators::laplace`] and
+    /// [`Operators::gh`] panic on it; [`Operators::refresh`] refits as for the others.
     pub fn records_only(mesh: &TriMesh, conn: &Connectivity, opts: &FitOptions) -> Self {
         Self::assemble_with(mesh, conn, opts, false, false)
     }
@@ -74,7 +76,12 @@ impl Operators {
             scalar_operators: scalar,
         };
         let stencils = compute_stencils_with(mesh, conn, opts, storage);
-        let col_idx: Vec<usize> = stencils.indices().par_iter().map(|&j| j as usize).collect();
+        // The CSR views' column indices; records-only operators have no view.
+        let col_idx: Vec<usize> = if scalar {
+            stencils.indices().par_iter().map(|&j| j as usize).collect()
+        } else {
+            Vec::new()
+        };
         Self {
             stencils,
             col_idx: col_idx.into(),
@@ -119,20 +126,9 @@ impl Operators {
         weights
     }
 
-    /// The operators' sparsity pattern (N×N, sorted columns: row `i` is vertex `i`'s stencil)
-    /// with the caller's `values`, one per stored entry ([`Operators::nnz`]), e.g. a Jacobian
-    /// on the stencils.
-    ///
-    /// # Panics
-    /// If `values.len() != self.nnz()`.
-    pub fn pattern<'a>(&'a self, values: &'a [f64]) -> CsrView<'a> {
-        assert_eq!(values.len(), self.nnz(), "one value per stored entry");
-        self.view(values)
-    }
-
     /// The number of stored entries of every operator (the stencils' total length).
     pub fn nnz(&self) -> usize {
-        self.col_idx.len()
+        self.stencils.indices().len()
     }
     /// Whether ∇ and ◇ were assembled ([`Operators::assemble`], not
     /// [`Operators::assemble_scalar`]).

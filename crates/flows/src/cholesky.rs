@@ -68,7 +68,7 @@ use faer::sparse::linalg::cholesky::{
 use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, Mat, Par, Side};
-use quadfit_assembly::CsrView;
+use quadfit_assembly::{CsrMatrix, CsrView};
 
 use crate::ordering::{inverse_permutation, nested_dissection};
 #[cfg(doc)]
@@ -117,7 +117,9 @@ struct Analysis {
     symbolic: SymbolicCholesky<usize>,
     ordering: Ordering,
     /// The factor's values (`len_val`), or, when `single`, the factor rounded to `f32` in the
-    /// first half of the same bytes ([`CholeskySolver::keep_in_single_precision`]).
+    /// first half of the same bytes, the storage then shrunk to that half
+    /// ([`CholeskySolver::keep_in_single_precision`]) and grown again before the next numeric
+    /// factorization.
     l_values: Vec<f64>,
     /// Whether `l_values` holds the `f32` factor.
     single: bool,
@@ -129,7 +131,7 @@ struct Analysis {
 impl Analysis {
     /// The factor rounded to `f32` (when `single`).
     fn single_values(&self) -> &[f32] {
-        &bytemuck::cast_slice::<f64, f32>(&self.l_values)[..self.l_values.len()]
+        &bytemuck::cast_slice::<f64, f32>(&self.l_values)[..self.symbolic.len_val()]
     }
 }
 
@@ -351,14 +353,55 @@ impl CholeskySolver {
     /// If a column of `b` does not have `N` entries.
     pub fn solve(&mut self, a: CsrView, b: &mut [Vec<f64>]) -> Result<f64, SolveError> {
         let n = a.nrows();
+        for (j, col) in b.iter().enumerate() {
+            assert_eq!(col.len(), n, "right-hand side {j} has the wrong length");
+        }
+        let Some(tri_values) = self.place(a)? else {
+            return Ok(0.0);
+        };
+        self.factor_placed(n, tri_values)?;
+        let analysis = self.analysis.as_ref().expect("factored above");
+        let llt = LltRef::new(&analysis.symbolic, &analysis.l_values);
+
+        let mut rhs = Mat::from_fn(n, b.len(), |i, j| b[j][i]);
+        let mut mem = MemBuffer::try_new(
+            analysis
+                .symbolic
+                .solve_in_place_scratch::<f64>(b.len(), Par::Seq),
+        )
+        .map_err(|_| out_of_memory("solve workspace"))?;
+        llt.solve_in_place_with_conj(Conj::No, rhs.as_mut(), Par::Seq, MemStack::new(&mut mem));
+
+        let accepted = accept_direct_solutions(a, rhs.as_ref(), b);
+        self.factored = accepted.is_ok();
+        accepted
+    }
+
+    /// Factors `a` (as [`CholeskySolver::solve`] requires it, same errors) without solving: the
+    /// factor preconditions [`CholeskySolver::apply_inverse`]. `a` is given up: it is dropped as
+    /// soon as its values are placed in the factor's triangle, before the numeric factorization
+    /// (at 655k vertices the cotangent preconditioner's matrix is 0.2 GB beside a 1.27 GB factor,
+    /// `docs/design.md` 4.1).
+    pub fn factor(&mut self, a: CsrMatrix) -> Result<(), SolveError> {
+        let n = a.view().nrows();
+        let placed = self.place(a.view())?;
+        drop(a);
+        if let Some(tri_values) = placed {
+            self.factor_placed(n, tri_values)?;
+            self.factored = true;
+        }
+        Ok(())
+    }
+
+    /// Checks `a` (`N×N`), analyses its pattern unless it is the analysed one, and returns its
+    /// values placed in the triangle faer factors (`None` when `N = 0`).
+    fn place(&mut self, a: CsrView) -> Result<Option<Vec<f64>>, SolveError> {
+        let n = a.nrows();
         if a.ncols() != n {
             return Err(SolveError::Symbolic(format!(
                 "Cholesky of a non-square {n}×{} matrix",
                 a.ncols()
             )));
-        }
-        for (j, col) in b.iter().enumerate() {
-            assert_eq!(col.len(), n, "right-hand side {j} has the wrong length");
         }
         if let Some(p) = a.values().iter().position(|v| !v.is_finite()) {
             let row = a.row_ptr().partition_point(|&s| s <= p) - 1;
@@ -367,7 +410,7 @@ impl CholeskySolver {
             )));
         }
         if n == 0 {
-            return Ok(0.0);
+            return Ok(None);
         }
 
         // The values of the triangle faer factors, placed while the pattern is checked.
@@ -412,10 +455,26 @@ impl CholeskySolver {
             self.analysis = Some(analysis);
             self.analyses += 1;
         }
+        Ok(Some(tri_values))
+    }
+
+    /// The numeric factorization of the analysed pattern with the triangle values `tri_values`
+    /// ([`CholeskySolver::place`]).
+    fn factor_placed(&mut self, n: usize, tri_values: Vec<f64>) -> Result<(), SolveError> {
         self.factored = false;
         let analysis = self.analysis.as_mut().expect("analysed above");
-        // The numeric factorization overwrites every value: a factor kept in f32 is gone.
+        // The numeric factorization overwrites every value: a factor kept in f32 is gone, and
+        // its shrunk storage grows back to `len_val` (in place where the allocator can).
         analysis.single = false;
+        let len_val = analysis.symbolic.len_val();
+        if analysis.l_values.len() < len_val {
+            let more = len_val - analysis.l_values.len();
+            analysis
+                .l_values
+                .try_reserve_exact(more)
+                .map_err(|_| out_of_memory("factor values"))?;
+            analysis.l_values.resize(len_val, 0.0);
+        }
         let symbolic = &analysis.symbolic;
 
         // P A Pᵀ's triangle, read in place by faer's numeric factorization of either kind.
@@ -460,19 +519,9 @@ impl CholeskySolver {
             }
         };
         drop(tri_values);
-        factored.map_err(|e| match e {
+        factored.map(|_| ()).map_err(|e| match e {
             LltError::NonPositivePivot { .. } => SolveError::NotPositiveDefinite,
-        })?;
-        let llt = LltRef::new(symbolic, &analysis.l_values);
-
-        let mut rhs = Mat::from_fn(n, b.len(), |i, j| b[j][i]);
-        let mut mem = MemBuffer::try_new(symbolic.solve_in_place_scratch::<f64>(b.len(), Par::Seq))
-            .map_err(|_| out_of_memory("solve workspace"))?;
-        llt.solve_in_place_with_conj(Conj::No, rhs.as_mut(), Par::Seq, MemStack::new(&mut mem));
-
-        let accepted = accept_direct_solutions(a, rhs.as_ref(), b);
-        self.factored = accepted.is_ok();
-        accepted
+        })
     }
 }
 
@@ -559,6 +608,11 @@ impl CholeskySolver {
             return false;
         }
         round_to_f32_in_place(&mut analysis.l_values);
+        // The f32 words fill the first half of the bytes: the rest is given back (a 655k
+        // Willmore step's kept factor: 1.27 → 0.64 GB, `docs/design.md` 4.1).
+        let words = analysis.l_values.len();
+        analysis.l_values.truncate(words.div_ceil(2));
+        analysis.l_values.shrink_to_fit();
         analysis.single = true;
         true
     }
@@ -689,6 +743,11 @@ mod tests {
         nb
     }
 
+    /// The bits of every entry of the columns `x`, in order.
+    fn bits(x: &[Vec<f64>]) -> Vec<u64> {
+        x.iter().flatten().map(|v| v.to_bits()).collect()
+    }
+
     /// `I + τ G` (`shift` added to the diagonal instead of 1 when given), `G` the weighted graph
     /// Laplacian: SPD for `τ ≥ 0`, 1-ring pattern.
     fn shifted_laplacian(nb: &[Vec<(usize, f64)>], tau: f64, shift: f64) -> CsrMatrix {
@@ -708,6 +767,13 @@ mod tests {
     }
 
     /// `B²` for a symmetric CSR `B` (2-ring pattern).
+    /// `I + ½ G` on a small weighted graph (1-ring pattern) and its square (2-ring pattern).
+    fn one_and_two_ring() -> [CsrMatrix; 2] {
+        let one_ring = shifted_laplacian(&weighted_graph(3), 0.5, 1.0);
+        let two_ring = square(&one_ring);
+        [one_ring, two_ring]
+    }
+
     fn square(b: &CsrMatrix) -> CsrMatrix {
         let b = b.view();
         let n = b.nrows();
@@ -764,10 +830,7 @@ mod tests {
 
     #[test]
     fn a_factor_kept_in_single_precision_applies_to_f32_accuracy_and_refactors_in_f64() {
-        let nb = weighted_graph(3);
-        let one_ring = shifted_laplacian(&nb, 0.5, 1.0);
-        let two_ring = square(&one_ring);
-        for a in [&one_ring, &two_ring] {
+        for a in &one_and_two_ring() {
             for threshold in THRESHOLDS {
                 let mut solver = CholeskySolver::with_threshold(threshold);
                 assert!(!solver.keep_in_single_precision(), "no factor yet");
@@ -781,22 +844,53 @@ mod tests {
                 let mut single = vec![0.0; n];
                 solver.apply_inverse(r, &mut single);
                 assert_ne!(single, double, "the f32 factor is in use");
-                assert_close(&[single], &[double], 1e-5);
-                // The next solve factors in f64 again: a direct solution to f64 accuracy.
+                assert_close(&[single], &[double.clone()], 1e-5);
+                // The f32 factor's storage is half the f64 one's.
+                let analysis = solver.analysis.as_ref().unwrap();
+                let len_val = analysis.symbolic.len_val();
+                assert_eq!(analysis.l_values.len(), len_val.div_ceil(2));
+                assert!(analysis.l_values.capacity() < len_val);
+                // The next solve factors in f64 again into storage grown back: the same bits.
                 let mut again = rhs(n);
                 let residual = solver.solve(a.view(), &mut again).unwrap();
                 assert!(residual < 1e-12, "{residual:e}");
-                assert_close(&again, &x, 1e-12);
+                assert_eq!(bits(&again), bits(&x));
+                let mut refactored = vec![0.0; n];
+                solver.apply_inverse(r, &mut refactored);
+                assert_eq!(bits(&[refactored]), bits(&[double]));
+            }
+        }
+    }
+
+    #[test]
+    fn factoring_a_given_up_matrix_keeps_the_factor_a_solve_would() {
+        for a in &one_and_two_ring() {
+            for threshold in THRESHOLDS {
+                let n = a.view().nrows();
+                let r = &rhs(n)[0];
+                let mut solving = CholeskySolver::with_threshold(threshold);
+                solving.solve(a.view(), &mut rhs(n)).unwrap();
+                let mut expected = vec![0.0; n];
+                solving.apply_inverse(r, &mut expected);
+                let mut factoring = CholeskySolver::with_threshold(threshold);
+                factoring.factor(a.clone()).unwrap();
+                assert_eq!(factoring.factor_order(), Some(n));
+                let mut z = vec![0.0; n];
+                factoring.apply_inverse(r, &mut z);
+                assert_eq!(bits(&[z]), bits(&[expected]));
+                // An indefinite matrix is refused as by solve.
+                let negated = shifted_laplacian(&weighted_graph(3), -50.0, 1.0);
+                assert!(matches!(
+                    CholeskySolver::with_threshold(threshold).factor(negated),
+                    Err(SolveError::NotPositiveDefinite)
+                ));
             }
         }
     }
 
     #[test]
     fn agrees_with_lu_on_both_factorization_kinds_and_by_default() {
-        let nb = weighted_graph(3);
-        let one_ring = shifted_laplacian(&nb, 0.5, 1.0);
-        let two_ring = square(&one_ring);
-        for a in [&one_ring, &two_ring] {
+        for a in &one_and_two_ring() {
             let mut expected = rhs(a.view().nrows());
             LuSolver::new().solve(a.view(), &mut expected).unwrap();
             let mut solvers: Vec<CholeskySolver> =
@@ -1017,9 +1111,6 @@ mod tests {
                     solver.apply_inverse(&three[0], &mut double);
                     solver.keep_in_single_precision();
                     solver.apply_inverse(&three[0], &mut single);
-                    let bits = |x: &[Vec<f64>]| -> Vec<u64> {
-                        x.iter().flatten().map(|v| v.to_bits()).collect()
-                    };
                     (bits(&one), bits(&three), bits(&[double, single]))
                 })
         };

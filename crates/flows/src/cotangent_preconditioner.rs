@@ -22,51 +22,37 @@
 use crate::minimizing::add_metric_to_values;
 use crate::product::SquarePattern;
 use quadfit_assembly::cotan::CotanLaplacian;
-use quadfit_assembly::CsrView;
+use quadfit_assembly::CsrMatrix;
 use quadfit_mesh::TriMesh;
 
-/// Builds `P` (module docs) when a factorization needs it. The matrix lives from
-/// [`CotangentPreconditioner::matrix`] to [`CotangentPreconditioner::release`] only: PCG uses
-/// `P`'s factor, and at 655k vertices `L`, the pattern of `L diag(w) L` and `P`'s values took
-/// about 0.4 GB beside it (`docs/design.md` 4.1).
-#[derive(Debug, Default)]
-pub struct CotangentPreconditioner {
-    /// `P` on the pattern of `L diag(w) L`, from the last [`CotangentPreconditioner::matrix`].
-    square: Option<SquarePattern>,
-}
-
-impl CotangentPreconditioner {
-    /// `P` at `mesh` for the vertex areas `areas` (`N`), the Gauss–Newton weights `weights[k] =
-    /// [W_HH, W_HK, W_KK]_k` (`N`; only `W_HH` enters, clamped at 0), the step `tau` and the
-    /// held vertices `held` (`N`); kept until [`CotangentPreconditioner::release`].
-    pub fn matrix(
-        &mut self,
-        mesh: &TriMesh,
-        areas: &[f64],
-        weights: &[[f64; 3]],
-        tau: f64,
-        held: &[bool],
-    ) -> CsrView<'_> {
-        let cotan = CotanLaplacian::new(mesh);
-        let w: Vec<f64> = weights
-            .iter()
-            .zip(areas)
-            .map(|(w, &a)| w[0].max(0.0) / (4.0 * a * a).max(f64::MIN_POSITIVE))
-            .collect();
-        let mut square = SquarePattern::new(cotan.view());
-        square.multiply(cotan.view(), |_, k| w[k]);
-        drop(cotan);
-        let SquarePattern {
-            row_ptr,
-            col_idx,
-            values,
-        } = &mut square;
-        add_metric_to_values(row_ptr, col_idx, values, areas, tau, held, |_, _| {});
-        self.square.insert(square).view()
-    }
-
-    /// Drops the matrix of the last [`CotangentPreconditioner::matrix`].
-    pub fn release(&mut self) {
-        self.square = None;
-    }
+/// `P` (module docs, `N×N`, both triangles) at `mesh` for the vertex areas `areas` (`N`), the
+/// Gauss–Newton weights `weights[k] = [W_HH, W_HK, W_KK]_k` (`N`; only `W_HH` enters, clamped
+/// at 0), the step `tau` and the held vertices `held` (`N`). Built when a factorization needs it
+/// and given to it ([`crate::model_solver::ModelSolver::solve_preconditioned_from`]), which drops
+/// it before the numeric factorization: PCG uses `P`'s factor only, and at 655k vertices `L`, the
+/// pattern of `L diag(w) L` and `P`'s values are about 0.4 GB (`docs/design.md` 4.1).
+pub fn cotangent_preconditioner(
+    mesh: &TriMesh,
+    areas: &[f64],
+    weights: &[[f64; 3]],
+    tau: f64,
+    held: &[bool],
+) -> CsrMatrix {
+    let cotan = CotanLaplacian::new(mesh);
+    let w: Vec<f64> = weights
+        .iter()
+        .zip(areas)
+        .map(|(w, &a)| w[0].max(0.0) / (4.0 * a * a).max(f64::MIN_POSITIVE))
+        .collect();
+    let mut square = SquarePattern::new(cotan.view());
+    square.multiply(cotan.view(), |_, k| w[k]);
+    drop(cotan);
+    let n = areas.len();
+    let SquarePattern {
+        row_ptr,
+        col_idx,
+        mut values,
+    } = square;
+    add_metric_to_values(&row_ptr, &col_idx, &mut values, areas, tau, held, |_, _| {});
+    CsrMatrix::try_new(n, n, row_ptr, col_idx, values).expect("the pattern of L diag(w) L")
 }

@@ -18,7 +18,7 @@ use crate::minimizing::{EnergyFlow, LineSearch, ModelPreconditioner, Objective};
 use crate::observe::Observation;
 use crate::roughness_penalty::DEFAULT_ROUGHNESS_PENALTY;
 use crate::solver::SolverKind;
-use crate::state::FlowState;
+use crate::state::{FlowState, Snapshot};
 use crate::tangential::Redistribution;
 use quadfit_mesh::{TriMesh, Vec3};
 use quadfit_stencil::{FitOptions, Scheme};
@@ -356,11 +356,10 @@ impl Flow {
         loop {
             let snapshot = self.state().snapshot();
             let before = self.energy();
-            let normals = face_normals(self.mesh());
             let attempt = self.stepper.step();
             let problem = match attempt {
                 Err(e) => Some(e),
-                Ok(report) => match self.check_and_rescale(report.step, before, &normals) {
+                Ok(report) => match self.check_and_rescale(report.step, before, &snapshot) {
                     Ok(()) => return Ok(report),
                     Err(e) => {
                         self.state_mut().restore(&snapshot)?;
@@ -379,17 +378,23 @@ impl Flow {
         }
     }
 
-    /// Rejects inverted or degenerate faces and energy increases; applies the rescaling.
+    /// Rejects inverted or degenerate faces (w.r.t. the positions of `before_step`) and energy
+    /// increases; applies the rescaling. The old area vectors are computed here from the
+    /// snapshot rather than kept through the step (31 MB at 655k vertices beside the step's
+    /// peak, `docs/design.md` 4.1).
     fn check_and_rescale(
         &mut self,
         step: usize,
         before: f64,
-        normals: &[Vec3],
+        before_step: &Snapshot,
     ) -> Result<(), FlowError> {
         let mesh = self.mesh();
-        for (f, old) in normals.iter().enumerate() {
+        let old_positions = before_step.positions();
+        for (f, face) in mesh.faces().iter().enumerate() {
+            let [a, b, c] = face.map(|v| Vec3::from(old_positions[v as usize]));
+            let old = (b - a).cross(c - a) * 0.5;
             let new = Vec3::from(mesh.face_area_vector(f));
-            if new.dot(*old) <= 0.0 {
+            if new.dot(old) <= 0.0 {
                 return Err(FlowError::Rejected {
                     step,
                     reason: format!("face {f} inverted or degenerate"),

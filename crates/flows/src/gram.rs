@@ -10,7 +10,40 @@
 
 use crate::product::{split_rows, union_pattern};
 use quadfit_assembly::CsrView;
+use quadfit_stencil::MeshStencils;
 use rayon::prelude::*;
+
+/// A square stencil pattern (`N` rows): row `i` is the sorted `indices[offsets[i]..offsets[i +
+/// 1]]`, as [`MeshStencils::offsets`] and [`MeshStencils::indices`] give it with
+/// `StencilLayout::SortedColumns` (the pattern of Δ, □ and the curvature Jacobian), without a
+/// widened `usize` copy of the indices.
+#[derive(Debug, Clone, Copy)]
+pub struct StencilPattern<'a> {
+    /// Row pointers (`N + 1`).
+    pub offsets: &'a [usize],
+    /// Column indices, sorted within each row (`offsets[N]`).
+    pub indices: &'a [u32],
+}
+
+impl<'a> StencilPattern<'a> {
+    /// The pattern of the stencils `st` (stored with sorted columns).
+    pub fn of(st: &'a MeshStencils) -> Self {
+        Self {
+            offsets: st.offsets(),
+            indices: st.indices(),
+        }
+    }
+
+    /// Number of rows `N`.
+    pub fn nrows(&self) -> usize {
+        self.offsets.len() - 1
+    }
+
+    /// The columns of row `i`.
+    pub fn row(&self, i: usize) -> &'a [u32] {
+        &self.indices[self.offsets[i]..self.offsets[i + 1]]
+    }
+}
 
 /// The pattern of `B` and the transpose of the stencil pattern.
 #[derive(Debug, Clone, PartialEq)]
@@ -28,22 +61,22 @@ pub struct GramPattern {
 }
 
 impl GramPattern {
-    /// The pattern of `JᵀJ` for a square `J` with the pattern of `stencils` (values ignored).
-    pub fn new(stencils: CsrView) -> Self {
+    /// The pattern of `JᵀJ` for a square `J` with the pattern `stencils`.
+    pub fn new(stencils: StencilPattern) -> Self {
         let n = stencils.nrows();
         let mut counts = vec![0usize; n + 1];
-        for &j in stencils.col_idx() {
-            counts[j + 1] += 1;
+        for &j in stencils.indices {
+            counts[j as usize + 1] += 1;
         }
         for j in 0..n {
             counts[j + 1] += counts[j];
         }
         let transpose_ptr = counts.clone();
         let mut next = counts;
-        let mut transpose = vec![(0, 0); stencils.nnz()];
+        let mut transpose = vec![(0, 0); stencils.indices.len()];
         for i in 0..n {
-            let (cols, _) = stencils.row(i);
-            for (k, &j) in cols.iter().enumerate() {
+            for (k, &j) in stencils.row(i).iter().enumerate() {
+                let j = j as usize;
                 transpose[next[j]] = (i as u32, k as u32);
                 next[j] += 1;
             }
@@ -51,7 +84,7 @@ impl GramPattern {
         // Row `j`: the union of the stencils that contain `j`, and `j`.
         let (row_ptr, col_idx) = union_pattern(n, |j, cols| {
             for &(i, _) in &transpose[transpose_ptr[j]..transpose_ptr[j + 1]] {
-                cols.extend_from_slice(stencils.row(i as usize).0);
+                cols.extend(stencils.row(i as usize).iter().map(|&l| l as usize));
             }
             cols.push(j);
         });
@@ -68,7 +101,13 @@ impl GramPattern {
     /// `B_jl = Σ_i [jh_ij, jk_ij] W_i [jh_il, jk_il]ᵀ` into [`GramPattern::values`], with `jh`,
     /// `jk` the values of `J_H`, `J_K` on the stencil pattern and `weights[i] = [w_HH, w_HK,
     /// w_KK]` (PSD).
-    pub fn assemble(&mut self, stencils: CsrView, jh: &[f64], jk: &[f64], weights: &[[f64; 3]]) {
+    pub fn assemble(
+        &mut self,
+        stencils: StencilPattern,
+        jh: &[f64],
+        jk: &[f64],
+        weights: &[[f64; 3]],
+    ) {
         self.values.fill(0.0);
         self.add_products(stencils, jh, jk, weights);
     }
@@ -76,7 +115,7 @@ impl GramPattern {
     /// [`GramPattern::assemble`] added to the values already there (row by row, in parallel).
     pub fn add_products(
         &mut self,
-        stencils: CsrView,
+        stencils: StencilPattern,
         jh: &[f64],
         jk: &[f64],
         weights: &[[f64; 3]],
@@ -87,7 +126,7 @@ impl GramPattern {
         rows.into_par_iter().enumerate().for_each(|(j, out)| {
             let cols = &col_idx[row_ptr[j]..row_ptr[j + 1]];
             for &(i, k) in &t[tp[j]..tp[j + 1]] {
-                let (i, e) = (i as usize, stencils.row_ptr()[i as usize] + k as usize);
+                let (i, e) = (i as usize, stencils.offsets[i as usize] + k as usize);
                 let [whh, whk, wkk] = weights[i];
                 if whh == 0.0 && whk == 0.0 && wkk == 0.0 {
                     continue;
@@ -96,8 +135,8 @@ impl GramPattern {
                 let left = [a_h * whh + a_k * whk, a_h * whk + a_k * wkk];
                 // Both column lists are sorted: one merge finds every position.
                 let mut pos = 0;
-                for f in stencils.row_ptr()[i]..stencils.row_ptr()[i + 1] {
-                    pos = position_from(cols, pos, stencils.col_idx()[f]);
+                for f in stencils.offsets[i]..stencils.offsets[i + 1] {
+                    pos = position_from(cols, pos, stencils.indices[f] as usize);
                     out[pos] += left[0] * jh[f] + left[1] * jk[f];
                 }
             }
@@ -133,11 +172,16 @@ mod tests {
         // A 3×3 stencil pattern with a gap; J_H and J_K on it.
         let p = CsrMatrix::try_new(3, 3, vec![0, 2, 4, 6], vec![0, 1, 1, 2, 0, 2], vec![0.0; 6])
             .unwrap();
+        let indices = [0, 1, 1, 2, 0, 2];
+        let stencils = StencilPattern {
+            offsets: &[0, 2, 4, 6],
+            indices: &indices,
+        };
         let jh = [2.0, -1.0, 3.0, 0.5, -2.0, 1.0];
         let jk = [0.1, 0.2, -0.3, 0.4, 0.5, -0.6];
         let w = [[1.0, 0.2, 0.5], [2.0, 0.0, 0.0], [0.5, -0.1, 0.3]];
-        let mut g = GramPattern::new(p.view());
-        g.assemble(p.view(), &jh, &jk, &w);
+        let mut g = GramPattern::new(stencils);
+        g.assemble(stencils, &jh, &jk, &w);
         let dense = |m: &[f64], i: usize, j: usize| {
             let v = p.view();
             let (cols, _) = v.row(i);

@@ -54,11 +54,11 @@
 //! component's initial volume (two Newton steps per component) before its area is compared.
 
 use crate::boundary::{fixed_vertices, FixBoundary};
-use crate::cotangent_preconditioner::CotangentPreconditioner;
+use crate::cotangent_preconditioner::cotangent_preconditioner;
 use crate::defect_caps::{angle_defects, DefectCaps};
 use crate::energy::{psd_part, Energy};
 use crate::error::{FlowError, StepReport};
-use crate::gram::GramPattern;
+use crate::gram::{GramPattern, StencilPattern};
 use crate::kept_volume::KeptVolumes;
 use crate::mcf::diagonal_positions;
 use crate::model_solver::ModelSolver;
@@ -268,7 +268,9 @@ pub struct LineSearch {
 pub struct EnergyFlow {
     objective: Objective,
     state: FlowState,
-    /// Operators refreshed on each candidate of a curvature energy (`None` for the area ones).
+    /// Operators refreshed on each candidate of a curvature energy: a copy of the state's made
+    /// at a step's first candidate and dropped after the step, so that it is not held beside the
+    /// model and its factorization (`None` between steps and for the area objectives).
     spare: Option<Operators>,
     gram: Option<GramPattern>,
     /// The cotangent `L` of the area objectives, refreshed each step on a fixed pattern.
@@ -298,9 +300,9 @@ pub struct EnergyFlow {
     /// The curvature energies' roughness penalty ([`crate::roughness_penalty`]); `None` when
     /// off and for the area objectives.
     roughness: Option<RoughnessPenalty>,
-    /// The cotangent preconditioner of a curvature energy's solves, where used
-    /// ([`ModelPreconditioner`]).
-    preconditioner: Option<CotangentPreconditioner>,
+    /// Whether a curvature energy's solves are preconditioned by the cotangent matrix
+    /// ([`ModelPreconditioner`], [`cotangent_preconditioner`]).
+    cotangent_preconditioner: bool,
 }
 
 /// How a step ended when it did not stall.
@@ -343,7 +345,7 @@ impl EnergyFlow {
             .then(|| KeptVolumes::new(&state.mesh, &state.conn, &state.fixed))
             .flatten();
         let gram = matches!(objective, Objective::Curvature(_))
-            .then(|| GramPattern::new(state.ops().pattern(&vec![0.0; state.ops().nnz()])));
+            .then(|| GramPattern::new(StencilPattern::of(state.ops().stencils())));
         let cotan = (!matches!(objective, Objective::Curvature(_)))
             .then(|| CotanLaplacian::new(&state.mesh));
         let square = matches!(objective, Objective::AreaAtFixedVolume)
@@ -363,7 +365,7 @@ impl EnergyFlow {
             min_angle,
             sweep_faces,
             sweep_scratch: Default::default(),
-            spare: matches!(objective, Objective::Curvature(_)).then(|| state.ops().clone()),
+            spare: None,
             objective,
             state,
             gram,
@@ -378,7 +380,7 @@ impl EnergyFlow {
             energy,
             last: LineSearch::default(),
             roughness: None,
-            preconditioner: None,
+            cotangent_preconditioner: false,
         }
         .with_model_preconditioner(ModelPreconditioner::Auto))
     }
@@ -387,8 +389,8 @@ impl EnergyFlow {
     /// area objectives).
     pub fn with_model_preconditioner(mut self, p: ModelPreconditioner) -> Self {
         let cotangent = p.is_cotangent_for(self.state.mesh.vertex_count());
-        self.preconditioner = (cotangent && matches!(self.objective, Objective::Curvature(_)))
-            .then(CotangentPreconditioner::default);
+        self.cotangent_preconditioner =
+            cotangent && matches!(self.objective, Objective::Curvature(_));
         self
     }
 
@@ -510,6 +512,9 @@ impl EnergyFlow {
                 }
             }
         }
+        // The sweeps' face states serve this step's candidates only; not kept beside the next
+        // step's model (73 MB at 655k vertices, `docs/design.md` 4.1).
+        self.sweep_scratch = SweepScratch::default();
         let accepted = accepted.ok_or_else(|| FlowError::Stalled {
             step,
             reason: format!(
@@ -531,6 +536,7 @@ impl EnergyFlow {
             }
             StepOutcome::Stationary => (before, 0.0),
         };
+        self.spare = None;
         self.advance_clock(step);
         self.last = LineSearch {
             alpha,
@@ -598,19 +604,14 @@ impl EnergyFlow {
                 let gram = self.gram.as_mut().expect("curvature objective");
                 let kept = add_metric_in_place(gram, areas, tau, held);
                 let system = gram.view();
-                let solved = match &mut self.preconditioner {
-                    Some(p) => {
-                        let mesh = &self.state.mesh;
-                        let solved = self.solver.solve_preconditioned_from(
-                            system,
-                            rhs,
-                            guess.as_deref(),
-                            || p.matrix(mesh, areas, &model.weights, tau, held),
-                        );
-                        p.release();
-                        solved
-                    }
-                    None => self.solver.solve_from(system, rhs, guess.as_deref()),
+                let solved = if self.cotangent_preconditioner {
+                    let mesh = &self.state.mesh;
+                    self.solver
+                        .solve_preconditioned_from(system, rhs, guess.as_deref(), || {
+                            cotangent_preconditioner(mesh, areas, &model.weights, tau, held)
+                        })
+                } else {
+                    self.solver.solve_from(system, rhs, guess.as_deref())
                 };
                 for (p, v) in kept {
                     gram.values[p] = v;
@@ -788,7 +789,7 @@ impl EnergyFlow {
                         (st.curvature_jacobian(mesh, conn, d), None, weights.clone())
                     }
                 };
-                let pattern = self.state.ops().pattern(&jac.mean);
+                let pattern = StencilPattern::of(st);
                 gram.add_products(pattern, &jac.mean, &jac.gaussian, &rest);
                 let gradient = curvature_gradient(
                     f.as_ref(),
@@ -875,7 +876,7 @@ impl EnergyFlow {
         }
         let energy = match &self.objective {
             Objective::Curvature(_) => {
-                let spare = self.spare.as_mut().expect("curvature objective");
+                let spare = self.spare.get_or_insert_with(|| self.state.ops().clone());
                 spare
                     .refresh(&mesh, &self.state.conn)
                     .expect("same vertex count");
@@ -977,7 +978,7 @@ fn curvature_gradient(
     mesh: &TriMesh,
     hk: &[(f64, f64)],
     areas: &[f64],
-    pattern: CsrView,
+    pattern: StencilPattern,
     jac: &quadfit_stencil::CurvatureJacobian,
     d: &[[f64; 3]],
     penalty: Option<&PenaltyModel>,
@@ -995,10 +996,9 @@ fn curvature_gradient(
     };
     for i in 0..n {
         let [fh, fk] = f.gradient(hk[i].0, hk[i].1);
-        let (cols, _) = pattern.row(i);
-        let r = pattern.row_ptr()[i];
-        for (e, &j) in cols.iter().enumerate() {
-            g[j] += areas[i] * (fh * jac.mean[r + e] + fk * jac.gaussian[r + e]);
+        let r = pattern.offsets[i];
+        for (e, &j) in pattern.row(i).iter().enumerate() {
+            g[j as usize] += areas[i] * (fh * jac.mean[r + e] + fk * jac.gaussian[r + e]);
         }
     }
     for (fi, face) in mesh.faces().iter().enumerate() {
@@ -1375,6 +1375,17 @@ mod tests {
         willmore_steps_on(bumpy(), FixBoundary::None, 1e-4, p, steps)
     }
 
+    #[test]
+    fn the_candidates_operators_are_not_kept_between_steps() {
+        // They are made at a step's first candidate and swapped in on acceptance; what is left
+        // after the step would sit beside the next step's model and factorization.
+        for p in [ModelPreconditioner::Model, ModelPreconditioner::Cotangent] {
+            let (energies, flow) = willmore_steps(p, 2);
+            assert!(energies[1] < energies[0], "{energies:?}");
+            assert!(flow.last.evaluations > 0 && flow.spare.is_none());
+        }
+    }
+
     /// [`willmore_steps`] on `mesh` with `boundary` held and the step `tau`.
     fn willmore_steps_on(
         mesh: TriMesh,
@@ -1492,7 +1503,7 @@ mod tests {
                 FixBoundary::None => assert_eq!(separate, 0),
                 _ => assert!(separate > 0 && separate < unfused.len() / 2, "{separate}"),
             }
-            let pattern = flow.state.ops().pattern(&jac.mean);
+            let pattern = StencilPattern::of(flow.state.ops().stencils());
             apart.add_products(pattern, &jac.mean, &jac.gaussian, &model.weights);
             let scale = fused.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             assert!(scale > 0.0);
@@ -1537,7 +1548,7 @@ mod tests {
         assert!(ModelPreconditioner::Cotangent.is_cotangent_for(10));
         assert!(!ModelPreconditioner::Model.is_cotangent_for(usize::MAX));
         let (_, flow) = willmore_steps(ModelPreconditioner::Auto, 1);
-        assert!(flow.preconditioner.is_none() && flow.solver.factorizations() == 1);
+        assert!(!flow.cotangent_preconditioner && flow.solver.factorizations() == 1);
         // The area objectives keep their own model's factor.
         let mcf = EnergyFlow::new(
             bumpy(),
@@ -1548,7 +1559,7 @@ mod tests {
         )
         .unwrap()
         .with_model_preconditioner(ModelPreconditioner::Cotangent);
-        assert!(mcf.preconditioner.is_none());
+        assert!(!mcf.cotangent_preconditioner);
     }
 
     #[test]

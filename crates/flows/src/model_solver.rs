@@ -23,7 +23,7 @@
 
 use crate::cholesky::CholeskySolver;
 use crate::solver::{pcg_from, SolveError};
-use quadfit_assembly::CsrView;
+use quadfit_assembly::{CsrMatrix, CsrView};
 
 /// Relative residual `‖S s − b‖ / ‖b‖` of the PCG solves.
 pub const PCG_TOLERANCE: f64 = 1e-6;
@@ -108,15 +108,16 @@ impl ModelSolver {
 
     /// Solves `S s = b` as [`ModelSolver::solve_from`], but preconditions PCG with the kept factor
     /// of the SPD matrix `preconditioner()` (`N×N`, both triangles; built only when the solver
-    /// needs a new factor of it) instead of a factor of `S` (module docs). Errors as
+    /// needs a new factor of it, and dropped before its numeric factorization,
+    /// [`CholeskySolver::factor`]) instead of a factor of `S` (module docs). Errors as
     /// [`ModelSolver::solve`]; a `P` that cannot be factored is not an error (`S` is factored),
     /// except when its factor does not fit in memory ([`SolveError::OutOfMemory`]).
-    pub fn solve_preconditioned_from<'p>(
+    pub fn solve_preconditioned_from(
         &mut self,
         s: CsrView,
         b: Vec<f64>,
         guess: Option<&[f64]>,
-        preconditioner: impl FnOnce() -> CsrView<'p>,
+        preconditioner: impl FnOnce() -> CsrMatrix,
     ) -> Result<(Vec<f64>, ModelSolve), SolveError> {
         if self.kept == Kept::ModelAfterPreconditioner {
             return self.solve_from(s, b, guess);
@@ -136,8 +137,8 @@ impl ModelSolver {
         self.factored = false;
         // An indefinite or non-finite P gives way to S's own factor; a P whose factor does not
         // fit in memory is an error (S's factor is larger).
-        let factored = match p.nrows() == n {
-            true => match self.cholesky.solve(p, &mut []) {
+        let factored = match p.view().nrows() == n {
+            true => match self.cholesky.factor(p) {
                 Ok(_) => true,
                 Err(e @ SolveError::OutOfMemory(_)) => return Err(e),
                 Err(_) => false,
@@ -361,7 +362,7 @@ mod tests {
         let (x, first) = solver
             .solve_preconditioned_from(s.view(), b.clone(), None, || {
                 built += 1;
-                p.view()
+                p.clone()
             })
             .unwrap();
         assert!(first.preconditioner_factored && !first.factored && first.iterations > 1);
@@ -370,7 +371,7 @@ mod tests {
         let (x, second) = solver
             .solve_preconditioned_from(near.view(), b.clone(), None, || {
                 built += 1;
-                p.view()
+                p.clone()
             })
             .unwrap();
         assert!(
@@ -396,7 +397,7 @@ mod tests {
         let (x, first) = solver
             .solve_preconditioned_from(s.view(), b.clone(), None, || {
                 built += 1;
-                identity.view()
+                identity.clone()
             })
             .unwrap();
         assert!(first.factored, "{first:?}");
@@ -404,7 +405,7 @@ mod tests {
         let (_, second) = solver
             .solve_preconditioned_from(s.view(), b.clone(), None, || {
                 built += 1;
-                identity.view()
+                identity.clone()
             })
             .unwrap();
         assert!(!second.factored && second.iterations <= 1, "{second:?}");
@@ -414,7 +415,7 @@ mod tests {
         let mut solver = ModelSolver::new();
         let indefinite = cycle(&vec![-3.0; n]);
         let (x, solve) = solver
-            .solve_preconditioned_from(s.view(), b.clone(), None, || indefinite.view())
+            .solve_preconditioned_from(s.view(), b.clone(), None, || indefinite)
             .unwrap();
         assert!(solve.factored && solver.preconditioner_factorizations() == 0);
         assert!(relative_residual(s.view(), &x, &b) < 1e-10);

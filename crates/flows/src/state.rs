@@ -40,6 +40,13 @@ pub(crate) struct Snapshot {
     step: usize,
 }
 
+impl Snapshot {
+    /// The positions (`N`) at the snapshot.
+    pub(crate) fn positions(&self) -> &[[f64; 3]] {
+        &self.positions
+    }
+}
+
 impl FlowState {
     /// Connectivity and Δ, □ on the initial positions.
     pub fn new(mesh: TriMesh, tau: f64, fit: &FitOptions) -> Result<Self, FlowError> {

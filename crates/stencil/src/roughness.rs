@@ -69,7 +69,7 @@ pub struct VertexRoughness {
 
 /// Vertices per parallel chunk of [`RoughnessStencils::for_each_derivative`]: bounds the
 /// Gauss–Newton blocks alive at once (about 3 KB each on 2-rings).
-const CHUNK: usize = 4096;
+const CHUNK: usize = 2048;
 
 impl RoughnessStencils {
     /// The neighbourhoods of the mesh with connectivity `conn` (module docs).
@@ -105,7 +105,7 @@ impl RoughnessStencils {
         let n = rows.len();
         let mut offsets = Vec::with_capacity(n + 1);
         offsets.push(0);
-        let mut indices = Vec::new();
+        let mut indices = Vec::with_capacity(rows.iter().map(|(ids, _)| ids.len()).sum());
         let mut ring_len = Vec::with_capacity(n);
         for (ids, ring) in rows {
             indices.extend_from_slice(&ids);
