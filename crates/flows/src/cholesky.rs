@@ -766,7 +766,6 @@ mod tests {
         CsrMatrix::try_new(n, n, row_ptr, col_idx, values).unwrap()
     }
 
-    /// `B²` for a symmetric CSR `B` (2-ring pattern).
     /// `I + ½ G` on a small weighted graph (1-ring pattern) and its square (2-ring pattern).
     fn one_and_two_ring() -> [CsrMatrix; 2] {
         let one_ring = shifted_laplacian(&weighted_graph(3), 0.5, 1.0);
@@ -774,6 +773,7 @@ mod tests {
         [one_ring, two_ring]
     }
 
+    /// `B²` for a symmetric CSR `B` (2-ring pattern).
     fn square(b: &CsrMatrix) -> CsrMatrix {
         let b = b.view();
         let n = b.nrows();

@@ -60,7 +60,6 @@ use crate::energy::{psd_part, Energy};
 use crate::error::{FlowError, StepReport};
 use crate::gram::{GramPattern, StencilPattern};
 use crate::kept_volume::KeptVolumes;
-use crate::mcf::diagonal_positions;
 use crate::model_solver::ModelSolver;
 use crate::observe::barycentric_areas;
 use crate::product::SquarePattern;
@@ -1023,21 +1022,7 @@ pub(crate) fn add_metric(
 ) {
     out.clear();
     out.extend(m.values().iter().map(|&x| sign * x));
-    for i in 0..m.nrows() {
-        let r = m.row_ptr()[i]..m.row_ptr()[i + 1];
-        for (v, &j) in out[r.clone()].iter_mut().zip(&m.col_idx()[r]) {
-            if fixed[i] || fixed[j] {
-                *v = 0.0;
-            }
-        }
-    }
-    for (i, p) in diagonal_positions(m).into_iter().enumerate() {
-        out[p] += if fixed[i] {
-            1.0
-        } else {
-            areas[i].max(f64::MIN_POSITIVE) / tau
-        };
-    }
+    add_metric_to_values(m.row_ptr(), m.col_idx(), out, areas, tau, fixed, |_, _| {});
 }
 
 /// [`add_metric`] of the Gram matrix (`sign = 1`) in place: `gram`'s values become those of
@@ -1059,8 +1044,10 @@ pub(crate) fn add_metric_in_place(
     kept
 }
 
-/// [`add_metric`] with `sign = 1` into the values of the CSR matrix (`row_ptr`, `col_idx`,
-/// `values`) itself, `changed(position, former value)` called for every entry it changes.
+/// The values `values` of the CSR matrix `M` (`row_ptr`, `col_idx`, the diagonal in the pattern)
+/// become those of `M + diag(A)/τ` with fixed vertices' rows and columns replaced by the
+/// identity, in place ([`add_metric`] applies it to a signed copy); `changed(position, former
+/// value)` is called for every entry it changes.
 pub(crate) fn add_metric_to_values(
     row_ptr: &[usize],
     col_idx: &[usize],
