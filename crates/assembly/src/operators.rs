@@ -94,6 +94,16 @@ impl Operators {
         self.stencils.refresh(mesh, conn)
     }
 
+    /// [`Operators::refresh`], returning the fits' roughness where a fit is the roughness fit,
+    /// NaN elsewhere (`N`; [`MeshStencils::refresh_with_roughness`]).
+    pub fn refresh_with_roughness(
+        &mut self,
+        mesh: &TriMesh,
+        conn: &Connectivity,
+    ) -> Result<Vec<f64>, RefreshError> {
+        self.stencils.refresh_with_roughness(mesh, conn)
+    }
+
     fn view<'a>(&'a self, values: &'a [f64]) -> CsrView<'a> {
         let n = self.stencils.vertex_count();
         CsrView::from_checked(n, n, self.stencils.offsets(), &self.col_idx, values)

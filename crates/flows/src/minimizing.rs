@@ -432,7 +432,7 @@ impl EnergyFlow {
             &self.objective,
             &self.state.mesh,
             || self.state.ops(),
-            self.roughness.as_ref(),
+            self.roughness.as_ref().map(|r| (r, None)),
         );
         self.min_angle = min_angle_degrees(&self.state.mesh);
         if let Some(d) = &mut self.defects {
@@ -876,10 +876,15 @@ impl EnergyFlow {
         let energy = match &self.objective {
             Objective::Curvature(_) => {
                 let spare = self.spare.get_or_insert_with(|| self.state.ops().clone());
-                spare
-                    .refresh(&mesh, &self.state.conn)
-                    .expect("same vertex count");
-                energy_of(&self.objective, &mesh, || &*spare, self.roughness.as_ref())
+                let conn = &self.state.conn;
+                // The fits' own residuals give the penalty's σ wherever the fit is its fit.
+                let fitted = match self.roughness {
+                    Some(_) => spare.refresh_with_roughness(&mesh, conn).map(Some),
+                    None => spare.refresh(&mesh, conn).map(|()| None),
+                }
+                .expect("same vertex count");
+                let roughness = self.roughness.as_ref().map(|r| (r, fitted.as_deref()));
+                energy_of(&self.objective, &mesh, || &*spare, roughness)
             }
             _ => area,
         };
@@ -928,12 +933,13 @@ impl EnergyFlow {
 }
 
 /// `E_h` of `mesh` with curvatures from `ops` (module docs), plus the roughness penalty where
-/// there is one; `ops` is called only for the curvature energies (the area needs no fit).
+/// there is one, with the fits' roughness where known (`RoughnessPenalty::densities`); `ops` is
+/// called only for the curvature energies (the area needs no fit).
 pub(crate) fn energy_of<'a>(
     objective: &Objective,
     mesh: &TriMesh,
     ops: impl FnOnce() -> &'a Operators,
-    roughness: Option<&RoughnessPenalty>,
+    roughness: Option<(&RoughnessPenalty, Option<&[f64]>)>,
 ) -> f64 {
     match (objective, roughness) {
         (Objective::Curvature(f), None) => barycentric_areas(mesh)
@@ -941,10 +947,10 @@ pub(crate) fn energy_of<'a>(
             .zip(ops().stencils().vertices())
             .map(|(a, v)| a * f.density(v.mean_curvature, v.gaussian_curvature))
             .sum(),
-        (Objective::Curvature(f), Some(r)) => barycentric_areas(mesh)
+        (Objective::Curvature(f), Some((r, fitted))) => barycentric_areas(mesh)
             .iter()
             .zip(ops().stencils().vertices())
-            .zip(r.densities(mesh))
+            .zip(r.densities(mesh, fitted))
             .map(|((a, v), p)| a * (f.density(v.mean_curvature, v.gaussian_curvature) + p))
             .sum(),
         _ => mesh.area(),

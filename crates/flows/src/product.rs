@@ -66,40 +66,45 @@ impl SquarePattern {
     }
 }
 
+/// Rows per parallel task of [`union_pattern`].
+const PATTERN_ROWS: usize = 4096;
+
 /// The CSR pattern (`row_ptr`, sorted `col_idx`) of `n` rows, row `i` the sorted and
-/// deduplicated columns that `row_cols(i, cols)` appends to the empty `cols`. Rows in parallel,
-/// twice (lengths, then entries), so that only the exact pattern is ever stored: a product
-/// pattern's rows hold many repeats before the dedup (361 columns for 61 in a 4-ring row).
+/// deduplicated columns that `row_cols(i, cols)` appends to the empty `cols`. Blocks of
+/// [`PATTERN_ROWS`] rows in parallel, each keeping only its deduplicated rows, then joined: a
+/// product pattern's rows hold many repeats before the dedup (361 columns for 61 in a 4-ring
+/// row), which are never stored beyond the row at hand; the joined pattern and the blocks'
+/// copies of it are the transient.
 pub(crate) fn union_pattern(
     n: usize,
     row_cols: impl Fn(usize, &mut Vec<usize>) + Sync,
 ) -> (Vec<usize>, Vec<usize>) {
-    let sorted_row = |i: usize, cols: &mut Vec<usize>| {
-        cols.clear();
-        row_cols(i, cols);
-        cols.sort_unstable();
-        cols.dedup();
-    };
-    let lengths: Vec<usize> = (0..n)
+    let blocks: Vec<(Vec<usize>, Vec<usize>)> = (0..n.div_ceil(PATTERN_ROWS))
         .into_par_iter()
-        .map_init(Vec::new, |cols, i| {
-            sorted_row(i, cols);
-            cols.len()
+        .map(|b| {
+            let rows = b * PATTERN_ROWS..n.min((b + 1) * PATTERN_ROWS);
+            let mut lengths = Vec::with_capacity(rows.len());
+            let (mut entries, mut cols) = (Vec::new(), Vec::new());
+            for i in rows {
+                cols.clear();
+                row_cols(i, &mut cols);
+                cols.sort_unstable();
+                cols.dedup();
+                lengths.push(cols.len());
+                entries.extend_from_slice(&cols);
+            }
+            (lengths, entries)
         })
         .collect();
     let mut row_ptr = Vec::with_capacity(n + 1);
     row_ptr.push(0);
-    for len in lengths {
+    for &len in blocks.iter().flat_map(|(lengths, _)| lengths) {
         row_ptr.push(row_ptr[row_ptr.len() - 1] + len);
     }
-    let mut col_idx = vec![0; row_ptr[n]];
-    split_rows(&mut col_idx, &row_ptr)
-        .into_par_iter()
-        .enumerate()
-        .for_each_init(Vec::new, |cols, (i, out)| {
-            sorted_row(i, cols);
-            out.copy_from_slice(cols);
-        });
+    let mut col_idx = Vec::with_capacity(row_ptr[n]);
+    for (_, entries) in blocks {
+        col_idx.extend_from_slice(&entries);
+    }
     (row_ptr, col_idx)
 }
 

@@ -56,9 +56,10 @@ impl RoughnessPenalty {
         }
     }
 
-    /// `β σ_i` of every vertex of `mesh`.
-    pub(crate) fn densities(&self, mesh: &TriMesh) -> Vec<f64> {
-        let mut sigma = self.stencils.roughness(mesh);
+    /// `β σ_i` of every vertex of `mesh`, `σ_i` taken from `fitted` where it is finite (the fit
+    /// roughness of a refresh on `mesh`: [`RoughnessStencils::roughness_reusing`]).
+    pub(crate) fn densities(&self, mesh: &TriMesh, fitted: Option<&[f64]>) -> Vec<f64> {
+        let mut sigma = self.stencils.roughness_reusing(mesh, fitted);
         for s in &mut sigma {
             *s *= self.weight;
         }

@@ -282,6 +282,8 @@ pub(crate) struct CubicFit {
     pub condition: f64,
     /// Whether the quadratic part comes from the corrected one-ring fit.
     pub corrected: bool,
+    /// The cubic solve's scaled coefficients `C` (step 4, in the final frame).
+    pub coefficients: CubicCoefficients,
 }
 
 /// The solved cubic fit (steps 1–4 of the module docs) before its weights are written.
@@ -376,6 +378,7 @@ impl CubicSolution {
             method: self.inverse.method,
             condition: self.inverse.condition,
             corrected,
+            coefficients: self.coefficients,
         }
     }
 }

@@ -59,11 +59,12 @@ pub(crate) struct CubicFitSensitivity {
     tilts: [Tilt; 2],
 }
 
-/// `X` and the direct residual changes (per row) of a tilt of the frame.
+/// `X` and the normal parts of the direct residual changes (rows `1 … m`, row `l` at `l − 1`)
+/// of a tilt of the frame.
 #[derive(Default)]
 struct Tilt {
     x: Coefficients,
-    direct: Vec<[f64; 3]>,
+    normal_direct: Vec<f64>,
 }
 
 /// What one point's motion does to the fit (module docs).
@@ -159,17 +160,16 @@ impl CubicFitSensitivity {
     }
 
     /// The change of moving point `a` along `n`, the frame changing by `frame_change` (for the
-    /// centre and the one-ring; `None` beyond it). `direct` receives the direct residual
-    /// changes `(l, δd_l − Cᵀδb_l)` of the rows it touches (cleared first; a row may appear
-    /// twice, the changes add).
+    /// centre and the one-ring; `None` beyond it). With `normal_direct` (`m` entries, row
+    /// `l − 1`) the normal parts `n_f·(δd_l − Cᵀδb_l)` of the direct residual changes, `n_f` the
+    /// frame's normal, are added to it for every row the motion touches.
     pub(crate) fn change(
         &self,
         a: usize,
         n: [f64; 3],
         frame_change: Option<[[f64; 3]; 2]>,
-        direct: &mut Vec<(usize, [f64; 3])>,
+        mut normal_direct: Option<&mut [f64]>,
     ) -> FitChange {
-        direct.clear();
         let mut out = FitChange {
             x: [[0.0; 3]; 9],
             squared_distance_change: 0.0,
@@ -179,7 +179,9 @@ impl CubicFitSensitivity {
             let dd = if a == 0 { n.map(|c| -c) } else { n };
             let dq = [0, 1].map(|t| dot(dd, self.frame[t]));
             let row = self.add_row_change(&mut out, l, dd, dq);
-            direct.push((l, row));
+            if let Some(column) = normal_direct.as_deref_mut() {
+                column[l - 1] += dot(row, self.normal);
+            }
         }
         let d_eps = 0.01 * out.squared_distance_change / self.kept_count as f64;
         for (row, e) in out.x.iter_mut().zip(&self.eps_change) {
@@ -192,7 +194,7 @@ impl CubicFitSensitivity {
             // part along n turns the plane in itself, which leaves the fitted surface, its H and
             // K and the residuals as they are (the cubic basis spans a rotation-invariant
             // space), so only the two tilts count.
-            let omega = [dot(dt[1], self.normal), -dot(dt[0], self.normal)];
+            let omega = self.tilt_rates(dt);
             for (t, &w) in omega.iter().enumerate() {
                 let tilt = &self.tilts[t];
                 for (row, e) in out.x.iter_mut().zip(&tilt.x) {
@@ -200,16 +202,28 @@ impl CubicFitSensitivity {
                         row[c] += w * e[c];
                     }
                 }
-                direct.extend(
-                    tilt.direct
-                        .iter()
-                        .enumerate()
-                        .skip(1)
-                        .map(|(l, e)| (l, e.map(|c| w * c))),
-                );
+                if let Some(column) = normal_direct.as_deref_mut() {
+                    for (c, e) in column.iter_mut().zip(&tilt.normal_direct) {
+                        *c += w * e;
+                    }
+                }
             }
         }
         out
+    }
+
+    /// The frame's normal `n = t₁ × t₂`.
+    pub(crate) fn normal(&self) -> [f64; 3] {
+        self.normal
+    }
+
+    /// The tilt rates `ω = (δt₂·n, −δt₁·n)` of the frame change `[δt₁, δt₂]` (`δt = ω × t` up to
+    /// a turn in the plane; [`CubicFitSensitivity::change`]).
+    pub(crate) fn tilt_rates(&self, frame_change: [[f64; 3]; 2]) -> [f64; 2] {
+        [
+            dot(frame_change[1], self.normal),
+            -dot(frame_change[0], self.normal),
+        ]
     }
 
     /// Adds row `l`'s change under `δd_l = dd`, `δq_l = dq` to `out` (`ε` held) and returns
@@ -247,17 +261,17 @@ impl CubicFitSensitivity {
             x: [[0.0; 3]; 9],
             squared_distance_change: 0.0,
         };
-        let direct = (0..self.d.len())
+        let normal_direct = (1..self.d.len())
             .map(|l| {
-                if l == 0 {
-                    return [0.0; 3];
-                }
                 let h = dot(self.d[l], self.normal);
                 let dq = if about == 0 { [0.0, h] } else { [-h, 0.0] };
-                self.add_row_change(&mut out, l, [0.0; 3], dq)
+                dot(self.add_row_change(&mut out, l, [0.0; 3], dq), self.normal)
             })
             .collect();
-        Tilt { x: out.x, direct }
+        Tilt {
+            x: out.x,
+            normal_direct,
+        }
     }
 }
 

@@ -186,18 +186,12 @@ pub(crate) fn cubic_curvature_derivatives(
     let fit = CubicFitSensitivity::new(&s.points, s.ring_len, s.closed, kept, inv_h)?;
     let adjoints = curvature_adjoints(&fit, inv_h)?;
     let frames = frame_derivatives(&s.points, &s.ids, directions, s.ring_len, s.closed)?;
-    let mut direct = Vec::new();
     Some(
         s.ids
             .iter()
             .enumerate()
             .map(|(k, &j)| {
-                let change = fit.change(
-                    k,
-                    directions[j as usize],
-                    frames.get(k).copied(),
-                    &mut direct,
-                );
+                let change = fit.change(k, directions[j as usize], frames.get(k).copied(), None);
                 curvature_change(&adjoints, &change.x)
             })
             .collect(),

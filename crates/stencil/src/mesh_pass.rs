@@ -435,7 +435,7 @@ pub fn compute_stencils_with(
     if opts.hold_cull && !normals.is_empty() {
         out.held_cull = held_cull(conn, &out.plans, &normals);
     }
-    fill_blocks(mesh, conn, &normals, &mut out);
+    fill_blocks(mesh, conn, &normals, &mut out, None);
     out
 }
 
@@ -505,6 +505,31 @@ impl MeshStencils {
     /// The result equals [`compute_stencils`] on the moved mesh bit for bit whenever the adaptive
     /// scheme would plan the same neighbourhoods there (always for [`Scheme::Paper`](crate::Scheme::Paper)).
     pub fn refresh(&mut self, mesh: &TriMesh, conn: &Connectivity) -> Result<(), RefreshError> {
+        self.refit(mesh, conn, None)
+    }
+
+    /// [`MeshStencils::refresh`], which also returns each vertex's fit roughness `σ_i`
+    /// ([`crate::RoughnessStencils`], module docs of `roughness`) where its fit is the
+    /// roughness fit: a closed fan fitted by the cubic solve on its 2- or 3-ring with every
+    /// point kept, by Cholesky, without [`FitOptions::cubic_refit`] (`σ_i` up to rounding, from
+    /// the fit's own residuals); NaN at every other vertex (`N`).
+    pub fn refresh_with_roughness(
+        &mut self,
+        mesh: &TriMesh,
+        conn: &Connectivity,
+    ) -> Result<Vec<f64>, RefreshError> {
+        let mut roughness = vec![f64::NAN; self.vertex_count()];
+        self.refit(mesh, conn, Some(&mut roughness))?;
+        Ok(roughness)
+    }
+
+    /// The fits of [`MeshStencils::refresh`], with the fit roughness into `roughness` (`N`).
+    fn refit(
+        &mut self,
+        mesh: &TriMesh,
+        conn: &Connectivity,
+        roughness: Option<&mut [f64]>,
+    ) -> Result<(), RefreshError> {
         if mesh.vertex_count() != self.vertex_count() {
             return Err(RefreshError::VertexCount {
                 expected: self.vertex_count(),
@@ -515,7 +540,7 @@ impl MeshStencils {
             return Err(RefreshError::Connectivity);
         }
         let normals = cull_normals(mesh, conn, &self.options);
-        fill_blocks(mesh, conn, &normals, self);
+        fill_blocks(mesh, conn, &normals, self, roughness);
         Ok(())
     }
 
@@ -542,6 +567,9 @@ struct Block<'a> {
     vertices: &'a mut [VertexCurvature],
     indices: &'a mut [u32],
     weights: WeightSlices<'a>,
+    /// The block's fit roughness (`σ` or NaN, [`MeshStencils::refresh_with_roughness`]);
+    /// empty when not asked for.
+    roughness: &'a mut [f64],
 }
 
 /// [`take`], or nothing from an empty slice (an operator that is not stored).
@@ -560,7 +588,15 @@ fn take<'a, T>(rest: &mut &'a mut [T], len: usize) -> &'a mut [T] {
     head
 }
 
-fn fill_blocks(mesh: &TriMesh, conn: &Connectivity, normals: &[[f64; 3]], out: &mut MeshStencils) {
+/// The fits of every vertex into `out`; with `roughness` (`N`) also each vertex's fit roughness
+/// ([`MeshStencils::refresh_with_roughness`]).
+fn fill_blocks(
+    mesh: &TriMesh,
+    conn: &Connectivity,
+    normals: &[[f64; 3]],
+    out: &mut MeshStencils,
+    roughness: Option<&mut [f64]>,
+) {
     let (offsets, plans, opts, layout) =
         (&out.offsets, &out.plans, &out.options, out.storage.layout);
     let held = &out.held_cull[..];
@@ -570,10 +606,13 @@ fn fill_blocks(mesh: &TriMesh, conn: &Connectivity, normals: &[[f64; 3]], out: &
     let mut grad = out.grad.each_mut().map(|g| &mut g[..]);
     let mut dia = out.diamond.each_mut().map(|d| &mut d[..]);
     let mut blocks = Vec::with_capacity(out.vertices.len() / BLOCK + 1);
+    let mut sigma = roughness.unwrap_or_default();
     for (b, vertices) in out.vertices.chunks_mut(BLOCK).enumerate() {
         let first = b * BLOCK;
         let len = offsets[first + vertices.len()] - offsets[first];
+        let sigma_len = if sigma.is_empty() { 0 } else { vertices.len() };
         blocks.push(Block {
+            roughness: take(&mut sigma, sigma_len),
             first,
             vertices,
             indices: take(&mut ind, len),
@@ -624,7 +663,10 @@ fn fill_block(
         vertices,
         indices,
         mut weights,
+        roughness,
     } = block;
+    s.fit.wants_roughness = !roughness.is_empty();
+    roughness.fill(f64::NAN);
     let base = offsets[first];
     // Without stored weights the fits write theirs here (one pair per block).
     let stored = !weights.laplace.is_empty() || vertices.is_empty();
@@ -666,6 +708,9 @@ fn fill_block(
             }
         };
         *result = fit_gathered(mesh, conn, v, frame.opts, &plan, s, &mut slices);
+        if let (Some(sigma), Some(out)) = (s.fit.roughness, roughness.get_mut(k)) {
+            *out = sigma;
+        }
         if frame.layout == StencilLayout::SortedColumns {
             sort_row(ids, &mut slices, &mut s.sort);
         }

@@ -25,9 +25,17 @@
 //! fit's normal equations ([`crate::cubic_sensitivity`]; checked against forward dual numbers
 //! through the whole fit): `∂σ_i/∂s_j` for the displacements `x_j ← x_j + s_j d_j`, and the
 //! Gauss–Newton matrix `(2/(m ρ⁴)) Σ_k (∂R_k/∂s)ᵀ(∂R_k/∂s)` over the neighbourhood (the scale
-//! `ρ` held).
+//! `ρ` held). Since `R_k = r_k n` in every configuration (`n = t₁ × t₂` of the moving frame),
+//!
+//! ```text
+//! ∂R_k/∂s_a = (∂r_k/∂s_a) n + r_k ω_a,1 t₁ − r_k ω_a,0 t₂,    ω_a = (∂t₂/∂s_a·n, −∂t₁/∂s_a·n),
+//! Σ_k ∂R_k/∂s_a · ∂R_k/∂s_b = Σ_k (∂r_k/∂s_a)(∂r_k/∂s_b) + (Σ_k r_k²) ω_a·ω_b,
+//! ```
+//!
+//! so the block is formed from the `m` normal parts of each column and the frame's tilt rates
+//! (zero beyond the one-ring), a third of the products of the `3m` rows.
 
-use crate::cubic::radius;
+use crate::cubic::{radius, CubicCoefficients};
 use crate::cubic_sensitivity::{frame_derivatives, CubicFitSensitivity};
 use crate::dual::{dot, sub, Real};
 use crate::jacobian::tangent_frame_parameters;
@@ -132,14 +140,34 @@ impl RoughnessStencils {
     /// `σ_i` of every vertex of `mesh` (`N`; the mesh these stencils were built for).
     /// Parallel over vertices, each sequential: bit-identical whatever the thread count.
     pub fn roughness(&self, mesh: &TriMesh) -> Vec<f64> {
-        (0..self.ring_len.len())
+        self.roughness_reusing(mesh, None)
+    }
+
+    /// [`RoughnessStencils::roughness`], taking `σ_i` from `fitted[i]` wherever it is finite:
+    /// the fit roughness of [`MeshStencils::refresh_with_roughness`] of the fit these stencils
+    /// were built for ([`RoughnessStencils::of_stencils`]) on the same `mesh`, whose
+    /// neighbourhoods are these; the other vertices' are computed here.
+    ///
+    /// # Panics
+    /// If `fitted` is given without the stencils' vertex count.
+    pub fn roughness_reusing(&self, mesh: &TriMesh, fitted: Option<&[f64]>) -> Vec<f64> {
+        let n = self.ring_len.len();
+        if let Some(f) = fitted {
+            assert_eq!(f.len(), n, "one fitted roughness per vertex");
+        }
+        (0..n)
             .into_par_iter()
             .map(|v| {
-                let x = self.points(mesh, v);
-                if x.is_empty() {
+                if self.offsets[v] == self.offsets[v + 1] {
                     return 0.0;
                 }
-                roughness_of(&x, self.ring_len[v], radius(&x)).unwrap_or(0.0)
+                match fitted.map(|f| f[v]) {
+                    Some(sigma) if sigma.is_finite() => sigma,
+                    _ => {
+                        let x = self.points(mesh, v);
+                        roughness_of(&x, self.ring_len[v], radius(&x)).unwrap_or(0.0)
+                    }
+                }
             })
             .collect()
     }
@@ -200,13 +228,13 @@ impl RoughnessStencils {
         let ids = self.neighbourhood(v);
         let p = ids.len();
         let x = self.points(mesh, v);
-        let zero = VertexRoughness {
+        let zero = || VertexRoughness {
             roughness: 0.0,
             gradient: vec![0.0; p],
             gauss_newton: vec![0.0; p * p],
         };
         if x.is_empty() {
-            return (zero, None);
+            return (zero(), None);
         }
         let h = radius(&x);
         let ring = self.ring_len[v];
@@ -217,7 +245,7 @@ impl RoughnessStencils {
             .flatten();
         let frames = frame_derivatives(&x, ids, directions, ring, true);
         let (Some(fit), Some(frames)) = (fit, frames) else {
-            return (zero, None);
+            return (zero(), None);
         };
         // Without a tangent plane the curvature has no derivatives (the Jacobian then takes
         // central differences), but the roughness still does.
@@ -225,7 +253,11 @@ impl RoughnessStencils {
             .then(|| curvature_adjoints(&fit, 1.0 / h))
             .flatten();
         let mut curvature_row = Vec::with_capacity(if curvature { p } else { 0 });
-        let mut out = zero;
+        let mut out = VertexRoughness {
+            roughness: 0.0,
+            gradient: vec![0.0; p],
+            gauss_newton: Vec::new(),
+        };
         let r = fit.residuals();
         let mean_d2 = x[1..]
             .iter()
@@ -234,33 +266,29 @@ impl RoughnessStencils {
         let factor = 1.0 / (m as f64 * mean_d2 * mean_d2);
         let sum = r[1..].iter().fold(0.0, |acc, &e| acc + dot(e, e));
         out.roughness = sum * factor;
-        // ∂R/∂s, column a (point a) contiguous with 3m rows, row c·m + l − 1 the coordinate c
-        // of R_l (module docs of `cubic_sensitivity`: δr_l = δd_l − Cᵀδb_l − δCᵀ b_l).
-        let rows = 3 * m;
-        let mut dr = vec![0.0; rows * p];
+        // The residuals are normal to the frame, R_l = r_l n, in every configuration (module
+        // docs), so ∂R_l/∂s = (∂r_l/∂s) n − r_l ((n·∂t₁/∂s) t₁ + (n·∂t₂/∂s) t₂): the normal
+        // parts (column a contiguous, row l − 1) and the frame's tilt rates ω carry all of
+        // ∂R/∂s (module docs of `cubic_sensitivity`: δr_l = δd_l − Cᵀδb_l − δCᵀ b_l).
+        let n = fit.normal();
+        let normal_residuals: Vec<f64> = r[1..].iter().map(|&e| dot(e, n)).collect();
+        let mut normal_changes = vec![0.0; m * p];
+        let mut tilt_rates = Vec::with_capacity(p);
         let y = basis_times_inverse(&fit, m);
-        // The residuals in the rows' order.
-        let stacked: Vec<f64> = (0..3)
-            .flat_map(|c| r[1..].iter().map(move |e| e[c]))
-            .collect();
-        let mut direct = Vec::new();
         for (a, &j) in ids.iter().enumerate() {
-            let change = fit.change(
-                a,
-                directions[j as usize],
-                frames.get(a).copied(),
-                &mut direct,
-            );
-            let column = &mut dr[a * rows..(a + 1) * rows];
-            residual_change(column, &direct, &change.x, &y, m);
-            let d_sum = dot_product(&stacked, column);
+            let frame_change = frames.get(a).copied();
+            let column = &mut normal_changes[a * m..(a + 1) * m];
+            let change = fit.change(a, directions[j as usize], frame_change, Some(&mut *column));
+            subtract_coefficient_change(column, &change.x, &y, n);
+            let d_sum = dot_product(&normal_residuals, column);
             let d_factor = -2.0 * factor * (change.squared_distance_change / m as f64) / mean_d2;
             out.gradient[a] = d_factor * sum + factor * 2.0 * d_sum;
+            tilt_rates.push(frame_change.map_or([0.0; 2], |dt| fit.tilt_rates(dt)));
             if let Some(adjoints) = &adjoints {
                 curvature_row.push(curvature_change(adjoints, &change.x));
             }
         }
-        out.gauss_newton = gram_of_columns(&dr, rows, 2.0 * factor);
+        out.gauss_newton = gauss_newton_block(&normal_changes, m, &tilt_rates, sum, 2.0 * factor);
         (out, adjoints.map(|_| curvature_row))
     }
 }
@@ -308,36 +336,36 @@ fn basis_times_inverse(fit: &CubicFitSensitivity, m: usize) -> Vec<f64> {
     y
 }
 
-/// One column of `∂R/∂s` (3m rows, row `c·m + l − 1`): the direct changes `(l, δd_l − Cᵀδb_l)`
-/// minus `B δC = B M⁻¹ X`, with `y = (B M⁻¹)ᵀ` ([`basis_times_inverse`]).
-fn residual_change(
-    column: &mut [f64],
-    direct: &[(usize, [f64; 3])],
-    x: &[[f64; 3]; 9],
-    y: &[f64],
-    m: usize,
-) {
-    for &(l, e) in direct {
-        for c in 0..3 {
-            column[c * m + l - 1] += e[c];
-        }
-    }
+/// Subtracts the normal part of `B δC = B M⁻¹ X` from `column` (`m` rows, row `l − 1`), which
+/// holds the normal parts of the direct residual changes `δd_l − Cᵀδb_l`: the normal parts
+/// `n·∂R_l/∂s_a` of one column of `∂R/∂s` result; `y = (B M⁻¹)ᵀ` ([`basis_times_inverse`]).
+fn subtract_coefficient_change(column: &mut [f64], x: &[[f64; 3]; 9], y: &[f64], n: [f64; 3]) {
+    let m = column.len();
     for (k, xk) in x.iter().enumerate() {
-        let yk = &y[k * m..(k + 1) * m];
-        for c in 0..3 {
-            axpy(-xk[c], yk, &mut column[c * m..(c + 1) * m]);
-        }
+        axpy(-dot(*xk, n), &y[k * m..(k + 1) * m], column);
     }
 }
 
-/// `scale · DᵀD` (p × p, row-major, symmetric) of the columns of `d` (`p` of them, `rows` each).
-fn gram_of_columns(d: &[f64], rows: usize, scale: f64) -> Vec<f64> {
-    let p = d.len() / rows;
+/// `scale · (∂R/∂s)ᵀ(∂R/∂s)` (p × p, row-major, symmetric) from the normal parts `normal`
+/// (`p` columns of `m` rows, [`subtract_coefficient_change`]) and the tilt rates `ω_a` of the frame:
+/// the tangential parts `t₁·∂R_l/∂s_a = r_l ω_a,1`, `t₂·∂R_l/∂s_a = −r_l ω_a,0` add
+/// `(Σ_l r_l²) ω_a·ω_b`, `squared_residuals = Σ_l r_l²`.
+fn gauss_newton_block(
+    normal: &[f64],
+    m: usize,
+    tilt_rates: &[[f64; 2]],
+    squared_residuals: f64,
+    scale: f64,
+) -> Vec<f64> {
+    let p = tilt_rates.len();
     let mut g = vec![0.0; p * p];
     for a in 0..p {
-        let ca = &d[a * rows..(a + 1) * rows];
+        let ca = &normal[a * m..(a + 1) * m];
+        let wa = tilt_rates[a];
         for b in a..p {
-            let value = scale * dot_product(ca, &d[b * rows..(b + 1) * rows]);
+            let wb = tilt_rates[b];
+            let tangential = squared_residuals * (wa[0] * wb[0] + wa[1] * wb[1]);
+            let value = scale * (dot_product(ca, &normal[b * m..(b + 1) * m]) + tangential);
             g[a * p + b] = value;
             g[b * p + a] = value;
         }
@@ -386,6 +414,40 @@ fn neighbourhood(conn: &Connectivity, v: usize) -> (Vec<u32>, usize) {
         k_ring(conn, v, 3, &mut seen, &mut ids);
     }
     (ids, one.neighbors().len())
+}
+
+/// `σ` (module docs) from a cubic fit of the mesh pass ([`crate::cubic`], steps 1–4) of
+/// `points` (centre first) with parameters `params` and row weights `weights` (both aligned
+/// with `points`), scaled coefficients `coefficients` and basis radius `h`: the fit of `σ`
+/// itself when every point but the centre has a positive weight (nothing culled or coincident),
+/// which is checked here, and the solve was a Cholesky one without a refit, which the caller
+/// checks; `None` otherwise, and with fewer than nine points beside the centre. Equal to
+/// [`RoughnessStencils::roughness`] up to rounding (the frames differ by a turn in the plane,
+/// which leaves the residuals as they are, and the solves by their arithmetic).
+pub(crate) fn roughness_of_cubic_fit(
+    points: &[[f64; 3]],
+    params: &[[f64; 2]],
+    weights: &[f64],
+    coefficients: &CubicCoefficients,
+    h: f64,
+) -> Option<f64> {
+    let m = points.len().checked_sub(1)?;
+    let aligned = params.len() == points.len() && weights.len() == points.len();
+    if m < 9 || !aligned || !weights[1..].iter().all(|&w| w > 0.0) {
+        return None;
+    }
+    let inv_h = 1.0 / h;
+    let (mut squared_residuals, mut squared_distances) = (0.0, 0.0);
+    for (p, &q) in points[1..].iter().zip(&params[1..]) {
+        let d = sub(*p, points[0]);
+        let fitted = coefficients.transpose() * crate::cubic::cubic_basis(q, inv_h);
+        let r: [f64; 3] = std::array::from_fn(|c| d[c] - fitted[c]);
+        squared_residuals += dot(r, r);
+        squared_distances += dot(d, d);
+    }
+    let mean_d2 = squared_distances / m as f64;
+    let sigma = squared_residuals / (m as f64 * mean_d2 * mean_d2);
+    sigma.is_finite().then_some(sigma)
 }
 
 /// `σ` of the points `x` (module docs); `None` without a tangent plane or a positive definite
@@ -516,6 +578,78 @@ mod tests {
                 for b in 0..p {
                     let g: f64 = (0..p - 1).map(|k| dot(dr[k * p + a], dr[k * p + b])).sum();
                     assert!((2.0 * factor * g - gn[a * p + b]).abs() < 1e-10 * gn_scale);
+                }
+            }
+        }
+    }
+
+    /// The fit roughness that a refresh returns equals `σ` to rounding wherever it is finite,
+    /// is finite at the closed cubic fits that keep every point, and is NaN where the fit is
+    /// not σ's (open fans, culled points): on a bumped irregular sphere with the cubic and
+    /// corrected schemes, and on an open cap.
+    #[test]
+    fn a_refresh_returns_the_roughness_of_its_own_fits() {
+        use crate::{compute_stencils, FitOptions, Scheme};
+        let sphere = irregular_sphere();
+        let mut bumped = sphere.clone();
+        let mut p = sphere.positions().to_vec();
+        for (i, q) in p.iter_mut().enumerate() {
+            let f = 1.0 + 0.02 * ((i * 7919) % 13) as f64 / 13.0;
+            *q = q.map(|c| c * f);
+        }
+        bumped.set_positions(p).unwrap();
+        // An open cap: the sphere's vertices with z > −0.3.
+        let kept: Vec<bool> = sphere.positions().iter().map(|q| q[2] > -0.3).collect();
+        let mut index = vec![u32::MAX; kept.len()];
+        let mut positions = Vec::new();
+        for (i, q) in sphere.positions().iter().enumerate() {
+            if kept[i] {
+                index[i] = positions.len() as u32;
+                positions.push(*q);
+            }
+        }
+        let faces: Vec<[u32; 3]> = sphere
+            .faces()
+            .iter()
+            .filter(|f| f.iter().all(|&v| kept[v as usize]))
+            .map(|f| f.map(|v| index[v as usize]))
+            .collect();
+        let cap = TriMesh::new(positions, faces).unwrap();
+        for scheme in [Scheme::Cubic, Scheme::Corrected] {
+            for mesh in [&bumped, &cap] {
+                let conn = Connectivity::build(mesh).unwrap();
+                let opts = FitOptions {
+                    scheme,
+                    ..FitOptions::default()
+                };
+                let mut st = compute_stencils(mesh, &conn, &opts);
+                let fitted = st.refresh_with_roughness(mesh, &conn).unwrap();
+                let rough = RoughnessStencils::of_stencils(&st, &conn);
+                let sigma = rough.roughness(mesh);
+                let scale = sigma.iter().fold(0.0f64, |m, s| m.max(s.abs()));
+                assert!(scale > 0.0);
+                let mut finite = 0;
+                for (v, (&f, &s)) in fitted.iter().zip(&sigma).enumerate() {
+                    if rough.neighbourhood(v).is_empty() {
+                        assert!(f.is_nan(), "vertex {v} has no roughness neighbourhood");
+                        continue;
+                    }
+                    if f.is_finite() {
+                        finite += 1;
+                        assert!((f - s).abs() <= 1e-12 * scale, "vertex {v}: {f} vs {s}");
+                    }
+                }
+                let closed = (0..mesh.vertex_count())
+                    .filter(|&v| conn.one_ring(v).is_closed())
+                    .count();
+                assert!(
+                    finite >= closed * 9 / 10,
+                    "{finite} of {closed} closed fans"
+                );
+                // Reusing the fitted values gives σ again.
+                let reused = rough.roughness_reusing(mesh, Some(&fitted));
+                for (r, s) in reused.iter().zip(&sigma) {
+                    assert!((r - s).abs() <= 1e-9 * scale);
                 }
             }
         }

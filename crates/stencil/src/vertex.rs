@@ -3,13 +3,14 @@
 use crate::corrected::fit_corrected;
 use crate::cubic::{cubic_well_posed, fit_cubic, CubicInverse, CubicStencil};
 use crate::fit::{
-    pseudo_inverse, scaled_basis, scaled_moments, scaled_normal_matrix, PseudoInverse,
+    pseudo_inverse, scaled_basis, scaled_moments, scaled_normal_matrix, FitMethod, PseudoInverse,
 };
 use crate::geometry::{principal_curvatures, principal_directions, Derivatives, FundamentalForms};
 use crate::operators::{omega, Forms, PointWeights};
 use crate::parametrization::{
     normalized_angle_params, tangent_projection_params, whiten, Parametrization,
 };
+use crate::roughness::roughness_of_cubic_fit;
 use crate::vertex_curvature::{VertexCurvature, VertexStatus};
 use crate::{FitOptions, Scheme};
 use nalgebra::Vector6;
@@ -244,6 +245,11 @@ pub(crate) struct FitScratch {
     /// there, and every fit consumes it.
     ring_params: Vec<[f64; 2]>,
     ring_params_planned: bool,
+    /// Whether a cubic fit should leave its fit roughness in `roughness`.
+    pub(crate) wants_roughness: bool,
+    /// The last fit's roughness `σ` where its cubic solve is the roughness fit
+    /// ([`crate::roughness::roughness_of_cubic_fit`]); set by every fit when `wants_roughness`.
+    pub(crate) roughness: Option<f64>,
 }
 
 /// Algorithm 3.1 at one vertex with the chosen scheme (see [`Scheme`]).
@@ -456,7 +462,10 @@ pub(crate) fn fit_planned(
         planned,
         ring_params,
         ring_params_planned,
+        wants_roughness,
+        roughness,
     } = scratch;
+    *roughness = None;
     let planned = planned.take();
     let ring_params_planned = std::mem::take(ring_params_planned);
     gather_points(nb, plan.extended(), points);
@@ -481,6 +490,14 @@ pub(crate) fn fit_planned(
             fit_cubic(&st, opts, params, weights, out)
         }
         .ok_or(FitError::NoTangentPlane)?;
+        if *wants_roughness {
+            *roughness = (nb.closed
+                && plan.extended()
+                && fit.method == FitMethod::Cholesky
+                && !opts.cubic_refit)
+                .then(|| roughness_of_cubic_fit(points, params, weights, &fit.coefficients, h))
+                .flatten();
+        }
         let status = VertexStatus::Cubic {
             method: fit.method,
             rings: plan.rings,
