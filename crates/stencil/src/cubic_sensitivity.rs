@@ -50,7 +50,9 @@ pub(crate) struct CubicFitSensitivity {
     kept_count: usize,
     coef: Coefficients,
     residuals: Vec<[f64; 3]>,
-    factor: EquilibratedCholesky<f64>,
+    /// `M⁻¹`, from the equilibrated Cholesky factor
+    /// ([`EquilibratedCholesky::inverse`]): every solve with `M` is a product with it.
+    inverse: [[f64; 9]; 9],
     /// `∂X/∂ε = Σ_kept −½ W_l³ b_l ⊗ r_l`.
     eps_change: Coefficients,
     /// `n = t₁ × t₂`.
@@ -92,7 +94,10 @@ impl CubicFitSensitivity {
         let weights = row_weights(&d, kept)?;
         let (m, r) = cubic_normal_equations(&q, &d, &weights, inv_h);
         let factor = EquilibratedCholesky::new(&m)?;
+        // The coefficients by substitution, as the fits of `jacobian_cubic` and `roughness`
+        // (the same bits); the adjoint solves by products with the inverse.
         let coef = factor.solve(&r);
+        let inverse = factor.inverse();
         let b: Vec<[f64; 9]> = q.iter().map(|&ql| cubic_basis(ql, inv_h)).collect();
         let residuals: Vec<[f64; 3]> = d
             .iter()
@@ -118,7 +123,7 @@ impl CubicFitSensitivity {
             w,
             coef,
             residuals,
-            factor,
+            inverse,
             eps_change,
         };
         fit.tilts = [fit.tilt(0), fit.tilt(1)];
@@ -142,21 +147,12 @@ impl CubicFitSensitivity {
 
     /// `M⁻¹ R`.
     pub(crate) fn solve(&self, r: &Coefficients) -> Coefficients {
-        self.factor.solve(r)
+        multiply(&self.inverse, r)
     }
 
-    /// `M⁻¹` (9×9), three columns per solve.
-    pub(crate) fn inverse(&self) -> [[f64; 9]; 9] {
-        let mut inverse = [[0.0; 9]; 9];
-        for first in [0, 3, 6] {
-            let unit: Coefficients =
-                std::array::from_fn(|k| std::array::from_fn(|c| f64::from(k == first + c)));
-            let columns = self.factor.solve(&unit);
-            for (k, row) in columns.iter().enumerate() {
-                inverse[k][first..first + 3].copy_from_slice(row);
-            }
-        }
-        inverse
+    /// `M⁻¹` (9×9, symmetric).
+    pub(crate) fn inverse(&self) -> &[[f64; 9]; 9] {
+        &self.inverse
     }
 
     /// The change of moving point `a` along `n`, the frame changing by `frame_change` (for the
@@ -273,6 +269,19 @@ impl CubicFitSensitivity {
             normal_direct,
         }
     }
+}
+
+/// `A R` (9×9 times 9×3).
+fn multiply(a: &[[f64; 9]; 9], r: &Coefficients) -> Coefficients {
+    std::array::from_fn(|i| {
+        let mut row = [0.0; 3];
+        for (aik, rk) in a[i].iter().zip(r) {
+            for c in 0..3 {
+                row[c] += aik * rk[c];
+            }
+        }
+        row
+    })
 }
 
 /// `x += s · b ⊗ v`.

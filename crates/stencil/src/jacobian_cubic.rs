@@ -89,6 +89,33 @@ impl<T: Real> EquilibratedCholesky<T> {
     }
 }
 
+impl EquilibratedCholesky<f64> {
+    /// `M⁻¹ = S M_s⁻¹ S` (9×9, symmetric), `M_s⁻¹ = L⁻ᵀ L⁻¹` from the factor `L` of `M_s`.
+    pub(crate) fn inverse(&self) -> [[f64; 9]; 9] {
+        let l = &self.factor;
+        // L⁻¹ (lower triangular) by forward substitution of the unit columns.
+        let mut li = [[0.0; 9]; 9];
+        for j in 0..9 {
+            li[j][j] = 1.0 / l[j][j];
+            for i in j + 1..9 {
+                let s = (j..i).fold(0.0, |s, k| s - l[i][k] * li[k][j]);
+                li[i][j] = s / l[i][i];
+            }
+        }
+        let s = &self.scales;
+        let mut inverse = [[0.0; 9]; 9];
+        for a in 0..9 {
+            for b in 0..=a {
+                // (L⁻ᵀ L⁻¹)_ab = Σ_k L⁻¹_ka L⁻¹_kb over k ≥ max(a, b).
+                let v = (a..9).fold(0.0, |acc, k| acc + li[k][a] * li[k][b]) * s[a] * s[b];
+                inverse[a][b] = v;
+                inverse[b][a] = v;
+            }
+        }
+        inverse
+    }
+}
+
 /// The residual `d − Cᵀ b` of one point of the cubic fit (`d = x_k − x_0`, `b` its basis row).
 pub(crate) fn cubic_residual<T: Real>(d: [T; 3], b: &[T; 9], coef: &[[T; 3]; 9]) -> [T; 3] {
     std::array::from_fn(|c| (0..9).fold(d[c], |acc, a| acc - b[a] * coef[a][c]))
@@ -110,7 +137,8 @@ pub(crate) fn cubic_normal_equations<T: Real>(
         let b = cubic_basis(q[k], inv_h);
         for a in 0..9 {
             let wb = wk * b[a];
-            for c in 0..9 {
+            // The lower triangle (all that the Cholesky factor reads), mirrored below.
+            for c in 0..=a {
                 m[a][c] = m[a][c] + wb * b[c];
             }
             for c in 0..3 {
@@ -118,6 +146,7 @@ pub(crate) fn cubic_normal_equations<T: Real>(
             }
         }
     }
+    let m = std::array::from_fn(|a| std::array::from_fn(|c| m[a.max(c)][a.min(c)]));
     (m, r)
 }
 
@@ -234,6 +263,41 @@ fn curvature_row_gradients(coef: &Coefficients, inv_h: f64) -> Option<[Coefficie
 mod tests {
     use super::*;
     use crate::jacobian::dual_derivatives;
+
+    /// The explicit inverse of the equilibrated factor times `M` is the identity, on a normal
+    /// matrix whose diagonal spans eight orders of magnitude, and it solves as the substitution.
+    #[test]
+    fn the_inverse_of_the_equilibrated_factor_inverts_the_matrix() {
+        // M = D (A Aᵀ + I) D with a fixed A and D = diag(10^(−k/2)).
+        let a: [[f64; 9]; 9] = std::array::from_fn(|i| {
+            std::array::from_fn(|j| (((i * 7 + j * 3) % 11) as f64 - 5.0) / 5.0)
+        });
+        let d: [f64; 9] = std::array::from_fn(|k| 10f64.powf(-(k as f64) / 2.0));
+        let m: [[f64; 9]; 9] = std::array::from_fn(|i| {
+            std::array::from_fn(|j| {
+                let aat: f64 = (0..9).map(|k| a[i][k] * a[j][k]).sum();
+                d[i] * (aat + f64::from(i == j)) * d[j]
+            })
+        });
+        let factor = EquilibratedCholesky::new(&m).unwrap();
+        let inverse = factor.inverse();
+        for i in 0..9 {
+            for j in 0..9 {
+                // (M⁻¹ M)_ij, scaled by the equilibration so that every entry is O(1).
+                let e: f64 = (0..9).map(|k| inverse[i][k] * m[k][j]).sum::<f64>() * d[i] / d[j];
+                assert!((e - f64::from(i == j)).abs() < 1e-10, "{i} {j}: {e}");
+                assert_eq!(inverse[i][j], inverse[j][i]);
+            }
+        }
+        let r: [[f64; 3]; 9] = std::array::from_fn(|k| [1.0, k as f64, -(k as f64).sqrt()]);
+        let solved = factor.solve(&r);
+        for i in 0..9 {
+            for c in 0..3 {
+                let product: f64 = (0..9).map(|k| inverse[i][k] * r[k][c]).sum();
+                assert!((product - solved[i][c]).abs() < 1e-9 * solved[i][c].abs().max(1.0));
+            }
+        }
+    }
 
     /// A 2-ring-like neighbourhood on a bumpy height field: centre, `ring` one-ring points,
     /// `2 ring` further ones, unevenly spaced.

@@ -440,8 +440,9 @@ pub(crate) fn roughness_of_cubic_fit(
     let (mut squared_residuals, mut squared_distances) = (0.0, 0.0);
     for (p, &q) in points[1..].iter().zip(&params[1..]) {
         let d = sub(*p, points[0]);
-        let fitted = coefficients.transpose() * crate::cubic::cubic_basis(q, inv_h);
-        let r: [f64; 3] = std::array::from_fn(|c| d[c] - fitted[c]);
+        let b = crate::cubic::cubic_basis(q, inv_h);
+        let r: [f64; 3] =
+            std::array::from_fn(|c| (0..9).fold(d[c], |acc, a| acc - b[a] * coefficients[(a, c)]));
         squared_residuals += dot(r, r);
         squared_distances += dot(d, d);
     }
