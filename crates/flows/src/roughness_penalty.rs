@@ -18,7 +18,8 @@
 //! curvature part `J_iᵀ W_i J_i` of the same vertex added first wherever the two share their
 //! points (the shared fits of [`MeshStencils::curvature_jacobian_with_roughness`]), so that `B`
 //! needs no second pass there — and every candidate's `E_h + P` is what the line search
-//! compares. The neighbourhoods are those of the fit's 2- and 3-ring plans
+//! compares, its `σ_i` taken from the candidate's refreshed fit wherever that fit is `σ_i`'s
+//! ([`quadfit_stencil::MeshStencils::refresh_with_roughness`]). The neighbourhoods are those of the fit's 2- and 3-ring plans
 //! ([`quadfit_stencil::RoughnessStencils::of_stencils`]), so the blocks lie in `B`'s pattern;
 //! one-ring plans (the paper scheme, the adaptive scheme's well-posed one-rings) and open fans
 //! carry no penalty.
