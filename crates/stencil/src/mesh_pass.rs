@@ -523,7 +523,8 @@ impl MeshStencils {
         Ok(roughness)
     }
 
-    /// The fits of [`MeshStencils::refresh`], with the fit roughness into `roughness` (`N`).
+    /// The fits of [`MeshStencils::refresh`], with the fit roughness into `roughness` (`N`,
+    /// filled with NaN by the caller: only the fits that are σ's write).
     fn refit(
         &mut self,
         mesh: &TriMesh,
@@ -567,8 +568,8 @@ struct Block<'a> {
     vertices: &'a mut [VertexCurvature],
     indices: &'a mut [u32],
     weights: WeightSlices<'a>,
-    /// The block's fit roughness (`σ` or NaN, [`MeshStencils::refresh_with_roughness`]);
-    /// empty when not asked for.
+    /// The block's fit roughness (NaN on entry, `σ` written where a fit is σ's:
+    /// [`MeshStencils::refresh_with_roughness`]); empty when not asked for.
     roughness: &'a mut [f64],
 }
 
@@ -665,8 +666,9 @@ fn fill_block(
         mut weights,
         roughness,
     } = block;
+    // `roughness` comes filled with NaN ([`MeshStencils::refresh_with_roughness`]); the fits
+    // that are σ's write theirs.
     s.fit.wants_roughness = !roughness.is_empty();
-    roughness.fill(f64::NAN);
     let base = offsets[first];
     // Without stored weights the fits write theirs here (one pair per block).
     let stored = !weights.laplace.is_empty() || vertices.is_empty();
