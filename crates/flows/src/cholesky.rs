@@ -40,6 +40,11 @@
 //!   regularization, a pivot that is not `> 0` (negative, zero or NaN) is
 //!   `faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot`, reported as
 //!   [`SolveError::NotPositiveDefinite`].
+//! * A preconditioner's factor is computed in `f32` where it can be
+//!   ([`CholeskySolver::factor_in_single_precision`]): the same two calls with `T = f32`
+//!   (`factorize_supernodal_numeric_llt_scratch::<usize, f32>`, `&mut [f32]` values viewed
+//!   with `bytemuck::cast_slice_mut` in the `Vec<f64>` storage), falling back to `f64` and
+//!   rounding when that meets a non-positive pivot or a non-finite value.
 //! * Solve: `faer::sparse::linalg::cholesky::LltRef::new(&symbolic, &L_values)
 //!   .solve_in_place_with_conj(Conj::No, rhs, Par::Seq, stack)` (it applies the permutation),
 //!   workspace from `SymbolicCholesky::solve_in_place_scratch::<f64>(k, Par::Seq)`. The kept
@@ -393,6 +398,117 @@ impl CholeskySolver {
         Ok(())
     }
 
+    /// [`CholeskySolver::factor`] in `f32`: the factor is computed in single precision into
+    /// storage of half the `f64` factor's bytes, and kept as
+    /// [`keep_in_single_precision`](Self::keep_in_single_precision) keeps a rounded one, so the
+    /// `f64` factor never exists (at 655k vertices the cotangent preconditioner's factor is
+    /// 0.64 GB instead of 1.27 GB at the peak of the step that factors it, `docs/design.md`
+    /// 4.1). Where the `f32` factorization meets a pivot that is not `> 0` or a non-finite
+    /// value (a matrix too ill-conditioned for single precision, or with entries beyond its
+    /// range), `a` is factored in `f64` instead and the factor rounded to `f32` where it fits
+    /// (as [`factor`](Self::factor) followed by
+    /// [`keep_in_single_precision`](Self::keep_in_single_precision)). Errors as
+    /// [`factor`](Self::factor).
+    pub fn factor_in_single_precision(&mut self, a: CsrMatrix) -> Result<(), SolveError> {
+        let n = a.view().nrows();
+        let placed = self.place(a.view())?;
+        drop(a);
+        let Some(tri_values) = placed else {
+            return Ok(());
+        };
+        match self.factor_placed_single(n, &tri_values) {
+            Ok(()) => {
+                self.factored = true;
+                return Ok(());
+            }
+            Err(e @ SolveError::OutOfMemory(_)) => return Err(e),
+            Err(_) => {}
+        }
+        self.factor_placed(n, tri_values)?;
+        self.factored = true;
+        self.keep_in_single_precision();
+        Ok(())
+    }
+
+    /// The numeric factorization of the analysed pattern in `f32` ([`CholeskySolver::place`]'s
+    /// `tri_values` rounded), into `l_values` sized to the `f32` words; an error for a pivot
+    /// that is not `> 0`, a non-finite value, or storage that cannot be allocated.
+    fn factor_placed_single(&mut self, n: usize, tri_values: &[f64]) -> Result<(), SolveError> {
+        self.factored = false;
+        let analysis = self.analysis.as_mut().expect("analysed above");
+        analysis.single = false;
+        let len_val = analysis.symbolic.len_val();
+        let words = len_val.div_ceil(2);
+        if analysis.l_values.len() > words {
+            analysis.l_values.truncate(words);
+            analysis.l_values.shrink_to_fit();
+        } else if analysis.l_values.len() < words {
+            let more = words - analysis.l_values.len();
+            analysis
+                .l_values
+                .try_reserve_exact(more)
+                .map_err(|_| out_of_memory("factor values"))?;
+            analysis.l_values.resize(words, 0.0);
+        }
+        let single: Vec<f32> = tri_values.iter().map(|&x| x as f32).collect();
+        if single.iter().any(|x| !x.is_finite()) {
+            return Err(SolveError::Numeric(
+                "Cholesky: a matrix entry overflows f32".into(),
+            ));
+        }
+        let l_values = &mut bytemuck::cast_slice_mut::<f64, f32>(&mut analysis.l_values)[..len_val];
+        let triangle = &analysis.triangle;
+        let a_tri = SparseColMatRef::new(
+            SymbolicSparseColMatRef::new_unsorted_checked(n, n, &triangle.ptr, None, &triangle.idx),
+            &single[..],
+        );
+        let regularization = LltRegularization::default();
+        let factored = match analysis.symbolic.raw() {
+            SymbolicCholeskyRaw::Supernodal(sn) => {
+                let mut mem =
+                    MemBuffer::try_new(supernodal::factorize_supernodal_numeric_llt_scratch::<
+                        usize,
+                        f32,
+                    >(sn, self.par, Default::default()))
+                    .map_err(|_| out_of_memory("factorization workspace"))?;
+                supernodal::factorize_supernodal_numeric_llt(
+                    l_values,
+                    a_tri,
+                    regularization,
+                    sn,
+                    self.par,
+                    MemStack::new(&mut mem),
+                    Default::default(),
+                )
+            }
+            SymbolicCholeskyRaw::Simplicial(sp) => {
+                let mut mem =
+                    MemBuffer::try_new(simplicial::factorize_simplicial_numeric_llt_scratch::<
+                        usize,
+                        f32,
+                    >(n))
+                    .map_err(|_| out_of_memory("factorization workspace"))?;
+                simplicial::factorize_simplicial_numeric_llt(
+                    l_values,
+                    a_tri,
+                    regularization,
+                    sp,
+                    MemStack::new(&mut mem),
+                )
+            }
+        };
+        factored.map_err(|e| match e {
+            LltError::NonPositivePivot { .. } => SolveError::NotPositiveDefinite,
+        })?;
+        if l_values.iter().any(|x| !x.is_finite()) {
+            return Err(SolveError::Numeric(
+                "Cholesky: the f32 factor is not finite".into(),
+            ));
+        }
+        analysis.single = true;
+        Ok(())
+    }
+
     /// Checks `a` (`N×N`), analyses its pattern unless it is the analysed one, and returns its
     /// values placed in the triangle faer factors (`None` when `N = 0`).
     fn place(&mut self, a: CsrView) -> Result<Option<Vec<f64>>, SolveError> {
@@ -435,7 +551,6 @@ impl CholeskySolver {
                 Some(p) => Triangle::new(a, p.arrays().1, lower),
                 None => Triangle::new(a, &(0..n).collect::<Vec<_>>(), lower),
             };
-            let l_values = zeros(symbolic.len_val(), "factor values")?;
             let split = match symbolic.raw() {
                 SymbolicCholeskyRaw::Supernodal(sn) => SubtreeSplit::of(sn),
                 SymbolicCholeskyRaw::Simplicial(_) => None,
@@ -445,7 +560,8 @@ impl CholeskySolver {
                 triangle,
                 symbolic,
                 ordering,
-                l_values,
+                // Allocated by the numeric factorization, at the size of its precision.
+                l_values: Vec::new(),
                 single: false,
                 split,
             };
@@ -889,6 +1005,82 @@ mod tests {
     }
 
     #[test]
+    fn a_factor_computed_in_single_precision_preconditions_as_the_rounded_one() {
+        for a in &one_and_two_ring() {
+            for threshold in THRESHOLDS {
+                let n = a.view().nrows();
+                let r = &rhs(n)[0];
+                let mut rounding = CholeskySolver::with_threshold(threshold);
+                rounding.factor(a.clone()).unwrap();
+                let mut double = vec![0.0; n];
+                rounding.apply_inverse(r, &mut double);
+                assert!(rounding.keep_in_single_precision());
+                let mut rounded = vec![0.0; n];
+                rounding.apply_inverse(r, &mut rounded);
+                let mut single = CholeskySolver::with_threshold(threshold);
+                single.factor_in_single_precision(a.clone()).unwrap();
+                let analysis = single.analysis.as_ref().unwrap();
+                assert!(analysis.single, "kept in f32");
+                let len_val = analysis.symbolic.len_val();
+                assert_eq!(analysis.l_values.len(), len_val.div_ceil(2));
+                assert!(
+                    analysis.l_values.capacity() < len_val,
+                    "never the f64 factor"
+                );
+                let mut z = vec![0.0; n];
+                single.apply_inverse(r, &mut z);
+                assert_ne!(
+                    bits(&[z.clone()]),
+                    bits(&[rounded.clone()]),
+                    "factored in f32"
+                );
+                // The f32 factorization's own rounding errors add to those of rounding the
+                // f64 factor (measured 1.7e-5 of the largest entry here, against < 1e-5).
+                assert_close(&[z.clone()], &[double.clone()], 1e-4);
+                assert_close(&[z], &[rounded], 1e-4);
+                // A later solve factors in f64 again: the bits of a fresh solver.
+                let (mut again, mut fresh) = (rhs(n), rhs(n));
+                single.solve(a.view(), &mut again).unwrap();
+                CholeskySolver::with_threshold(threshold)
+                    .solve(a.view(), &mut fresh)
+                    .unwrap();
+                assert_eq!(bits(&again), bits(&fresh));
+                // An indefinite matrix is refused in f32 and then in f64.
+                let negated = shifted_laplacian(&weighted_graph(3), -50.0, 1.0);
+                assert!(matches!(
+                    CholeskySolver::with_threshold(threshold).factor_in_single_precision(negated),
+                    Err(SolveError::NotPositiveDefinite)
+                ));
+            }
+        }
+    }
+
+    #[test]
+    fn a_matrix_too_ill_conditioned_for_f32_is_factored_in_f64_and_rounded() {
+        // [[1, c], [c, 1]] with c = 1 − 1e-10: SPD (pivot 2e-10 in f64), singular once c is
+        // rounded to f32 (c = 1).
+        let c = 1.0 - 1e-10;
+        assert_eq!(c as f32, 1.0);
+        let a = CsrMatrix::try_new(2, 2, vec![0, 2, 4], vec![0, 1, 0, 1], vec![1.0, c, c, 1.0])
+            .unwrap();
+        for threshold in THRESHOLDS {
+            let r = [1.0, -1.0];
+            let mut expected = CholeskySolver::with_threshold(threshold);
+            expected.factor(a.clone()).unwrap();
+            assert!(expected.keep_in_single_precision());
+            let mut z_expected = vec![0.0; 2];
+            expected.apply_inverse(&r, &mut z_expected);
+            let mut single = CholeskySolver::with_threshold(threshold);
+            single.factor_in_single_precision(a.clone()).unwrap();
+            assert!(single.analysis.as_ref().unwrap().single);
+            let mut z = vec![0.0; 2];
+            single.apply_inverse(&r, &mut z);
+            assert!(z.iter().all(|x| x.is_finite()));
+            assert_eq!(bits(&[z]), bits(&[z_expected]));
+        }
+    }
+
+    #[test]
     fn agrees_with_lu_on_both_factorization_kinds_and_by_default() {
         for a in &one_and_two_ring() {
             let mut expected = rhs(a.view().nrows());
@@ -1111,7 +1303,11 @@ mod tests {
                     solver.apply_inverse(&three[0], &mut double);
                     solver.keep_in_single_precision();
                     solver.apply_inverse(&three[0], &mut single);
-                    (bits(&one), bits(&three), bits(&[double, single]))
+                    // A factor computed in f32 (faer's numeric factorization in f32).
+                    let mut direct = vec![0.0; n];
+                    solver.factor_in_single_precision(a.clone()).unwrap();
+                    solver.apply_inverse(&three[0], &mut direct);
+                    (bits(&one), bits(&three), bits(&[double, single, direct]))
                 })
         };
         assert_eq!(run(1), run(2));

@@ -87,7 +87,9 @@ impl ModelSolver {
 
     /// A solver that keeps each factor rounded to `f32`, in place, as the preconditioner
     /// ([`CholeskySolver::keep_in_single_precision`]): half the memory traffic of every PCG
-    /// iteration, no extra memory. The direct solve of a refactoring step stays `f64`.
+    /// iteration, no extra memory. The direct solve of a refactoring step stays `f64`; a narrower
+    /// preconditioner ([`ModelSolver::solve_preconditioned_from`]) is factored in `f32`
+    /// ([`CholeskySolver::factor_in_single_precision`]).
     pub fn with_single_precision_preconditioner() -> Self {
         Self {
             single_precision: true,
@@ -138,7 +140,7 @@ impl ModelSolver {
         // An indefinite or non-finite P gives way to S's own factor; a P whose factor does not
         // fit in memory is an error (S's factor is larger).
         let factored = match p.view().nrows() == n {
-            true => match self.cholesky.factor(p) {
+            true => match self.factor_preconditioner(p) {
                 Ok(_) => true,
                 Err(e @ SolveError::OutOfMemory(_)) => return Err(e),
                 Err(_) => false,
@@ -146,9 +148,6 @@ impl ModelSolver {
             false => false,
         };
         if factored {
-            if self.single_precision {
-                self.cholesky.keep_in_single_precision();
-            }
             self.factored = true;
             self.preconditioner_factorizations += 1;
             if let Some((x, solve)) = self.kept_factor_pcg(s, &b, guess, PRECONDITIONER_ITERATIONS)
@@ -168,6 +167,16 @@ impl ModelSolver {
         self.kept = Kept::ModelAfterPreconditioner;
         self.factored = false;
         self.solve_from(s, b, guess)
+    }
+
+    /// The factor of a narrower preconditioner `p`: in `f32` from the start for a solver that
+    /// keeps its factors in single precision ([`CholeskySolver::factor_in_single_precision`]: the
+    /// `f64` factor, twice the bytes, never exists), in `f64` otherwise.
+    fn factor_preconditioner(&mut self, p: CsrMatrix) -> Result<(), SolveError> {
+        match self.single_precision {
+            true => self.cholesky.factor_in_single_precision(p),
+            false => self.cholesky.factor(p),
+        }
     }
 
     /// PCG on `s` preconditioned by the kept factor, to [`PCG_TOLERANCE`] within `limit`
