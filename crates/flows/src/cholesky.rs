@@ -364,7 +364,7 @@ impl CholeskySolver {
         let Some(tri_values) = self.place(a)? else {
             return Ok(0.0);
         };
-        self.factor_placed(n, tri_values)?;
+        self.factor_placed(tri_values)?;
         let analysis = self.analysis.as_ref().expect("factored above");
         let llt = LltRef::new(&analysis.symbolic, &analysis.l_values);
 
@@ -388,11 +388,10 @@ impl CholeskySolver {
     /// (at 655k vertices the cotangent preconditioner's matrix is 0.2 GB beside a 1.27 GB factor,
     /// `docs/design.md` 4.1).
     pub fn factor(&mut self, a: CsrMatrix) -> Result<(), SolveError> {
-        let n = a.view().nrows();
         let placed = self.place(a.view())?;
         drop(a);
         if let Some(tri_values) = placed {
-            self.factor_placed(n, tri_values)?;
+            self.factor_placed(tri_values)?;
             self.factored = true;
         }
         Ok(())
@@ -410,13 +409,12 @@ impl CholeskySolver {
     /// [`keep_in_single_precision`](Self::keep_in_single_precision)). Errors as
     /// [`factor`](Self::factor).
     pub fn factor_in_single_precision(&mut self, a: CsrMatrix) -> Result<(), SolveError> {
-        let n = a.view().nrows();
         let placed = self.place(a.view())?;
         drop(a);
         let Some(tri_values) = placed else {
             return Ok(());
         };
-        match self.factor_placed_single(n, &tri_values) {
+        match self.factor_placed_single(&tri_values) {
             Ok(()) => {
                 self.factored = true;
                 return Ok(());
@@ -424,7 +422,7 @@ impl CholeskySolver {
             Err(e @ SolveError::OutOfMemory(_)) => return Err(e),
             Err(_) => {}
         }
-        self.factor_placed(n, tri_values)?;
+        self.factor_placed(tri_values)?;
         self.factored = true;
         self.keep_in_single_precision();
         Ok(())
@@ -433,7 +431,7 @@ impl CholeskySolver {
     /// The numeric factorization of the analysed pattern in `f32` ([`CholeskySolver::place`]'s
     /// `tri_values` rounded), into `l_values` sized to the `f32` words; an error for a pivot
     /// that is not `> 0`, a non-finite value, or storage that cannot be allocated.
-    fn factor_placed_single(&mut self, n: usize, tri_values: &[f64]) -> Result<(), SolveError> {
+    fn factor_placed_single(&mut self, tri_values: &[f64]) -> Result<(), SolveError> {
         self.factored = false;
         let analysis = self.analysis.as_mut().expect("analysed above");
         analysis.single = false;
@@ -457,49 +455,13 @@ impl CholeskySolver {
             ));
         }
         let l_values = &mut bytemuck::cast_slice_mut::<f64, f32>(&mut analysis.l_values)[..len_val];
-        let triangle = &analysis.triangle;
-        let a_tri = SparseColMatRef::new(
-            SymbolicSparseColMatRef::new_unsorted_checked(n, n, &triangle.ptr, None, &triangle.idx),
-            &single[..],
-        );
-        let regularization = LltRegularization::default();
-        let factored = match analysis.symbolic.raw() {
-            SymbolicCholeskyRaw::Supernodal(sn) => {
-                let mut mem =
-                    MemBuffer::try_new(supernodal::factorize_supernodal_numeric_llt_scratch::<
-                        usize,
-                        f32,
-                    >(sn, self.par, Default::default()))
-                    .map_err(|_| out_of_memory("factorization workspace"))?;
-                supernodal::factorize_supernodal_numeric_llt(
-                    l_values,
-                    a_tri,
-                    regularization,
-                    sn,
-                    self.par,
-                    MemStack::new(&mut mem),
-                    Default::default(),
-                )
-            }
-            SymbolicCholeskyRaw::Simplicial(sp) => {
-                let mut mem =
-                    MemBuffer::try_new(simplicial::factorize_simplicial_numeric_llt_scratch::<
-                        usize,
-                        f32,
-                    >(n))
-                    .map_err(|_| out_of_memory("factorization workspace"))?;
-                simplicial::factorize_simplicial_numeric_llt(
-                    l_values,
-                    a_tri,
-                    regularization,
-                    sp,
-                    MemStack::new(&mut mem),
-                )
-            }
-        };
-        factored.map_err(|e| match e {
-            LltError::NonPositivePivot { .. } => SolveError::NotPositiveDefinite,
-        })?;
+        numeric_llt(
+            &analysis.symbolic,
+            &analysis.triangle,
+            &single,
+            l_values,
+            self.par,
+        )?;
         if l_values.iter().any(|x| !x.is_finite()) {
             return Err(SolveError::Numeric(
                 "Cholesky: the f32 factor is not finite".into(),
@@ -576,7 +538,7 @@ impl CholeskySolver {
 
     /// The numeric factorization of the analysed pattern with the triangle values `tri_values`
     /// ([`CholeskySolver::place`]).
-    fn factor_placed(&mut self, n: usize, tri_values: Vec<f64>) -> Result<(), SolveError> {
+    fn factor_placed(&mut self, tri_values: Vec<f64>) -> Result<(), SolveError> {
         self.factored = false;
         let analysis = self.analysis.as_mut().expect("analysed above");
         // The numeric factorization overwrites every value: a factor kept in f32 is gone, and
@@ -591,54 +553,71 @@ impl CholeskySolver {
                 .map_err(|_| out_of_memory("factor values"))?;
             analysis.l_values.resize(len_val, 0.0);
         }
-        let symbolic = &analysis.symbolic;
-
-        // P A Pᵀ's triangle, read in place by faer's numeric factorization of either kind.
-        let triangle = &analysis.triangle;
-        let a_tri = SparseColMatRef::new(
-            SymbolicSparseColMatRef::new_unsorted_checked(n, n, &triangle.ptr, None, &triangle.idx),
+        let factored = numeric_llt(
+            &analysis.symbolic,
+            &analysis.triangle,
             &tri_values,
+            &mut analysis.l_values,
+            self.par,
         );
-        let regularization = LltRegularization::default();
-        let factored = match symbolic.raw() {
-            SymbolicCholeskyRaw::Supernodal(sn) => {
-                let mut mem =
-                    MemBuffer::try_new(supernodal::factorize_supernodal_numeric_llt_scratch::<
-                        usize,
-                        f64,
-                    >(sn, self.par, Default::default()))
-                    .map_err(|_| out_of_memory("factorization workspace"))?;
-                supernodal::factorize_supernodal_numeric_llt(
-                    &mut analysis.l_values,
-                    a_tri,
-                    regularization,
-                    sn,
-                    self.par,
-                    MemStack::new(&mut mem),
-                    Default::default(),
-                )
-            }
-            SymbolicCholeskyRaw::Simplicial(sp) => {
-                let mut mem =
-                    MemBuffer::try_new(simplicial::factorize_simplicial_numeric_llt_scratch::<
-                        usize,
-                        f64,
-                    >(n))
-                    .map_err(|_| out_of_memory("factorization workspace"))?;
-                simplicial::factorize_simplicial_numeric_llt(
-                    &mut analysis.l_values,
-                    a_tri,
-                    regularization,
-                    sp,
-                    MemStack::new(&mut mem),
-                )
-            }
-        };
         drop(tri_values);
-        factored.map(|_| ()).map_err(|e| match e {
-            LltError::NonPositivePivot { .. } => SolveError::NotPositiveDefinite,
-        })
+        factored
     }
+}
+
+/// faer's numeric factorization `P A Pᵀ = L Lᵀ` in the scalar `T` (`f64`, or `f32` for
+/// [`CholeskySolver::factor_in_single_precision`]), supernodal or simplicial as `symbolic` is:
+/// `values` are those of `triangle` (the triangle of `P A Pᵀ` faer reads, [`Triangle`]), the
+/// factor goes into `l_values` (`symbolic.len_val()`). A pivot that is not `> 0` is
+/// [`SolveError::NotPositiveDefinite`].
+fn numeric_llt<T: faer::traits::ComplexField>(
+    symbolic: &SymbolicCholesky<usize>,
+    triangle: &Triangle,
+    values: &[T],
+    l_values: &mut [T],
+    par: Par,
+) -> Result<(), SolveError> {
+    let n = symbolic.nrows();
+    let a_tri = SparseColMatRef::new(
+        SymbolicSparseColMatRef::new_unsorted_checked(n, n, &triangle.ptr, None, &triangle.idx),
+        values,
+    );
+    let regularization = LltRegularization::default();
+    let factored = match symbolic.raw() {
+        SymbolicCholeskyRaw::Supernodal(sn) => {
+            let scratch = supernodal::factorize_supernodal_numeric_llt_scratch::<usize, T>(
+                sn,
+                par,
+                Default::default(),
+            );
+            let mut mem = MemBuffer::try_new(scratch)
+                .map_err(|_| out_of_memory("factorization workspace"))?;
+            supernodal::factorize_supernodal_numeric_llt(
+                l_values,
+                a_tri,
+                regularization,
+                sn,
+                par,
+                MemStack::new(&mut mem),
+                Default::default(),
+            )
+        }
+        SymbolicCholeskyRaw::Simplicial(sp) => {
+            let scratch = simplicial::factorize_simplicial_numeric_llt_scratch::<usize, T>(n);
+            let mut mem = MemBuffer::try_new(scratch)
+                .map_err(|_| out_of_memory("factorization workspace"))?;
+            simplicial::factorize_simplicial_numeric_llt(
+                l_values,
+                a_tri,
+                regularization,
+                sp,
+                MemStack::new(&mut mem),
+            )
+        }
+    };
+    factored.map(|_| ()).map_err(|e| match e {
+        LltError::NonPositivePivot { .. } => SolveError::NotPositiveDefinite,
+    })
 }
 
 /// Which fill-reducing ordering [`analyse`] keeps.
