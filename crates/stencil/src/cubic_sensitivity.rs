@@ -244,8 +244,15 @@ impl CubicFitSensitivity {
             out.squared_distance_change += dd2;
             let dw = -0.5 * wl.powi(3) * dd2;
             let v: [f64; 3] = std::array::from_fn(|c| wl * row[c] + dw * self.residuals[l][c]);
-            add_outer(&mut out.x, &self.b[l], v, 1.0);
-            add_outer(&mut out.x, &db, self.residuals[l], wl);
+            // X += b_l ⊗ v + W_l δb_l ⊗ r_l, the two terms added in this order to each entry.
+            let r = self.residuals[l];
+            for ((xk, &bk), &dbk) in out.x.iter_mut().zip(&self.b[l]).zip(&db) {
+                let wdb = wl * dbk;
+                for c in 0..3 {
+                    xk[c] += bk * v[c];
+                    xk[c] += wdb * r[c];
+                }
+            }
         }
         row
     }

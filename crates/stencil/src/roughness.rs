@@ -325,12 +325,13 @@ pub(crate) fn in_chunks<R: Send + Sync>(
 /// `(B M⁻¹)ᵀ` (9 × m, row `k` contiguous), `B` the fit's basis rows `b_1 … b_m` (m × 9).
 fn basis_times_inverse(fit: &CubicFitSensitivity, m: usize) -> Vec<f64> {
     let inverse = fit.inverse();
+    let basis = &fit.basis()[1..];
     let mut y = vec![0.0; 9 * m];
-    for (l, bl) in fit.basis()[1..].iter().enumerate() {
-        for (c, &blc) in bl.iter().enumerate() {
-            for k in 0..9 {
-                y[k * m + l] += blc * inverse[c][k];
-            }
+    // Row k of Y: y_kl = Σ_c b_lc (M⁻¹)_ck, summed over c in increasing order.
+    for (k, yk) in y.chunks_exact_mut(m).enumerate() {
+        let column: [f64; 9] = std::array::from_fn(|c| inverse[c][k]);
+        for (ykl, bl) in yk.iter_mut().zip(basis) {
+            *ykl = bl.iter().zip(&column).fold(0.0, |acc, (b, i)| acc + b * i);
         }
     }
     y
