@@ -134,6 +134,9 @@ struct BlockScratch {
     /// The block's columns in increasing vertex order (`order[k]`: the neighbourhood position of
     /// the `k`-th smallest vertex), so that one merge finds them in each sorted Gram row.
     order: Vec<usize>,
+    /// `(vertex << 32) | position` of each neighbourhood point, sorted to give `order` (one
+    /// integer sort instead of a sort by an indirect key).
+    keys: Vec<u64>,
     /// `W [J_H, J_K]ᵀ` of each neighbourhood position (empty when not fused).
     left: Vec<[f64; 2]>,
     /// `[J_H, J_K]` in increasing vertex order (the Jacobian row's stored order).
@@ -151,9 +154,20 @@ impl BlockScratch {
         jacobian: &[(f64, f64)],
         [whh, whk, wkk]: [f64; 3],
     ) -> bool {
+        // The vertices of a neighbourhood are distinct: the order is that of the keys.
+        self.keys.clear();
+        self.keys.extend(
+            ids.iter()
+                .enumerate()
+                .map(|(b, &j)| (u64::from(j) << 32) | b as u64),
+        );
+        self.keys.sort_unstable();
         self.order.clear();
-        self.order.extend(0..ids.len());
-        self.order.sort_unstable_by_key(|&b| ids[b]);
+        self.order.extend(
+            self.keys
+                .iter()
+                .map(|&k| (k & u64::from(u32::MAX)) as usize),
+        );
         self.left.clear();
         self.sorted.clear();
         let same_points = ids.len() == stencil.len()

@@ -744,7 +744,8 @@ pub(crate) fn fit_gathered(
 /// Buffers for [`sort_row`].
 #[derive(Default)]
 struct SortScratch {
-    order: Vec<(u32, u32)>,
+    /// `(vertex << 32) | position` of each stencil entry (one integer sort).
+    order: Vec<u64>,
     values: Vec<f64>,
 }
 
@@ -755,14 +756,19 @@ fn sort_row(ids: &mut [u32], w: &mut WeightSlices, scratch: &mut SortScratch) {
     }
     let SortScratch { order, values } = scratch;
     order.clear();
-    order.extend(ids.iter().enumerate().map(|(k, &j)| (j, k as u32)));
+    order.extend(
+        ids.iter()
+            .enumerate()
+            .map(|(k, &j)| (u64::from(j) << 32) | k as u64),
+    );
     order.sort_unstable();
-    for (slot, &(j, _)) in ids.iter_mut().zip(order.iter()) {
-        *slot = j;
+    let position = |key: u64| (key & u64::from(u32::MAX)) as usize;
+    for (slot, &key) in ids.iter_mut().zip(order.iter()) {
+        *slot = (key >> 32) as u32;
     }
     for a in w.arrays().into_iter().filter(|a| !a.is_empty()) {
         values.clear();
-        values.extend(order.iter().map(|&(_, k)| a[k as usize]));
+        values.extend(order.iter().map(|&key| a[position(key)]));
         a.copy_from_slice(values);
     }
 }
