@@ -436,18 +436,7 @@ impl CholeskySolver {
         let analysis = self.analysis.as_mut().expect("analysed above");
         analysis.single = false;
         let len_val = analysis.symbolic.len_val();
-        let words = len_val.div_ceil(2);
-        if analysis.l_values.len() > words {
-            analysis.l_values.truncate(words);
-            analysis.l_values.shrink_to_fit();
-        } else if analysis.l_values.len() < words {
-            let more = words - analysis.l_values.len();
-            analysis
-                .l_values
-                .try_reserve_exact(more)
-                .map_err(|_| out_of_memory("factor values"))?;
-            analysis.l_values.resize(words, 0.0);
-        }
+        resize_storage(&mut analysis.l_values, len_val.div_ceil(2))?;
         let single: Vec<f32> = tri_values.iter().map(|&x| x as f32).collect();
         if single.iter().any(|x| !x.is_finite()) {
             return Err(SolveError::Numeric(
@@ -544,15 +533,7 @@ impl CholeskySolver {
         // The numeric factorization overwrites every value: a factor kept in f32 is gone, and
         // its shrunk storage grows back to `len_val` (in place where the allocator can).
         analysis.single = false;
-        let len_val = analysis.symbolic.len_val();
-        if analysis.l_values.len() < len_val {
-            let more = len_val - analysis.l_values.len();
-            analysis
-                .l_values
-                .try_reserve_exact(more)
-                .map_err(|_| out_of_memory("factor values"))?;
-            analysis.l_values.resize(len_val, 0.0);
-        }
+        resize_storage(&mut analysis.l_values, analysis.symbolic.len_val())?;
         let factored = numeric_llt(
             &analysis.symbolic,
             &analysis.triangle,
@@ -796,6 +777,22 @@ fn split_solve<T: Scalar>(
             }
         }
     }
+}
+
+/// Sets the factor storage `values` to exactly `len` words (new ones zero): grown with
+/// `try_reserve_exact` ([`SolveError::OutOfMemory`] when that fails), or truncated and the rest
+/// given back (`shrink_to_fit`, in place for glibc's mapped blocks).
+fn resize_storage(values: &mut Vec<f64>, len: usize) -> Result<(), SolveError> {
+    if values.len() > len {
+        values.truncate(len);
+        values.shrink_to_fit();
+    } else if values.len() < len {
+        values
+            .try_reserve_exact(len - values.len())
+            .map_err(|_| out_of_memory("factor values"))?;
+        values.resize(len, 0.0);
+    }
+    Ok(())
 }
 
 /// `n` zeros, or [`SolveError::OutOfMemory`] naming `what` they were for when they cannot be

@@ -438,12 +438,14 @@ pub(crate) fn roughness_of_cubic_fit(
         return None;
     }
     let inv_h = 1.0 / h;
+    let coef: [[f64; 3]; 9] =
+        std::array::from_fn(|a| std::array::from_fn(|c| coefficients[(a, c)]));
     let (mut squared_residuals, mut squared_distances) = (0.0, 0.0);
     for (p, &q) in points[1..].iter().zip(&params[1..]) {
         let d = sub(*p, points[0]);
-        let b = crate::cubic::cubic_basis(q, inv_h);
-        let r: [f64; 3] =
-            std::array::from_fn(|c| (0..9).fold(d[c], |acc, a| acc - b[a] * coefficients[(a, c)]));
+        // The mesh pass's basis (its arithmetic, so the fit's own residuals).
+        let b: [f64; 9] = crate::cubic::cubic_basis(q, inv_h).into();
+        let r = cubic_residual(d, &b, &coef);
         squared_residuals += dot(r, r);
         squared_distances += dot(d, d);
     }
