@@ -2,13 +2,14 @@
 //! `cargo bench --bench flow_step`, which covers the sizes criterion can sample in minutes).
 //!
 //! ```text
-//! /usr/bin/time -v cargo run --release --example flow_step_timing -- LEVEL mcf|willmore|sd energy|energy-model|energy-cotangent|lu|bicgstab [STEPS]
+//! /usr/bin/time -v cargo run --release --example flow_step_timing -- LEVEL mcf|willmore|sd energy|energy-model|energy-cotangent|lu|bicgstab [STEPS [MODEL_REFRESH]]
 //! ```
 //! prints the set-up time and the time of each step (and, apart, of observing its result) at
 //! τ = 1e-3 on the unit icosphere of the given level: `energy` is the default energy step
 //! (`docs/design.md` 4.1; `energy-model` and `energy-cotangent` force the curvature energies'
 //! preconditioner, `docs/design.md` 4.7), `lu` and `bicgstab` the semi-implicit schemes with that solver (with
-//! its iterations and residual).
+//! its iterations and residual). `MODEL_REFRESH` is the curvature energies' `FlowOptions::model_refresh`
+//! (default `DEFAULT_MODEL_REFRESH`: `docs/design.md` 4.1, *Reused Gauss–Newton matrix*).
 
 use quadfit::flows::minimizing::ModelPreconditioner;
 use quadfit::flows::{Flow, FlowKind, FlowOptions, SolverKind, Stepping};
@@ -30,6 +31,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         _ => None,
     };
     let steps: usize = args.get(3).map_or(Ok(3), |a| a.parse())?;
+    let refresh: usize = args
+        .get(4)
+        .map_or(Ok(quadfit::flows::minimizing::DEFAULT_MODEL_REFRESH), |a| {
+            a.parse()
+        })?;
     let mesh = icosphere(level, 1.0);
     let n = mesh.vertex_count();
     let start = Instant::now();
@@ -38,6 +44,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         options.stepping = Stepping::SemiImplicit;
         options.solver = solver;
     }
+    options.model_refresh = refresh;
     options.model_preconditioner = match method {
         "energy-model" => ModelPreconditioner::Model,
         "energy-cotangent" => ModelPreconditioner::Cotangent,
@@ -45,7 +52,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let mut flow = Flow::new(mesh, options)?;
     println!(
-        "{kind:?}, {method}, {n} vertices: set-up {:.3} s",
+        "{kind:?}, {method}, {n} vertices, model refresh {refresh}: set-up {:.3} s",
         start.elapsed().as_secs_f64()
     );
     for _ in 0..steps {
@@ -56,13 +63,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let o = flow.observe();
         println!(
             "step {}: {seconds:.3} s (observe {:.3} s), {} iterations, residual {:.1e}, \
-             energy {:.6e}, α {}",
+             energy {:.6e}, α {}, redistributed {}",
             o.step,
             t.elapsed().as_secs_f64(),
             o.solver_iterations,
             o.residual,
             o.energy,
-            o.step_length
+            o.step_length,
+            o.redistributed
         );
     }
     Ok(())

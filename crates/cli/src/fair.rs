@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 use clap::ValueEnum;
 use indicatif::{ProgressBar, ProgressStyle};
-use quadfit_flows::minimizing::ModelPreconditioner;
+use quadfit_flows::minimizing::{ModelPreconditioner, DEFAULT_MODEL_REFRESH};
 use quadfit_flows::tangential::Redistribution;
 use quadfit_flows::{
     FixBoundary, Flow, FlowError, FlowKind, FlowOptions, Observation, Preserve, SolverKind,
@@ -167,6 +167,14 @@ pub struct FairArgs {
     /// memory differ.
     #[arg(long, value_enum, default_value = "auto")]
     pub preconditioner: PreconditionerArg,
+    /// The curvature energies' steps assemble their Gauss–Newton matrix every K steps and reuse
+    /// it in between, after a full step (`docs/design.md` 4.1); 1 (the default) assembles it
+    /// every step. Each step still has the exact gradient and never raises the energy. Reuse
+    /// saves time on large smooth meshes; on real meshes its steps backtrack more and runs can
+    /// take longer. Ignored by the other flows.
+    #[arg(long, value_name = "K", default_value_t = DEFAULT_MODEL_REFRESH,
+          value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..))]
+    pub model_refresh: usize,
     /// Repair first, as `curvature --repair` does: drop zero-area and duplicated faces, split
     /// non-manifold vertices and edges into manifold fans (the copies are appended after the
     /// input's vertices and flow independently), re-orient faces. The output is the repaired
@@ -248,6 +256,7 @@ impl FairArgs {
             PreconditionerArg::Model => ModelPreconditioner::Model,
             PreconditionerArg::Cotangent => ModelPreconditioner::Cotangent,
         };
+        o.model_refresh = self.model_refresh;
         o
     }
 }

@@ -5,6 +5,7 @@ mod common;
 use common::*;
 use quadfit_mesh::io::{read_path, write_path, VertexAttributes};
 use quadfit_mesh::shapes::{graph_grid, icosphere, valence_irregular_sphere, GraphSurface};
+use std::process::Output;
 
 fn write(dir: &std::path::Path, name: &str, mesh: &quadfit_mesh::TriMesh) -> std::path::PathBuf {
     let path = dir.join(name);
@@ -278,45 +279,49 @@ fn roughness_penalty_is_checked_and_enters_the_flows_energy() {
     assert!(on > w, "{on} {w}");
 }
 
+/// A Willmore run of `steps` steps at τ = 1e-4 on the valence-irregular sphere in `dir` with
+/// the option `flag value`, logged to `dir/log.csv`.
+fn willmore_with(dir: &std::path::Path, steps: &str, flag: &str, value: &str) -> Output {
+    let input = write(dir, "sphere.ply", &valence_irregular_sphere(3, 3));
+    let (out, log) = (dir.join("out.ply"), dir.join("log.csv"));
+    quadfit(&[
+        "fair",
+        s(&input),
+        "-o",
+        s(&out),
+        "--flow",
+        "willmore",
+        "--dt",
+        "1e-4",
+        "--steps",
+        steps,
+        flag,
+        value,
+        "--log",
+        s(&log),
+    ])
+}
+
+/// The `energy` column of [`willmore_with`]'s log, after asserting that the run succeeded.
+fn willmore_energies(dir: &std::path::Path, steps: &str, flag: &str, value: &str) -> Vec<f64> {
+    let o = willmore_with(dir, steps, flag, value);
+    assert!(o.status.success(), "{flag} {value}: {}", stderr(&o));
+    let text = std::fs::read_to_string(dir.join("log.csv")).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let col = header.iter().position(|h| *h == "energy").unwrap();
+    text.lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(col).unwrap().parse().unwrap())
+        .collect()
+}
+
 /// `--preconditioner model` and `cotangent` solve the same model (to PCG's tolerance): the
 /// same energies to 1e-6; an unknown value is a usage error.
 #[test]
 fn preconditioner_choices_give_the_same_willmore_steps() {
     let dir = tempfile::tempdir().unwrap();
-    let input = write(dir.path(), "sphere.ply", &valence_irregular_sphere(3, 3));
-    let out = dir.path().join("out.ply");
-    let log = dir.path().join("log.csv");
-    let run = |choice: &str| {
-        quadfit(&[
-            "fair",
-            s(&input),
-            "-o",
-            s(&out),
-            "--flow",
-            "willmore",
-            "--dt",
-            "1e-4",
-            "--steps",
-            "3",
-            "--preconditioner",
-            choice,
-            "--log",
-            s(&log),
-        ])
-    };
-    let energies = |choice: &str| -> Vec<f64> {
-        let o = run(choice);
-        assert!(o.status.success(), "{choice}: {}", stderr(&o));
-        let text = std::fs::read_to_string(&log).unwrap();
-        let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
-        let col = header.iter().position(|h| *h == "energy").unwrap();
-        text.lines()
-            .skip(1)
-            .map(|l| l.split(',').nth(col).unwrap().parse().unwrap())
-            .collect()
-    };
-    let model = energies("model");
-    let cotangent = energies("cotangent");
+    let model = willmore_energies(dir.path(), "3", "--preconditioner", "model");
+    let cotangent = willmore_energies(dir.path(), "3", "--preconditioner", "cotangent");
     assert_eq!(model.len(), 4);
     for (a, b) in model.iter().zip(&cotangent) {
         assert!(
@@ -325,13 +330,34 @@ fn preconditioner_choices_give_the_same_willmore_steps() {
         );
     }
     assert!(cotangent[3] < cotangent[0], "{cotangent:?}");
-    let bad = run("ilu");
+    let bad = willmore_with(dir.path(), "3", "--preconditioner", "ilu");
     assert_eq!(bad.status.code(), Some(2));
     assert!(
         stderr(&bad).contains("--preconditioner"),
         "{}",
         stderr(&bad)
     );
+}
+
+/// `--model-refresh K` (the curvature energies' Gauss–Newton matrix reused between
+/// assemblies): K = 3 gives a run whose energy never rises and which ends within 2 % of the
+/// decrease of `--model-refresh 1`; the two are different runs; 0 is a usage error.
+#[test]
+fn model_refresh_keeps_the_energy_falling() {
+    let dir = tempfile::tempdir().unwrap();
+    let every = willmore_energies(dir.path(), "6", "--model-refresh", "1");
+    let third = willmore_energies(dir.path(), "6", "--model-refresh", "3");
+    assert_eq!(third.len(), 7);
+    assert!(third.windows(2).all(|e| e[1] <= e[0]), "{third:?}");
+    assert_ne!(every, third);
+    let (e0, e1, e3) = (every[0], every[6], third[6]);
+    assert!(
+        e1 < e0 && (e3 - e1).abs() <= 0.02 * (e0 - e1),
+        "{every:?} vs {third:?}"
+    );
+    let bad = willmore_with(dir.path(), "6", "--model-refresh", "0");
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(stderr(&bad).contains("--model-refresh"), "{}", stderr(&bad));
 }
 
 /// `--relative-dt` reads `--dt` as τ̂: τ = τ̂ (A/4π)² for the fourth-order flows, so a sphere of

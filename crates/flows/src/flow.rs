@@ -14,7 +14,9 @@ use crate::energy::{Helfrich, TotalCurvature, Willmore};
 use crate::error::{FlowError, StepReport};
 use crate::fourth_order::{FourthOrderFlow, FourthOrderKind};
 use crate::mcf::MeanCurvatureFlow;
-use crate::minimizing::{EnergyFlow, LineSearch, ModelPreconditioner, Objective};
+use crate::minimizing::{
+    EnergyFlow, LineSearch, ModelPreconditioner, Objective, DEFAULT_MODEL_REFRESH,
+};
 use crate::observe::Observation;
 use crate::roughness_penalty::DEFAULT_ROUGHNESS_PENALTY;
 use crate::solver::SolverKind;
@@ -126,6 +128,10 @@ pub struct FlowOptions {
     /// Which factor preconditions a curvature energy step's solve
     /// ([`crate::minimizing::ModelPreconditioner`]; the default chooses by size).
     pub model_preconditioner: ModelPreconditioner,
+    /// Steps one Gauss–Newton matrix of a curvature energy step serves
+    /// ([`crate::minimizing::EnergyFlow::with_model_refresh`]; `1`: assembled every step).
+    /// [`FlowOptions::new`] takes [`DEFAULT_MODEL_REFRESH`].
+    pub model_refresh: usize,
 }
 
 impl FlowOptions {
@@ -155,6 +161,7 @@ impl FlowOptions {
                 0.0
             },
             model_preconditioner: ModelPreconditioner::Auto,
+            model_refresh: DEFAULT_MODEL_REFRESH,
         }
     }
 }
@@ -450,7 +457,8 @@ fn energy_stepper(mesh: TriMesh, options: &FlowOptions) -> Result<EnergyFlow, Fl
     )?
     .with_redistribution(options.redistribution)
     .with_roughness_penalty(options.roughness_penalty)
-    .with_model_preconditioner(options.model_preconditioner))
+    .with_model_preconditioner(options.model_preconditioner)
+    .with_model_refresh(options.model_refresh))
 }
 
 /// The semi-implicit scheme of `options.kind`.

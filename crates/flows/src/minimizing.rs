@@ -35,6 +35,14 @@
 //! | [`Objective::Area`] | `Σ_f |f|` | `diag(A)` | `−L` (cotangent) | `V = 2H` (mean curvature flow) |
 //! | [`Objective::AreaAtFixedVolume`] | `Σ_f |f|` | `H⁻¹`: `(½ A⁻¹(−L)A⁻¹)⁺` | `−L` | `V = −ΔH` (surface diffusion) |
 //!
+//! For the curvature energies `B` may serve several steps (a modified Gauss–Newton method, off
+//! by default: [`EnergyFlow::with_model_refresh`], `docs/design.md` 4.1, *Fourteenth
+//! session*): a step
+//! whose predecessor was accepted at `α = 1` in its first round reuses the `B` of up to
+//! `refresh − 1` steps before it and computes only the exact gradient, which is most of the
+//! model's work but not all (no Gauss–Newton blocks and no scatter into `B`). `G/τ + B` stays
+//! SPD, so the guarantee above holds unchanged; only the step's direction differs.
+//!
 //! Step 2's solve is PCG with a kept Cholesky factor ([`crate::model_solver`]): of an earlier
 //! step's model matrix, or for the curvature energies on meshes above
 //! [`COTANGENT_PRECONDITIONER_ABOVE`] vertices (or by [`EnergyFlow::with_model_preconditioner`])
@@ -76,7 +84,7 @@ use crate::tangential::{
 use quadfit_assembly::cotan::CotanLaplacian;
 use quadfit_assembly::{CsrView, Operators};
 use quadfit_mesh::{TriMesh, Vec3};
-use quadfit_stencil::FitOptions;
+use quadfit_stencil::{FitOptions, RoughnessParts};
 use rayon::prelude::*;
 use std::sync::Arc;
 
@@ -118,7 +126,15 @@ struct Model {
     /// The Gauss–Newton weights `W_i` (`[w_HH, w_HK, w_KK]`, `N`) of a curvature energy, which
     /// the cotangent preconditioner also takes; empty for the area objectives.
     weights: Vec<[f64; 3]>,
+    /// Whether `B` is an earlier step's ([`EnergyFlow::with_model_refresh`]).
+    reused: bool,
 }
+
+/// The default of [`EnergyFlow::with_model_refresh`]: the curvature energies' Gauss–Newton
+/// matrix is assembled at every step. Reusing it pays on large smooth meshes and costs time on
+/// the shared real meshes, whose reusing steps backtrack (`docs/design.md` 4.1, *Fourteenth
+/// session*).
+pub const DEFAULT_MODEL_REFRESH: usize = 1;
 
 /// Vertex count above which [`ModelPreconditioner::Auto`] preconditions the curvature energies'
 /// solves with the cotangent matrix (`docs/design.md` 4.7, *Cotangent preconditioner*): the
@@ -260,6 +276,9 @@ pub struct LineSearch {
     pub redistributed: bool,
     /// Energy evaluations of the step.
     pub evaluations: usize,
+    /// Whether the step reused an earlier step's Gauss–Newton matrix
+    /// ([`EnergyFlow::with_model_refresh`]).
+    pub model_reused: bool,
 }
 
 /// An energy-decreasing flow over a mesh with fixed connectivity (module docs).
@@ -302,6 +321,11 @@ pub struct EnergyFlow {
     /// Whether a curvature energy's solves are preconditioned by the cotangent matrix
     /// ([`ModelPreconditioner`], [`cotangent_preconditioner`]).
     cotangent_preconditioner: bool,
+    /// Steps one Gauss–Newton matrix serves (≥ 1; [`EnergyFlow::with_model_refresh`]).
+    model_refresh: usize,
+    /// Steps since the curvature energy's Gauss–Newton matrix in `gram` was assembled, while
+    /// it may be reused (`None`: assemble at the next step).
+    model_age: Option<usize>,
 }
 
 /// How a step ended when it did not stall.
@@ -378,6 +402,8 @@ impl EnergyFlow {
             volumes,
             energy,
             last: LineSearch::default(),
+            model_refresh: DEFAULT_MODEL_REFRESH,
+            model_age: None,
             roughness: None,
             cotangent_preconditioner: false,
         }
@@ -400,6 +426,16 @@ impl EnergyFlow {
         self.roughness = (weight > 0.0 && matches!(self.objective, Objective::Curvature(_)))
             .then(|| RoughnessPenalty::new(self.state.ops().stencils(), &self.state.conn, weight));
         self.sync_energy();
+        self
+    }
+
+    /// A curvature energy's Gauss–Newton matrix `B` is assembled at most every `refresh` steps
+    /// (module docs; `1`: every step, `0` is read as `1`): a step reuses the last `B` when it
+    /// is younger than `refresh` steps and the step before was accepted at `α = 1` in its first
+    /// round. The area objectives assemble their cheap model every step whatever `refresh` is.
+    pub fn with_model_refresh(mut self, refresh: usize) -> Self {
+        self.model_refresh = refresh.max(1);
+        self.model_age = None;
         self
     }
 
@@ -428,6 +464,7 @@ impl EnergyFlow {
     }
     /// Recomputes the energy after the state was changed from outside (restore, rescaling).
     pub(crate) fn sync_energy(&mut self) {
+        self.model_age = None;
         self.energy = energy_of(
             &self.objective,
             &self.state.mesh,
@@ -468,6 +505,8 @@ impl EnergyFlow {
         let mut residual = 0.0;
         let mut accepted = None;
         let mut redistributed = false;
+        let mut full_first_round = false;
+        let model_reused = model.reused;
         for round in 0..ACTIVE_SET_ROUNDS {
             let (s, slope, r) = self.descent(&model, &areas, &blocked, step)?;
             residual = r;
@@ -490,6 +529,7 @@ impl EnergyFlow {
             match search.outcome {
                 Ok((candidate, alpha)) => {
                     accepted = Some(StepOutcome::Moved(candidate, alpha));
+                    full_first_round = round == 0 && alpha == 1.0;
                     break;
                 }
                 // A constraint (orientation, angle floor) blocks these vertices: hold them for
@@ -514,6 +554,10 @@ impl EnergyFlow {
         // The sweeps' face states serve this step's candidates only; not kept beside the next
         // step's model (73 MB at 655k vertices, `docs/design.md` 4.1).
         self.sweep_scratch = SweepScratch::default();
+        // The next step may reuse this step's `B` only after a full step (module docs).
+        if !full_first_round {
+            self.model_age = None;
+        }
         let accepted = accepted.ok_or_else(|| FlowError::Stalled {
             step,
             reason: format!(
@@ -543,6 +587,7 @@ impl EnergyFlow {
             energy_after: energy,
             redistributed,
             evaluations,
+            model_reused,
         };
         Ok(StepReport {
             step,
@@ -777,19 +822,30 @@ impl EnergyFlow {
                 // (`quadfit_stencil::MeshStencils::curvature_jacobian_with_roughness`) writes the
                 // penalty's blocks with `J_iᵀW_iJ_i` added where the fit is shared, then `JᵀWJ`
                 // of the other vertices is added.
+                // An earlier step's B, or a new one (module docs).
+                let reused = self
+                    .model_age
+                    .is_some_and(|age| age + 1 < self.model_refresh);
+                self.model_age = Some(self.model_age.filter(|_| reused).map_or(0, |a| a + 1));
+                let parts = match reused {
+                    true => RoughnessParts::Gradient,
+                    false => RoughnessParts::GradientAndGaussNewton,
+                };
                 let (jac, penalty, rest) = match &self.roughness {
                     Some(r) => {
                         let (model, jac, rest) =
-                            r.model_with_jacobian(st, conn, mesh, d, areas, &weights, gram);
+                            r.model_with_jacobian(st, conn, mesh, d, areas, &weights, gram, parts);
                         (jac, Some(model), rest)
                     }
-                    None => {
-                        gram.values.fill(0.0);
-                        (st.curvature_jacobian(mesh, conn, d), None, weights.clone())
-                    }
+                    None => (st.curvature_jacobian(mesh, conn, d), None, weights.clone()),
                 };
                 let pattern = StencilPattern::of(st);
-                gram.add_products(pattern, &jac.mean, &jac.gaussian, &rest);
+                if !reused {
+                    if self.roughness.is_none() {
+                        gram.values.fill(0.0);
+                    }
+                    gram.add_products(pattern, &jac.mean, &jac.gaussian, &rest);
+                }
                 let gradient = curvature_gradient(
                     f.as_ref(),
                     mesh,
@@ -806,6 +862,7 @@ impl EnergyFlow {
                     h_minus_one: false,
                     volume_gradient: None,
                     weights,
+                    reused,
                 }
             }
             Objective::Area => {
@@ -817,6 +874,7 @@ impl EnergyFlow {
                     h_minus_one: false,
                     volume_gradient: None,
                     weights: Vec::new(),
+                    reused: false,
                 }
             }
             Objective::AreaAtFixedVolume => {
@@ -833,6 +891,7 @@ impl EnergyFlow {
                         .as_ref()
                         .map(|k| k.restrict(&project(&volume_gradient(mesh), d))),
                     weights: Vec::new(),
+                    reused: false,
                 }
             }
         }
@@ -1407,6 +1466,94 @@ mod tests {
         (energies, flow)
     }
 
+    /// A step that reuses `B` (docs/design.md 4.1, *Fourteenth session*) has the gradient of a
+    /// fresh model bit for bit and leaves the earlier `B` in place, with the penalty and
+    /// without it.
+    #[test]
+    fn a_reused_model_has_the_fresh_gradient_and_the_earlier_matrix() {
+        for penalty in [crate::roughness_penalty::DEFAULT_ROUGHNESS_PENALTY, 0.0] {
+            let (_, mut flow) = willmore_steps_on(
+                bumpy(),
+                FixBoundary::None,
+                1e-4,
+                ModelPreconditioner::Model,
+                0,
+            );
+            flow = flow.with_roughness_penalty(penalty).with_model_refresh(2);
+            let d = flow.directions();
+            let areas = barycentric_areas(&flow.state.mesh);
+            let fresh = flow.model(&d, &areas);
+            assert!(!fresh.reused);
+            let b = flow.gram.as_ref().unwrap().values.clone();
+            assert!(b.iter().any(|&v| v != 0.0));
+            // Spoil B where a reassembly would overwrite it: a reused model must not touch it.
+            flow.gram.as_mut().unwrap().values[0] += 1.0;
+            let reused = flow.model(&d, &areas);
+            assert!(reused.reused, "penalty {penalty}");
+            assert_eq!(reused.gradient, fresh.gradient, "penalty {penalty}");
+            let kept = &flow.gram.as_ref().unwrap().values;
+            assert_eq!(kept[0], b[0] + 1.0);
+            assert_eq!(kept[1..], b[1..]);
+            // The third model is fresh again (refresh 2) and reassembles B.
+            let third = flow.model(&d, &areas);
+            assert!(!third.reused);
+            assert_eq!(flow.gram.as_ref().unwrap().values, b);
+        }
+    }
+
+    /// With `refresh` 3 steps reuse `B` only after a full step (accepted at α = 1 in the first
+    /// round), never raise the energy, and end close to the steps that assemble `B` every
+    /// time; with `refresh` 1, no step reuses it, and after the state is changed from outside
+    /// the next step assembles it.
+    #[test]
+    fn reused_models_lower_the_energy_like_fresh_ones() {
+        let run = |refresh: usize| {
+            let (_, flow) = willmore_steps_on(
+                bumpy(),
+                FixBoundary::None,
+                1e-4,
+                ModelPreconditioner::Model,
+                0,
+            );
+            let mut flow = flow.with_model_refresh(refresh);
+            let mut energies = vec![flow.energy()];
+            let mut reused = Vec::new();
+            let mut full = Vec::new();
+            for _ in 0..6 {
+                flow.step().unwrap();
+                let l = flow.last_line_search();
+                energies.push(flow.energy());
+                reused.push(l.model_reused);
+                full.push(l.alpha == 1.0);
+            }
+            (energies, reused, full, flow)
+        };
+        let (fresh, never, _, _) = run(1);
+        assert!(never.iter().all(|r| !r), "{never:?}");
+        let (lagged, reused, full, mut flow) = run(3);
+        eprintln!("energies: fresh {fresh:?}, reused {lagged:?}; reused {reused:?}");
+        assert!(lagged.windows(2).all(|e| e[1] <= e[0]), "{lagged:?}");
+        assert!(!reused[0] && reused.iter().any(|&r| r), "{reused:?}");
+        for k in 1..reused.len() {
+            if reused[k] {
+                assert!(full[k - 1], "step {k} reused after a step with α < 1");
+            }
+        }
+        // No three reuses of one B in a row with refresh 3.
+        assert!(
+            !reused.windows(3).any(|w| w.iter().all(|&r| r)),
+            "{reused:?}"
+        );
+        let (e0, e1, e2) = (fresh[0], fresh[6], lagged[6]);
+        assert!(
+            (e2 - e1).abs() <= 0.05 * (e0 - e1),
+            "{e0} -> {e1} against {e2}"
+        );
+        flow.sync_energy();
+        flow.step().unwrap();
+        assert!(!flow.last_line_search().model_reused);
+    }
+
     #[test]
     fn the_cotangent_preconditioner_never_factors_the_model_and_gives_its_steps() {
         let (own, own_flow) = willmore_steps(ModelPreconditioner::Model, 4);
@@ -1478,6 +1625,7 @@ mod tests {
                 &areas,
                 &zero,
                 &mut apart,
+                RoughnessParts::GradientAndGaussNewton,
             );
             assert_eq!(rest, zero);
             // Which vertices were fused: all of the smooth mesh's, not all of the fold's.
@@ -1490,6 +1638,7 @@ mod tests {
                 &areas,
                 &model.weights,
                 &mut scratch,
+                RoughnessParts::GradientAndGaussNewton,
             );
             let separate = unfused.iter().filter(|w| **w != [0.0; 3]).count();
             match boundary {

@@ -26,7 +26,9 @@
 
 use crate::gram::{position_from, GramPattern};
 use quadfit_mesh::{Connectivity, TriMesh};
-use quadfit_stencil::{CurvatureJacobian, MeshStencils, RoughnessStencils, VertexRoughness};
+use quadfit_stencil::{
+    CurvatureJacobian, MeshStencils, RoughnessParts, RoughnessStencils, VertexRoughness,
+};
 
 /// The default weight `β` of the curvature energies' penalty (`docs/design.md` 4.1, *The
 /// roughness penalty*, for how it was chosen).
@@ -76,7 +78,9 @@ impl RoughnessPenalty {
     /// weights[i]` (`[w_HH, w_HK, w_KK]`, PSD), added to the block before it is scattered; the
     /// returned weights are `weights` with those vertices' zeroed, for the curvature part of the
     /// others to be added ([`GramPattern::add_products`]). Vertices are summed in increasing
-    /// order (thread-count independent).
+    /// order (thread-count independent). With [`RoughnessParts::Gradient`] (a step that reuses
+    /// the Gauss–Newton matrix already in `gram`) `gram` is left as it is, and the density and
+    /// gradient are bit for bit those of a full pass.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn model_with_jacobian(
         &self,
@@ -87,17 +91,27 @@ impl RoughnessPenalty {
         areas: &[f64],
         weights: &[[f64; 3]],
         gram: &mut GramPattern,
+        parts: RoughnessParts,
     ) -> (PenaltyModel, CurvatureJacobian, Vec<[f64; 3]>) {
         let n = mesh.vertex_count();
         let mut fit_gradient = vec![0.0; n];
         let mut density = vec![0.0; n];
         let mut remaining = weights.to_vec();
-        gram.values.fill(0.0);
+        let assemble = parts == RoughnessParts::GradientAndGaussNewton;
+        if assemble {
+            gram.values.fill(0.0);
+        }
         let mut block = BlockScratch::default();
         let visit = |i: usize, r: &VertexRoughness, jacobian: &[(f64, f64)]| {
             let c = self.weight * areas[i];
             density[i] = self.weight * r.roughness;
             let ids = self.stencils.neighbourhood(i);
+            if !assemble {
+                for (a, &j) in ids.iter().enumerate() {
+                    fit_gradient[j as usize] += c * r.gradient[a];
+                }
+                return;
+            }
             let stencil = &stencils.indices()[stencils.offsets()[i]..stencils.offsets()[i + 1]];
             if block.load(ids, stencil, jacobian, weights[i]) {
                 remaining[i] = [0.0; 3];
@@ -117,7 +131,7 @@ impl RoughnessPenalty {
             }
         };
         let jacobian = stencils
-            .curvature_jacobian_with_roughness(mesh, conn, d, &self.stencils, visit)
+            .curvature_jacobian_with_roughness(mesh, conn, d, &self.stencils, parts, visit)
             .expect("the curvature energies' fit has a Jacobian (checked by EnergyFlow::new)");
         let model = PenaltyModel {
             density,

@@ -348,8 +348,20 @@ fn energy_steps_are_bit_identical_for_one_and_two_threads() {
                 flow.step().unwrap();
             }
             out.push(flow.mesh().positions().to_vec());
+            // Willmore reusing its Gauss–Newton matrix (the gradient-only pass).
+            let options = FlowOptions {
+                model_refresh: 2,
+                ..FlowOptions::new(FlowKind::Willmore, 1e-3)
+            };
+            let mut flow = Flow::new(m.clone(), options).unwrap();
+            for _ in 0..3 {
+                flow.step().unwrap();
+            }
+            out.push(flow.mesh().positions().to_vec());
             out
         }));
     }
     assert_eq!(results[0], results[1]);
+    // The reusing run took another path than the default Willmore run.
+    assert_ne!(results[0][4], results[0][0]);
 }

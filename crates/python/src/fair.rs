@@ -64,6 +64,7 @@ struct FairArgs<'a> {
     roughness_penalty: Option<f64>,
     solver: &'a str,
     preconditioner: &'a str,
+    model_refresh: i64,
 }
 
 impl FairArgs<'_> {
@@ -149,6 +150,15 @@ impl FairArgs<'_> {
                 ("cotangent", ModelPreconditioner::Cotangent),
             ],
         )?;
+        o.model_refresh = usize::try_from(self.model_refresh)
+            .ok()
+            .filter(|&k| k >= 1)
+            .ok_or_else(|| {
+                PyValueError::new_err(format!(
+                    "model_refresh must be a positive integer; got {}",
+                    self.model_refresh
+                ))
+            })?;
         Ok(o)
     }
 }
@@ -234,7 +244,7 @@ type FairResult<'py> = (
 #[pyfunction]
 #[pyo3(signature = (v, f, steps, args_callback, flow, dt, relative_dt, spontaneous_curvature,
     stepping, redistribution, fix_boundary, preserve, adaptive, energy_tolerance, scheme, roughness_penalty, solver,
-    preconditioner))]
+    preconditioner, model_refresh))]
 #[allow(clippy::too_many_arguments)]
 pub fn fair<'py>(
     py: Python<'py>,
@@ -256,6 +266,7 @@ pub fn fair<'py>(
     roughness_penalty: Option<f64>,
     solver: &str,
     preconditioner: &str,
+    model_refresh: i64,
 ) -> PyResult<FairResult<'py>> {
     let steps = usize::try_from(steps).map_err(|_| {
         PyValueError::new_err(format!("steps must be a non-negative integer; got {steps}"))
@@ -275,6 +286,7 @@ pub fn fair<'py>(
         roughness_penalty,
         solver,
         preconditioner,
+        model_refresh,
     };
     let mesh = input::mesh(v, f)?;
     let options = args.options(mesh.area())?;

@@ -145,6 +145,7 @@ BAD_FAIR = [
     (dict(dt=1e-3, solver="cg"), ValueError, 'solver must be one of "auto", "lu", "bicgstab"'),
     (dict(dt=1e-3, preconditioner="ilu"), ValueError,
      'preconditioner must be one of "auto", "model", "cotangent"'),
+    (dict(dt=1e-3, model_refresh=0), ValueError, "model_refresh must be a positive integer"),
     (dict(dt=1e-3, scheme="x"), ValueError, "scheme must be one of"),
     (dict(dt=1e-3, energy_tolerance=-1.0), ValueError, "energy_tolerance must be a non-negative number"),
     (dict(dt=1e-3, preserve="volume", fix_boundary="c0"), ValueError, "cannot be combined with fixed boundary"),

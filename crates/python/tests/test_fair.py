@@ -111,6 +111,17 @@ def test_preconditioner_choices_give_the_same_curvature_energy_steps(spot):
     assert (runs["cotangent"]["solver_iterations"][1:] > 1).all()
 
 
+def test_model_refresh_reuses_the_gauss_newton_matrix_and_keeps_the_energy_falling(spot):
+    V, F = spot
+    runs = {k: quadfit.fair(V, F, flow="willmore", steps=4, dt=1e-7, relative_dt=True,
+                            model_refresh=k)[1] for k in (1, 2)}
+    every, second = runs[1]["energy"], runs[2]["energy"]
+    assert (np.diff(second) <= 0).all()
+    assert not np.array_equal(every, second)
+    # The reused matrix changes the direction, not where the steps go to first order.
+    assert abs(second[-1] - every[-1]) <= 0.02 * (every[0] - every[-1])
+
+
 def test_relative_dt_scales_with_the_area():
     V, F = icosphere(3)
     _, log1 = quadfit.fair(V, F, steps=1, dt=1e-3, relative_dt=True)

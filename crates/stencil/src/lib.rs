@@ -86,6 +86,8 @@ pub use mesh_pass::{
 };
 pub use options::{FitOptions, Scheme};
 pub use parametrization::Parametrization;
-pub use roughness::{RoughnessStencils, VertexRoughness, MIN_POINTS as ROUGHNESS_MIN_POINTS};
+pub use roughness::{
+    RoughnessParts, RoughnessStencils, VertexRoughness, MIN_POINTS as ROUGHNESS_MIN_POINTS,
+};
 pub use vertex::{fit_vertex, FitError, Neighborhood, StencilWeights, VertexFit, VertexGeometry};
 pub use vertex_curvature::{VertexCurvature, VertexStatus};

@@ -71,8 +71,20 @@ pub struct VertexRoughness {
     /// `∂σ_i/∂s_k` (`p`).
     pub gradient: Vec<f64>,
     /// `(2/(m ρ⁴)) Σ_k (∂R_k/∂s_a) · (∂R_k/∂s_b)`, `p × p` row-major: symmetric positive
-    /// semi-definite.
+    /// semi-definite; empty when only the gradient was asked for
+    /// ([`RoughnessParts::Gradient`]).
     pub gauss_newton: Vec<f64>,
+}
+
+/// Which derivatives of `σ_i` a pass computes: the gradient alone serves a step that reuses
+/// an earlier Gauss–Newton matrix (`docs/design.md` 4.1, *Fourteenth session*).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RoughnessParts {
+    /// `σ_i`, `∂σ_i/∂s` and the Gauss–Newton block.
+    GradientAndGaussNewton,
+    /// `σ_i` and `∂σ_i/∂s` only ([`VertexRoughness::gauss_newton`] left empty); the gradient is
+    /// bit for bit that of [`RoughnessParts::GradientAndGaussNewton`].
+    Gradient,
 }
 
 /// Vertices per parallel chunk of [`RoughnessStencils::for_each_derivative`]: bounds the
@@ -196,7 +208,10 @@ impl RoughnessStencils {
         assert_eq!(mesh.vertex_count(), n, "the stencils' mesh");
         in_chunks(
             n,
-            |v| self.vertex_derivatives(mesh, v, directions, false).0,
+            |v| {
+                let parts = RoughnessParts::GradientAndGaussNewton;
+                self.vertex_derivatives(mesh, v, directions, false, parts).0
+            },
             visit,
         );
     }
@@ -217,21 +232,28 @@ impl RoughnessStencils {
     /// [`VertexRoughness`] of vertex `v`, and with `curvature` the derivatives `(∂H/∂s_a,
     /// ∂K/∂s_a)` of the same fit's curvature (the plain cubic fit of the curvature Jacobian
     /// with nothing culled: [`crate::jacobian_cubic`]'s `cubic_curvature_derivatives`), in the
-    /// neighbourhood's order (`None` without a fit).
+    /// neighbourhood's order (`None` without a fit); the Gauss–Newton block only if `parts`
+    /// asks for it.
     pub(crate) fn vertex_derivatives(
         &self,
         mesh: &TriMesh,
         v: usize,
         directions: &[[f64; 3]],
         curvature: bool,
+        parts: RoughnessParts,
     ) -> (VertexRoughness, Option<Vec<(f64, f64)>>) {
         let ids = self.neighbourhood(v);
         let p = ids.len();
         let x = self.points(mesh, v);
+        let with_block = parts == RoughnessParts::GradientAndGaussNewton;
         let zero = || VertexRoughness {
             roughness: 0.0,
             gradient: vec![0.0; p],
-            gauss_newton: vec![0.0; p * p],
+            gauss_newton: if with_block {
+                vec![0.0; p * p]
+            } else {
+                Vec::new()
+            },
         };
         if x.is_empty() {
             return (zero(), None);
@@ -283,12 +305,17 @@ impl RoughnessStencils {
             let d_sum = dot_product(&normal_residuals, column);
             let d_factor = -2.0 * factor * (change.squared_distance_change / m as f64) / mean_d2;
             out.gradient[a] = d_factor * sum + factor * 2.0 * d_sum;
-            tilt_rates.push(frame_change.map_or([0.0; 2], |dt| fit.tilt_rates(dt)));
+            if with_block {
+                tilt_rates.push(frame_change.map_or([0.0; 2], |dt| fit.tilt_rates(dt)));
+            }
             if let Some(adjoints) = &adjoints {
                 curvature_row.push(curvature_change(adjoints, &change.x));
             }
         }
-        out.gauss_newton = gauss_newton_block(&normal_changes, m, &tilt_rates, sum, 2.0 * factor);
+        if with_block {
+            out.gauss_newton =
+                gauss_newton_block(&normal_changes, m, &tilt_rates, sum, 2.0 * factor);
+        }
         (out, adjoints.map(|_| curvature_row))
     }
 }

@@ -14,7 +14,7 @@
 use crate::jacobian::{CurvatureJacobian, JacobianError};
 use crate::jacobian_cubic::cubic_curvature_derivatives;
 use crate::mesh_pass::MeshStencils;
-use crate::roughness::{in_chunks, RoughnessStencils, VertexRoughness};
+use crate::roughness::{in_chunks, RoughnessParts, RoughnessStencils, VertexRoughness};
 use quadfit_mesh::{Connectivity, TriMesh};
 
 impl MeshStencils {
@@ -24,7 +24,8 @@ impl MeshStencils {
     /// is called for every vertex in increasing order, `jacobian` being vertex `v`'s row of the
     /// Jacobian, `(∂H_v/∂s_j, ∂K_v/∂s_j)` in the stored order of its stencil (as
     /// [`MeshStencils::indices`]), and the Jacobian is returned. The values equal those
-    /// of the two separate calls to rounding. Chunks of vertices in parallel, each vertex
+    /// of the two separate calls to rounding. `parts` says whether the roughness's Gauss–Newton
+    /// blocks are computed; the Jacobian and the roughness gradient do not depend on it. Chunks of vertices in parallel, each vertex
     /// sequential: bit-identical whatever the thread count.
     ///
     /// # Panics
@@ -35,6 +36,7 @@ impl MeshStencils {
         conn: &Connectivity,
         directions: &[[f64; 3]],
         roughness: &RoughnessStencils,
+        parts: RoughnessParts,
         mut visit: impl FnMut(usize, &VertexRoughness, &[(f64, f64)]) + Send,
     ) -> Result<CurvatureJacobian, JacobianError> {
         let cull = self.jacobian_cull(mesh, conn, directions)?;
@@ -56,12 +58,15 @@ impl MeshStencils {
                         return cubic_curvature_derivatives(s, directions, kept);
                     }
                     let (rough, curvature) =
-                        roughness.vertex_derivatives(mesh, v, directions, true);
+                        roughness.vertex_derivatives(mesh, v, directions, true, parts);
                     shared = Some(rough);
                     curvature
                 });
-                let rough = shared
-                    .unwrap_or_else(|| roughness.vertex_derivatives(mesh, v, directions, false).0);
+                let rough = shared.unwrap_or_else(|| {
+                    roughness
+                        .vertex_derivatives(mesh, v, directions, false, parts)
+                        .0
+                });
                 (row, rough)
             },
             |v, ((row, fd), rough)| {

@@ -4,7 +4,10 @@
 
 use quadfit_mesh::shapes::{icosphere, valence_irregular_sphere as irregular_sphere};
 use quadfit_mesh::{Connectivity, TriMesh};
-use quadfit_stencil::{compute_stencils_with, FitOptions, StencilLayout, StencilStorage};
+use quadfit_stencil::{
+    compute_stencils_with, FitOptions, MeshStencils, RoughnessParts, RoughnessStencils,
+    StencilLayout, StencilStorage,
+};
 
 /// Pseudo-random unit directions (not the normals, so tangential parts are exercised too).
 fn directions(n: usize) -> Vec<[f64; 3]> {
@@ -179,12 +182,12 @@ fn cubic_derivatives_are_bit_identical_for_one_and_two_threads() {
     assert_eq!(results[0], results[1]);
 }
 
-/// The one-pass Jacobian and roughness derivatives equal the two separate passes bit for bit,
-/// on a sphere (every vertex shares its fit) and a grid folded by 117° (stencils across the
-/// crease lose their far-side points to the held cull; those vertices are computed apart).
-#[test]
-fn one_pass_jacobian_and_roughness_equal_the_separate_passes() {
-    use quadfit_stencil::RoughnessStencils;
+/// Calls `check(mesh, conn, stencils, directions, roughness)` for the cases of the one-pass
+/// tests: a sphere (every vertex shares its fit) and a grid folded by 117°, with the cubic fit's
+/// stencils (cull held).
+fn for_each_shared_pass_case(
+    check: impl Fn(&TriMesh, &Connectivity, &MeshStencils, &[[f64; 3]], &RoughnessStencils),
+) {
     let folded = quadfit_mesh::shapes::folded_grid(12, 0.65 * std::f64::consts::PI);
     for mesh in [irregular_sphere(3, 5), folded] {
         let conn = Connectivity::build(&mesh).unwrap();
@@ -193,20 +196,65 @@ fn one_pass_jacobian_and_roughness_equal_the_separate_passes() {
         let st = compute_stencils_with(&mesh, &conn, &opts, StencilStorage::default());
         let d = directions(mesh.vertex_count());
         let rough = RoughnessStencils::of_stencils(&st, &conn);
+        check(&mesh, &conn, &st, &d, &rough);
+    }
+}
+
+/// The one-pass Jacobian and roughness derivatives equal the two separate passes bit for bit,
+/// on a sphere (every vertex shares its fit) and a grid folded by 117° (stencils across the
+/// crease lose their far-side points to the held cull; those vertices are computed apart).
+#[test]
+fn one_pass_jacobian_and_roughness_equal_the_separate_passes() {
+    for_each_shared_pass_case(|mesh, conn, st, d, rough| {
         let mut apart = Vec::new();
-        rough.for_each_derivative(&mesh, &d, |_, r| apart.push(r.clone()));
+        rough.for_each_derivative(mesh, d, |_, r| apart.push(r.clone()));
         let mut together = Vec::new();
         let mut rows = Vec::new();
         let jac = st
-            .curvature_jacobian_with_roughness(&mesh, &conn, &d, &rough, |_, r, row| {
-                together.push(r.clone());
-                rows.extend_from_slice(row);
-            })
+            .curvature_jacobian_with_roughness(
+                mesh,
+                conn,
+                d,
+                rough,
+                RoughnessParts::GradientAndGaussNewton,
+                |_, r, row| {
+                    together.push(r.clone());
+                    rows.extend_from_slice(row);
+                },
+            )
             .unwrap();
-        assert_eq!(jac, st.curvature_jacobian(&mesh, &conn, &d));
+        assert_eq!(jac, st.curvature_jacobian(mesh, conn, d));
         assert_eq!(together, apart);
         // The visit's rows are the Jacobian's, in its stored order.
         let (mean, gaussian): (Vec<f64>, Vec<f64>) = rows.into_iter().unzip();
         assert_eq!((mean, gaussian), (jac.mean, jac.gaussian));
-    }
+    });
+}
+
+/// The gradient-only pass (a step that reuses its Gauss–Newton matrix) gives the full pass's
+/// Jacobian, roughness and roughness gradient bit for bit, and no blocks.
+#[test]
+fn the_gradient_only_pass_equals_the_full_pass_without_the_blocks() {
+    for_each_shared_pass_case(|mesh, conn, st, d, rough| {
+        let pass = |parts| {
+            let mut out = Vec::new();
+            let jac = st
+                .curvature_jacobian_with_roughness(mesh, conn, d, rough, parts, |_, r, _| {
+                    out.push(r.clone());
+                })
+                .unwrap();
+            (jac, out)
+        };
+        let (full_jac, full) = pass(RoughnessParts::GradientAndGaussNewton);
+        let (jac, gradient_only) = pass(RoughnessParts::Gradient);
+        assert_eq!(jac, full_jac);
+        assert!(full
+            .iter()
+            .any(|r| r.gauss_newton.iter().any(|&g| g != 0.0)));
+        for (a, b) in gradient_only.iter().zip(&full) {
+            assert!(a.gauss_newton.is_empty());
+            assert_eq!(a.roughness.to_bits(), b.roughness.to_bits());
+            assert_eq!(a.gradient, b.gradient);
+        }
+    });
 }

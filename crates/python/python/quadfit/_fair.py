@@ -48,6 +48,7 @@ def fair(
     roughness_penalty: Optional[float] = None,
     solver: str = "auto",
     preconditioner: str = "auto",
+    model_refresh: int = 1,
     callback: Optional[Callback] = None,
 ) -> Tuple[npt.NDArray[np.float64], Dict[str, npt.NDArray[Any]]]:
     """Run ``steps`` steps of a geometric flow on the mesh ``V``, ``F``; the options are
@@ -95,6 +96,12 @@ def fair(
       earlier step's model (fewest iterations, a 4-ring factor with the cubic fit);
       ``"cotangent"``: the 2-ring matrix ``A/τ + L diag(w) L`` (less memory); ``"auto"``:
       cotangent above 200 000 vertices. The steps agree to the solver's tolerance.
+    * ``model_refresh``: the curvature energies' steps assemble their Gauss–Newton matrix
+      every ``model_refresh`` steps and reuse it in between, after a full step
+      (``docs/design.md`` 4.1); ``1`` (the default) assembles it every step. Every step keeps
+      the exact gradient and never raises the energy. Reuse saves time on large smooth meshes;
+      on the shared real meshes its steps backtrack and the runs take longer. Ignored by mcf
+      and surface diffusion.
     * ``callback``: called after every step as ``callback(step, V, observation)``, ``V`` a
       fresh float64 (N, 3) copy of the positions and ``observation`` a dict of that step's
       log entries; returning ``False`` stops the flow (any other value continues).
@@ -130,6 +137,7 @@ def fair(
         roughness_penalty,
         solver,
         preconditioner,
+        model_refresh,
     )
     if failure is not None:
         raise FlowFailed(failure, V_new, log)

@@ -51,5 +51,6 @@ def fair(
     roughness_penalty: Optional[float],
     solver: str,
     preconditioner: str,
+    model_refresh: int,
 ) -> Tuple[_F64, Dict[str, npt.NDArray[Any]], Optional[str]]: ...
 def _panic_for_test(message: str) -> None: ...
