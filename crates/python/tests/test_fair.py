@@ -111,15 +111,17 @@ def test_preconditioner_choices_give_the_same_curvature_energy_steps(spot):
     assert (runs["cotangent"]["solver_iterations"][1:] > 1).all()
 
 
-def test_model_refresh_reuses_the_gauss_newton_matrix_and_keeps_the_energy_falling(spot):
-    V, F = spot
-    runs = {k: quadfit.fair(V, F, flow="willmore", steps=4, dt=1e-7, relative_dt=True,
-                            model_refresh=k)[1] for k in (1, 2)}
-    every, second = runs[1]["energy"], runs[2]["energy"]
-    assert (np.diff(second) <= 0).all()
-    assert not np.array_equal(every, second)
+def test_model_refresh_reuses_the_gauss_newton_matrix_and_keeps_the_energy_falling():
+    # A bumped sphere, whose steps are full ones (α = 1 in the first round), so they may reuse.
+    V, F = icosphere(3)
+    V = V * (1 + 0.05 * np.sin(3 * V[:, :1]) * np.cos(2 * V[:, 1:2]))
+    runs = {k: quadfit.fair(V, F, flow="willmore", steps=6, dt=1e-3, model_refresh=k)[1]
+            for k in (1, 3)}
+    every, third = runs[1]["energy"], runs[3]["energy"]
+    assert (np.diff(third) <= 0).all()
+    assert not np.array_equal(every, third)
     # The reused matrix changes the direction, not where the steps go to first order.
-    assert abs(second[-1] - every[-1]) <= 0.02 * (every[0] - every[-1])
+    assert abs(third[-1] - every[-1]) <= 0.02 * (every[0] - every[-1])
 
 
 def test_relative_dt_scales_with_the_area():
