@@ -920,6 +920,19 @@ mod tests {
         }
     }
 
+    /// `P⁻¹r` with `solver`'s kept factor, then with that factor rounded to `f32` in place
+    /// (asserting that there was one to round): `(f64 result, f32 result)`.
+    fn inverse_before_and_after_rounding(
+        solver: &mut CholeskySolver,
+        r: &[f64],
+    ) -> (Vec<f64>, Vec<f64>) {
+        let (mut double, mut single) = (vec![0.0; r.len()], vec![0.0; r.len()]);
+        solver.apply_inverse(r, &mut double);
+        assert!(solver.keep_in_single_precision());
+        solver.apply_inverse(r, &mut single);
+        (double, single)
+    }
+
     #[test]
     fn a_factor_kept_in_single_precision_applies_to_f32_accuracy_and_refactors_in_f64() {
         for a in &one_and_two_ring() {
@@ -930,13 +943,9 @@ mod tests {
                 let mut x = rhs(n);
                 solver.solve(a.view(), &mut x).unwrap();
                 let r = &rhs(n)[0];
-                let mut double = vec![0.0; n];
-                solver.apply_inverse(r, &mut double);
-                assert!(solver.keep_in_single_precision());
-                let mut single = vec![0.0; n];
-                solver.apply_inverse(r, &mut single);
+                let (double, single) = inverse_before_and_after_rounding(&mut solver, r);
                 assert_ne!(single, double, "the f32 factor is in use");
-                assert_close(&[single], &[double.clone()], 1e-5);
+                assert_close(&[single], std::slice::from_ref(&double), 1e-5);
                 // The f32 factor's storage is half the f64 one's.
                 let analysis = solver.analysis.as_ref().unwrap();
                 let len_val = analysis.symbolic.len_val();
@@ -988,11 +997,7 @@ mod tests {
                 let r = &rhs(n)[0];
                 let mut rounding = CholeskySolver::with_threshold(threshold);
                 rounding.factor(a.clone()).unwrap();
-                let mut double = vec![0.0; n];
-                rounding.apply_inverse(r, &mut double);
-                assert!(rounding.keep_in_single_precision());
-                let mut rounded = vec![0.0; n];
-                rounding.apply_inverse(r, &mut rounded);
+                let (double, rounded) = inverse_before_and_after_rounding(&mut rounding, r);
                 let mut single = CholeskySolver::with_threshold(threshold);
                 single.factor_in_single_precision(a.clone()).unwrap();
                 let analysis = single.analysis.as_ref().unwrap();
@@ -1007,12 +1012,12 @@ mod tests {
                 single.apply_inverse(r, &mut z);
                 assert_ne!(
                     bits(&[z.clone()]),
-                    bits(&[rounded.clone()]),
+                    bits(std::slice::from_ref(&rounded)),
                     "factored in f32"
                 );
                 // The f32 factorization's own rounding errors add to those of rounding the
                 // f64 factor (measured 1.7e-5 of the largest entry here, against < 1e-5).
-                assert_close(&[z.clone()], &[double.clone()], 1e-4);
+                assert_close(&[z.clone()], std::slice::from_ref(&double), 1e-4);
                 assert_close(&[z], &[rounded], 1e-4);
                 // A later solve factors in f64 again: the bits of a fresh solver.
                 let (mut again, mut fresh) = (rhs(n), rhs(n));
@@ -1043,9 +1048,7 @@ mod tests {
             let r = [1.0, -1.0];
             let mut expected = CholeskySolver::with_threshold(threshold);
             expected.factor(a.clone()).unwrap();
-            assert!(expected.keep_in_single_precision());
-            let mut z_expected = vec![0.0; 2];
-            expected.apply_inverse(&r, &mut z_expected);
+            let (_, z_expected) = inverse_before_and_after_rounding(&mut expected, &r);
             let mut single = CholeskySolver::with_threshold(threshold);
             single.factor_in_single_precision(a.clone()).unwrap();
             assert!(single.analysis.as_ref().unwrap().single);
@@ -1275,10 +1278,8 @@ mod tests {
                     solver.solve(a.view(), &mut three).unwrap();
                     // The preconditioner's split solve, in f64 and in f32.
                     assert!(split_of(&solver).is_some(), "the split solve is tested");
-                    let (mut double, mut single) = (vec![0.0; n], vec![0.0; n]);
-                    solver.apply_inverse(&three[0], &mut double);
-                    solver.keep_in_single_precision();
-                    solver.apply_inverse(&three[0], &mut single);
+                    let (double, single) =
+                        inverse_before_and_after_rounding(&mut solver, &three[0]);
                     // A factor computed in f32 (faer's numeric factorization in f32).
                     let mut direct = vec![0.0; n];
                     solver.factor_in_single_precision(a.clone()).unwrap();
@@ -1342,12 +1343,8 @@ mod tests {
             }
             for r in &rhs(n)[..2] {
                 let expected = faer_solve(&solver, r);
-                let mut double = vec![0.0; n];
-                solver.apply_inverse(r, &mut double);
-                assert_close(&[double.clone()], &[expected], 1e-12);
-                assert!(solver.keep_in_single_precision());
-                let mut single = vec![0.0; n];
-                solver.apply_inverse(r, &mut single);
+                let (double, single) = inverse_before_and_after_rounding(&mut solver, r);
+                assert_close(std::slice::from_ref(&double), &[expected], 1e-12);
                 assert_ne!(single, double, "the f32 factor is in use");
                 assert_close(&[single], &[double], 1e-5);
                 solver.solve(a.view(), &mut rhs(n)).unwrap();

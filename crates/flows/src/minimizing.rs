@@ -37,11 +37,11 @@
 //!
 //! For the curvature energies `B` may serve several steps (a modified Gauss–Newton method, off
 //! by default: [`EnergyFlow::with_model_refresh`], `docs/design.md` 4.1, *Fourteenth
-//! session*): a step
-//! whose predecessor was accepted at `α = 1` in its first round reuses the `B` of up to
-//! `refresh − 1` steps before it and computes only the exact gradient, which is most of the
-//! model's work but not all (no Gauss–Newton blocks and no scatter into `B`). `G/τ + B` stays
-//! SPD, so the guarantee above holds unchanged; only the step's direction differs.
+//! session*): a step whose predecessor was accepted at `α = 1` in its first round reuses the
+//! `B` of up to `refresh − 1` steps before it and computes only the exact gradient, which is
+//! most of the model's work but not all (no Gauss–Newton blocks and no scatter into `B`).
+//! `G/τ + B` stays SPD, so the guarantee above holds unchanged; only the step's direction
+//! differs.
 //!
 //! Step 2's solve is PCG with a kept Cholesky factor ([`crate::model_solver`]): of an earlier
 //! step's model matrix, or for the curvature energies on meshes above
@@ -818,15 +818,15 @@ impl EnergyFlow {
                     .zip(areas)
                     .map(|(&(h, k), &a)| psd_part(f.hessian(h, k)).map(|w| a * w))
                     .collect();
+                // An earlier step's B while it is younger than `model_refresh` steps, or a new
+                // one (module docs).
+                let age = self.model_age.filter(|&a| a + 1 < self.model_refresh);
+                let reused = age.is_some();
+                self.model_age = Some(age.map_or(0, |a| a + 1));
                 // With the penalty: one pass for both derivatives
                 // (`quadfit_stencil::MeshStencils::curvature_jacobian_with_roughness`) writes the
                 // penalty's blocks with `J_iᵀW_iJ_i` added where the fit is shared, then `JᵀWJ`
                 // of the other vertices is added.
-                // An earlier step's B, or a new one (module docs).
-                let reused = self
-                    .model_age
-                    .is_some_and(|age| age + 1 < self.model_refresh);
-                self.model_age = Some(self.model_age.filter(|_| reused).map_or(0, |a| a + 1));
                 let parts = match reused {
                     true => RoughnessParts::Gradient,
                     false => RoughnessParts::GradientAndGaussNewton,
@@ -837,13 +837,15 @@ impl EnergyFlow {
                             r.model_with_jacobian(st, conn, mesh, d, areas, &weights, gram, parts);
                         (jac, Some(model), rest)
                     }
-                    None => (st.curvature_jacobian(mesh, conn, d), None, weights.clone()),
+                    None => {
+                        if !reused {
+                            gram.values.fill(0.0);
+                        }
+                        (st.curvature_jacobian(mesh, conn, d), None, weights.clone())
+                    }
                 };
                 let pattern = StencilPattern::of(st);
                 if !reused {
-                    if self.roughness.is_none() {
-                        gram.values.fill(0.0);
-                    }
                     gram.add_products(pattern, &jac.mean, &jac.gaussian, &rest);
                 }
                 let gradient = curvature_gradient(

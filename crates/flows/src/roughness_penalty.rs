@@ -106,20 +106,17 @@ impl RoughnessPenalty {
             let c = self.weight * areas[i];
             density[i] = self.weight * r.roughness;
             let ids = self.stencils.neighbourhood(i);
-            if !assemble {
-                for (a, &j) in ids.iter().enumerate() {
-                    fit_gradient[j as usize] += c * r.gradient[a];
-                }
-                return;
-            }
             let stencil = &stencils.indices()[stencils.offsets()[i]..stencils.offsets()[i + 1]];
-            if block.load(ids, stencil, jacobian, weights[i]) {
+            if assemble && block.load(ids, stencil, jacobian, weights[i]) {
                 remaining[i] = [0.0; 3];
             }
             let p = ids.len();
             for (a, &j) in ids.iter().enumerate() {
                 let j = j as usize;
                 fit_gradient[j] += c * r.gradient[a];
+                if !assemble {
+                    continue;
+                }
                 let row = gram.row_ptr[j]..gram.row_ptr[j + 1];
                 let cols = &gram.col_idx[row.clone()];
                 let mut pos = 0;

@@ -25,8 +25,8 @@ impl MeshStencils {
     /// Jacobian, `(∂H_v/∂s_j, ∂K_v/∂s_j)` in the stored order of its stencil (as
     /// [`MeshStencils::indices`]), and the Jacobian is returned. The values equal those
     /// of the two separate calls to rounding. `parts` says whether the roughness's Gauss–Newton
-    /// blocks are computed; the Jacobian and the roughness gradient do not depend on it. Chunks of vertices in parallel, each vertex
-    /// sequential: bit-identical whatever the thread count.
+    /// blocks are computed; the Jacobian and the roughness gradient do not depend on it. Chunks
+    /// of vertices in parallel, each vertex sequential: bit-identical whatever the thread count.
     ///
     /// # Panics
     /// If `directions`, `mesh` or `roughness` do not have this stencil set's vertex count.
