@@ -13,7 +13,6 @@ use std::path::{Path, PathBuf};
 use clap::ValueEnum;
 use indicatif::{ProgressBar, ProgressStyle};
 use quadfit_flows::minimizing::{ModelPreconditioner, DEFAULT_MODEL_REFRESH};
-use quadfit_flows::tangential::Redistribution;
 use quadfit_flows::{
     FixBoundary, Flow, FlowError, FlowKind, FlowOptions, Observation, Preserve, SolverKind,
     Stepping,
@@ -228,7 +227,9 @@ impl FairArgs {
             SteppingArg::Energy => Stepping::Energy,
             SteppingArg::SemiImplicit => Stepping::SemiImplicit,
         };
-        o.redistribution = (!self.no_redistribution).then(Redistribution::default);
+        if self.no_redistribution {
+            o.redistribution = None;
+        }
         o.fix_boundary = match self.fix_boundary {
             FixArg::None => FixBoundary::None,
             FixArg::C0 => FixBoundary::C0,

@@ -138,7 +138,9 @@ impl FlowOptions {
     /// Fixed `τ`, no fixed vertices, no rescaling, energy tolerance `1e-6`, the fit of
     /// [`FlowKind::default_scheme`] (otherwise [`FitOptions::default`]; for the curvature
     /// energies with [`FitOptions::hold_cull`] on and the roughness penalty
-    /// [`DEFAULT_ROUGHNESS_PENALTY`]), energy steps with the default tangential redistribution.
+    /// [`DEFAULT_ROUGHNESS_PENALTY`]), energy steps with tangential redistribution
+    /// ([`Redistribution::for_curvature_energies`] for the curvature energies, the
+    /// [`Redistribution::default`] otherwise).
     pub fn new(kind: FlowKind, tau: f64) -> Self {
         Self {
             kind,
@@ -154,7 +156,11 @@ impl FlowOptions {
             },
             solver: None,
             stepping: Stepping::Energy,
-            redistribution: Some(Redistribution::default()),
+            redistribution: Some(if kind.is_curvature_energy() {
+                Redistribution::for_curvature_energies()
+            } else {
+                Redistribution::default()
+            }),
             roughness_penalty: if kind.is_curvature_energy() {
                 DEFAULT_ROUGHNESS_PENALTY
             } else {

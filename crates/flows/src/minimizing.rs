@@ -21,7 +21,8 @@
 //!    set, up to 8 rounds);
 //! 4. with tangential redistribution ([`crate::tangential`]) on, each length is tried first with
 //!    the displaced positions redistributed, then without; the first candidate that passes is
-//!    the step.
+//!    the step. Where the sweep moves no vertex (every vertex well shaped, or every move
+//!    refused) the two are the same candidate, evaluated once.
 //!
 //! Since `G/τ + B` is positive definite, `gᵀs* < 0` whenever `g ≠ 0`, so step 3 terminates and
 //! **an accepted step never raises `E_h`**; there is no explicit stiff term. When no step length
@@ -348,6 +349,10 @@ impl EnergyFlow {
         boundary: FixBoundary,
         fit: &FitOptions,
     ) -> Result<Self, FlowError> {
+        let redistribution = match objective {
+            Objective::Curvature(_) => Redistribution::for_curvature_energies(),
+            _ => Redistribution::default(),
+        };
         if let Objective::Curvature(f) = &objective {
             if !fit.has_curvature_jacobian() {
                 return Err(FlowError::UnsupportedScheme {
@@ -398,7 +403,7 @@ impl EnergyFlow {
             system_values: Vec::new(),
             iterations: 0,
             last_solution: None,
-            redistribution: Some(Redistribution::default()),
+            redistribution: Some(redistribution),
             volumes,
             energy,
             last: LineSearch::default(),
@@ -734,7 +739,7 @@ impl EnergyFlow {
             let y = displaced(&base, s, d, alpha);
             let smoothed = self
                 .redistribution
-                .map(|r| self.redistributed(y.clone(), r, reference));
+                .and_then(|r| self.redistributed(y.clone(), r, reference));
             for (candidate, redistributed) in
                 smoothed.map(|z| (z, true)).into_iter().chain([(y, false)])
             {
@@ -771,15 +776,17 @@ impl EnergyFlow {
     /// `y` after `r.sweeps` sweeps of tangential redistribution ([`crate::tangential`]) in the
     /// tangent planes of `y` itself (area-weighted vertex normals of the displaced mesh; those of
     /// `x^k` would move vertices off the surface where the normal step turned it), orientations
-    /// kept w.r.t. `reference`.
+    /// kept w.r.t. `reference`; `None` when no vertex moves (the candidate is then the plain
+    /// one, evaluated once).
     fn redistributed(
         &mut self,
         mut y: Vec<[f64; 3]>,
         r: Redistribution,
         reference: &[Vec3],
-    ) -> Vec<[f64; 3]> {
+    ) -> Option<Vec<[f64; 3]>> {
         let moving: Vec<bool> = self.state.fixed.iter().map(|f| !f).collect();
         let mut scratch = std::mem::take(&mut self.sweep_scratch);
+        let mut moved = 0;
         for _ in 0..r.sweeps {
             if y.iter().flatten().any(|c| !c.is_finite()) {
                 break;
@@ -793,10 +800,14 @@ impl EnergyFlow {
                 reference,
                 defects: self.defects.as_ref(),
             };
-            smooth_tangentially(&mut y, &frame, r.relaxation, &mut scratch);
+            let now = smooth_tangentially(&mut y, &frame, &r, &mut scratch);
+            moved += now;
+            if now == 0 {
+                break; // the next sweep would start from the same positions
+            }
         }
         self.sweep_scratch = scratch;
-        y
+        (moved > 0).then_some(y)
     }
 
     /// The step's quadratic model at `x^k` (module docs): exact gradient, Hessian model, and for
@@ -1111,16 +1122,53 @@ pub(crate) fn add_metric_in_place(
     kept
 }
 
-/// The values `values` of the CSR matrix `M` (`row_ptr`, `col_idx`, the diagonal in the pattern)
-/// become those of `M + diag(A)/τ` with fixed vertices' rows and columns replaced by the
-/// identity, in place ([`add_metric`] applies it to a signed copy); `changed(position, former
-/// value)` is called for every entry it changes.
+/// The values `values` of the CSR matrix `M` (`row_ptr`, `col_idx`: sorted rows, the diagonal
+/// in the pattern) become those of `M + diag(A)/τ` with fixed vertices' rows and columns
+/// replaced by the identity, in place ([`add_metric`] applies it to a signed copy);
+/// `changed(position, former value)` is called for every entry it changes, in CSR order.
 pub(crate) fn add_metric_to_values(
     row_ptr: &[usize],
     col_idx: &[usize],
     values: &mut [f64],
     areas: &[f64],
     tau: f64,
+    fixed: &[bool],
+    changed: impl FnMut(usize, f64),
+) {
+    let n = row_ptr.len() - 1;
+    let (pattern, metric) = ((row_ptr, col_idx), (areas, tau));
+    if fixed[..n].contains(&true) {
+        add_metric_with_fixed(pattern, values, metric, fixed, changed);
+    } else {
+        add_metric_to_diagonal(pattern, values, metric, changed);
+    }
+}
+
+/// [`add_metric_to_values`] with nothing fixed: only the diagonal changes, found by a search in
+/// each sorted row of `(row_ptr, col_idx)` instead of a scan of every entry (12M at 655k
+/// vertices, serial); `(areas, tau)` the metric.
+fn add_metric_to_diagonal(
+    (row_ptr, col_idx): (&[usize], &[usize]),
+    values: &mut [f64],
+    (areas, tau): (&[f64], f64),
+    mut changed: impl FnMut(usize, f64),
+) {
+    for i in 0..row_ptr.len() - 1 {
+        let r = row_ptr[i]..row_ptr[i + 1];
+        if let Ok(k) = col_idx[r.clone()].binary_search(&i) {
+            let p = r.start + k;
+            changed(p, values[p]);
+            values[p] += areas[i].max(f64::MIN_POSITIVE) / tau;
+        }
+    }
+}
+
+/// [`add_metric_to_values`] by a scan of every entry of `(row_ptr, col_idx)`: the rows and
+/// columns of fixed vertices become the identity's; `(areas, tau)` the metric.
+fn add_metric_with_fixed(
+    (row_ptr, col_idx): (&[usize], &[usize]),
+    values: &mut [f64],
+    (areas, tau): (&[f64], f64),
     fixed: &[bool],
     mut changed: impl FnMut(usize, f64),
 ) {
@@ -1149,7 +1197,7 @@ mod tests {
     use super::*;
     use crate::defect_caps::DEFECT_TOLERANCE;
     use crate::energy::{Helfrich, TotalCurvature, Willmore};
-    use quadfit_mesh::shapes::valence_irregular_sphere;
+    use quadfit_mesh::shapes::{icosphere, valence_irregular_sphere};
 
     /// A valence-irregular sphere with a bump, so H and K vary.
     fn bumpy() -> TriMesh {
@@ -1468,6 +1516,38 @@ mod tests {
         (energies, flow)
     }
 
+    /// On a good mesh near its optimum a sweep with a well-shaped angle of 40° leaves every
+    /// vertex where it is (the icosphere's angles are above 54°), so each step length is one
+    /// candidate; with every vertex smoothed, the
+    /// redistributed candidate fails where the plain one passes, and the steps evaluate both.
+    #[test]
+    fn well_shaped_meshes_evaluate_one_candidate_a_step_length() {
+        let run = |well_shaped_angle: f64| {
+            let redistribution = Redistribution {
+                well_shaped_angle,
+                ..Redistribution::default()
+            };
+            let (_, flow) = willmore_steps_on(
+                icosphere(3, 1.0),
+                FixBoundary::None,
+                1e-3,
+                ModelPreconditioner::Model,
+                0,
+            );
+            let mut flow = flow.with_redistribution(Some(redistribution));
+            (0..3)
+                .map(|_| {
+                    flow.step().unwrap();
+                    let s = flow.last_line_search();
+                    (s.alpha, s.evaluations, s.redistributed)
+                })
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(run(40.0), vec![(1.0, 1, false); 3]);
+        // The first step's sweep is accepted; from then on the two candidates are evaluated.
+        assert_eq!(run(60.0)[1..], [(1.0, 2, false); 2]);
+    }
+
     /// A step that reuses `B` (docs/design.md 4.1, *Fourteenth session*) has the gradient of a
     /// fresh model bit for bit and leaves the earlier `B` in place, with the penalty and
     /// without it.
@@ -1682,6 +1762,31 @@ mod tests {
             gram.values[p] = v;
         }
         assert_eq!(gram.values, before);
+    }
+
+    /// Without fixed vertices the metric is added to the diagonal alone, which is what the
+    /// scan of every entry does there: the same values, the same changed entries in order.
+    #[test]
+    fn the_metric_without_fixed_vertices_changes_the_diagonal_as_the_full_scan() {
+        let (_, mut flow) = willmore_steps(ModelPreconditioner::Model, 0);
+        let d = flow.directions();
+        let areas = barycentric_areas(&flow.state.mesh);
+        flow.model(&d, &areas);
+        let gram = flow.gram.as_ref().unwrap();
+        let (row_ptr, col_idx) = (&gram.row_ptr, &gram.col_idx);
+        let nothing = vec![false; areas.len()];
+        let mut by_search = (gram.values.clone(), Vec::new());
+        let (pattern, metric) = ((&row_ptr[..], &col_idx[..]), (&areas[..], 1e-4));
+        add_metric_to_diagonal(pattern, &mut by_search.0, metric, |p, v| {
+            by_search.1.push((p, v))
+        });
+        let mut by_scan = (gram.values.clone(), Vec::new());
+        add_metric_with_fixed(pattern, &mut by_scan.0, metric, &nothing, |p, v| {
+            by_scan.1.push((p, v))
+        });
+        assert_eq!(by_search, by_scan);
+        assert_eq!(by_search.1.len(), areas.len(), "one diagonal entry a row");
+        assert_ne!(by_search.0, gram.values);
     }
 
     #[test]

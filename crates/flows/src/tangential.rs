@@ -1,7 +1,9 @@
 //! Tangential redistribution (`docs/design.md`, "Tangential redistribution").
 //!
-//! After the normal step, every moving interior vertex is moved towards the centroid of its
-//! one-ring, projected onto its tangent plane:
+//! After the normal step, every moving interior vertex that is not well shaped (an incident
+//! angle at or below [`Redistribution::well_shaped_angle`]: 30° for the curvature energies,
+//! every vertex for the area flows) is moved towards the centroid of its one-ring, projected
+//! onto its tangent plane:
 //!
 //! ```text
 //! x_i ← x_i + λ (I − n_i n_iᵀ) (x̄_i − x_i),      x̄_i = (1/|N(i)|) Σ_{j ∈ N(i)} x_j,
@@ -15,7 +17,12 @@
 //! rejected where the plain one passes). To first order it moves
 //! points within the surface, so the shape does not change; it pulls a vertex away from the
 //! short edges of its slivers, so thin triangles recover instead of flipping. Boundary vertices
-//! and fixed vertices do not move; vertices without a normal neither.
+//! and fixed vertices do not move; vertices without a normal neither. In the curvature energies
+//! a well-shaped vertex stays: moving it gains no quality that matters, but changes the fitted
+//! energy, which on a good mesh near its optimum costs the step its redistributed candidate and
+//! a second refit. The area flows' candidates need no fit, and their runs on the shared meshes
+//! measured worse without the smoothing of well-shaped vertices (`docs/design.md` 4.5,
+//! *Well-shaped vertices stay*).
 //! The energy step accepts it only when it keeps most of the step's energy decrease
 //! ([`crate::minimizing`]), so the energy guarantee holds with it.
 
@@ -31,15 +38,46 @@ pub struct Redistribution {
     pub relaxation: f64,
     /// Sweeps per time step.
     pub sweeps: usize,
+    /// A vertex whose incident angles are all above this many degrees is well shaped and stays
+    /// where it is (module docs); `60` or more smooths every vertex (no triangle has all its
+    /// angles above 60°).
+    pub well_shaped_angle: f64,
 }
 
+/// [`Redistribution::well_shaped_angle`] of [`Redistribution::for_curvature_energies`], in
+/// degrees (`docs/design.md` 4.5, *Well-shaped vertices stay*).
+pub const CURVATURE_ENERGY_WELL_SHAPED_ANGLE: f64 = 30.0;
+
+/// [`Redistribution::well_shaped_angle`] that smooths every vertex (the default, and the area
+/// flows'): no triangle has all its angles above 60°.
+pub const EVERY_VERTEX: f64 = 60.0;
+
 impl Default for Redistribution {
-    /// `λ = 0.5`, one sweep per step.
+    /// `λ = 0.5`, one sweep per step, every vertex smoothed ([`EVERY_VERTEX`]): what the area
+    /// flows take.
     fn default() -> Self {
         Self {
             relaxation: 0.5,
             sweeps: 1,
+            well_shaped_angle: EVERY_VERTEX,
         }
+    }
+}
+
+impl Redistribution {
+    /// What the curvature energies take: the [`Default`] with the vertices whose angles are all
+    /// above [`CURVATURE_ENERGY_WELL_SHAPED_ANGLE`] left as they are (module docs).
+    pub fn for_curvature_energies() -> Self {
+        Self {
+            well_shaped_angle: CURVATURE_ENERGY_WELL_SHAPED_ANGLE,
+            ..Self::default()
+        }
+    }
+
+    /// The cosine of [`Redistribution::well_shaped_angle`]: a vertex whose faces' smallest-angle
+    /// cosines are all below this is left as it is.
+    fn well_shaped_cosine(&self) -> f64 {
+        self.well_shaped_angle.to_radians().cos()
     }
 }
 
@@ -63,8 +101,10 @@ pub(crate) struct SmoothingFrame<'a> {
     pub defects: Option<&'a DefectCaps>,
 }
 
-/// One Gauss–Seidel sweep of tangential umbrella smoothing, in vertex order (module docs).
-/// A vertex's move is kept only if every incident face keeps the orientation of `reference`
+/// One Gauss–Seidel sweep of tangential umbrella smoothing with the relaxation and the
+/// well-shaped angle of `options` (its `sweeps` are the caller's), in vertex order (module
+/// docs). A well-shaped vertex (every incident angle above `options.well_shaped_angle`) is
+/// not moved. A vertex's move is kept only if every incident face keeps the orientation of `reference`
 /// (area vectors, one per face), the smallest angle of its incident faces does not decrease
 /// (Freitag's "smart" smoothing), so the sweep never makes the worst local angle worse, and,
 /// with `frame.defects`, the angle defects of the vertices of those faces keep their caps
@@ -73,9 +113,10 @@ pub(crate) struct SmoothingFrame<'a> {
 pub(crate) fn smooth_tangentially(
     positions: &mut [[f64; 3]],
     frame: &SmoothingFrame,
-    relaxation: f64,
+    options: &Redistribution,
     scratch: &mut SweepScratch,
 ) -> usize {
+    let well_shaped = options.well_shaped_cosine();
     let SweepFaces {
         original,
         corners,
@@ -108,15 +149,19 @@ pub(crate) fn smooth_tangentially(
     let mut trial_angles: Vec<[f64; 3]> = Vec::new();
     let mut moved_defects: Vec<(u32, f64)> = Vec::new();
     for i in 0..positions.len() {
-        let Some(target) = tangential_target(positions, frame, i, relaxation) else {
-            continue;
-        };
-        let old = positions[i];
         let faces = around.faces(i);
         let before = faces
             .iter()
             .map(|&p| state[p as usize].cosine)
             .fold(-1.0, f64::max);
+        // Well shaped: every incident angle above the well-shaped angle.
+        if before < well_shaped {
+            continue;
+        }
+        let Some(target) = tangential_target(positions, frame, i, options.relaxation) else {
+            continue;
+        };
+        let old = positions[i];
         positions[i] = target;
         let mut after = -1.0f64;
         trial.clear();
@@ -373,17 +418,13 @@ mod tests {
         positions: &mut [[f64; 3]],
         frame: &SmoothingFrame,
         faces: &[[u32; 3]],
-        relaxation: f64,
+        options: &Redistribution,
     ) {
         let vertex_faces = VertexFaces::new(positions.len(), faces);
         let corners =
             |positions: &[[f64; 3]], f: usize| faces[f].map(|v| Vec3::from(positions[v as usize]));
         let unit = |p: [Vec3; 3]| (p[1] - p[0]).cross(p[2] - p[0]).normalized();
         for i in 0..positions.len() {
-            let Some(target) = tangential_target(positions, frame, i, relaxation) else {
-                continue;
-            };
-            let old = positions[i];
             let around: Vec<usize> = vertex_faces.faces(i).iter().map(|&f| f as usize).collect();
             let largest = |positions: &[[f64; 3]]| {
                 around
@@ -392,6 +433,13 @@ mod tests {
                     .fold(-1.0, f64::max)
             };
             let before = largest(positions);
+            if before < options.well_shaped_angle.to_radians().cos() {
+                continue;
+            }
+            let Some(target) = tangential_target(positions, frame, i, options.relaxation) else {
+                continue;
+            };
+            let old = positions[i];
             let was: Vec<Option<Vec3>> = around
                 .iter()
                 .map(|&f| unit(corners(positions, f)))
@@ -432,6 +480,16 @@ mod tests {
             for &p in sweep.around.faces(v) {
                 assert!(sweep.corners[p as usize].contains(&(v as u32)));
             }
+        }
+    }
+
+    /// A sweep with relaxation `relaxation` that may move every vertex (no vertex is well
+    /// shaped above 60°).
+    fn every_vertex(relaxation: f64) -> Redistribution {
+        Redistribution {
+            relaxation,
+            sweeps: 1,
+            well_shaped_angle: 60.0,
         }
     }
 
@@ -491,7 +549,8 @@ mod tests {
         caps.caps = caps.current.iter().map(|d| d.abs() + 1e-3).collect();
         let frame = fixture.frame(&moving, keep.then_some(&caps));
         let mut p = mesh.positions().to_vec();
-        let moved = smooth_tangentially(&mut p, &frame, 1.0, &mut SweepScratch::default());
+        let options = every_vertex(1.0);
+        let moved = smooth_tangentially(&mut p, &frame, &options, &mut SweepScratch::default());
         let after = angle_defects(&TriMesh::new(p, mesh.faces().to_vec()).unwrap());
         let excess = (0..after.len())
             .map(|i| after[i].abs() - caps.caps[i].max(caps.current[i].abs()))
@@ -512,18 +571,90 @@ mod tests {
         assert!(moved > 0 && moved < moved_free, "{moved} of {moved_free}");
     }
 
+    /// A vertex whose incident angles are all above the well-shaped angle is not moved: on the
+    /// icosphere (smallest angle 54°) a sweep with 40° moves none, the sweep of every vertex
+    /// some; on a rough sphere the 40° sweep moves fewer vertices than that one, and every
+    /// vertex it moves had an angle of at most 40° around it or a lower neighbour moved first.
+    #[test]
+    fn well_shaped_vertices_stay() {
+        let above_40 = Redistribution {
+            well_shaped_angle: 40.0,
+            ..Redistribution::default()
+        };
+        let sweep = |mesh: &TriMesh, options: Redistribution| {
+            let fixture = Fixture::of(mesh);
+            let moving = vec![true; mesh.vertex_count()];
+            let mut p = mesh.positions().to_vec();
+            let frame = fixture.frame(&moving, None);
+            smooth_tangentially(&mut p, &frame, &options, &mut SweepScratch::default());
+            p
+        };
+        let smooth = icosphere(3, 1.0);
+        let untouched = sweep(&smooth, above_40);
+        assert_eq!(untouched, smooth.positions());
+        let all = sweep(&smooth, every_vertex(0.5));
+        let moved = |p: &[[f64; 3]], mesh: &TriMesh| {
+            (0..p.len())
+                .filter(|&i| p[i] != mesh.positions()[i])
+                .collect::<Vec<_>>()
+        };
+        assert!(!moved(&all, &smooth).is_empty());
+        let rough = rough_sphere();
+        let some = moved(&sweep(&rough, above_40), &rough);
+        let every = moved(&sweep(&rough, every_vertex(0.5)), &rough);
+        assert!(
+            !some.is_empty() && some.len() < every.len(),
+            "{} of {}",
+            some.len(),
+            every.len()
+        );
+        let faces = VertexFaces::new(rough.vertex_count(), rough.faces());
+        let at =
+            |f: u32| rough.faces()[f as usize].map(|v| Vec3::from(rough.positions()[v as usize]));
+        for &i in &some {
+            // Gauss–Seidel: a vertex is judged after its lower neighbours moved, so an angle at
+            // the input may be above 40° only where a neighbour moved before it.
+            let smallest = faces
+                .faces(i)
+                .iter()
+                .map(|&f| smallest_angle_cosine(at(f)))
+                .fold(-1.0, f64::max);
+            let lower_moved = rough_neighbours_moved_before(&rough, &some, i);
+            assert!(
+                smallest > 40f64.to_radians().cos() || lower_moved,
+                "vertex {i}"
+            );
+        }
+    }
+
+    /// Whether a one-ring neighbour of `i` with a smaller index is among `moved`.
+    fn rough_neighbours_moved_before(mesh: &TriMesh, moved: &[usize], i: usize) -> bool {
+        let conn = Connectivity::build(mesh).unwrap();
+        conn.one_ring(i)
+            .neighbors()
+            .iter()
+            .any(|&j| (j as usize) < i && moved.binary_search(&(j as usize)).is_ok())
+    }
+
     #[test]
     fn the_sweep_with_kept_face_states_moves_vertices_as_recomputing_them_does() {
         let mesh = rough_sphere();
         let fixture = Fixture::of(&mesh);
         let moving: Vec<bool> = (0..mesh.vertex_count()).map(|v| v % 7 != 0).collect();
         let frame = fixture.frame(&moving, None);
-        for relaxation in [0.5, 1.0] {
+        let options = [0.5, 1.0]
+            .map(every_vertex)
+            .into_iter()
+            .chain([Redistribution {
+                well_shaped_angle: 40.0,
+                ..every_vertex(0.5)
+            }]);
+        for options in options {
             let mut kept = mesh.positions().to_vec();
             let mut recomputed = kept.clone();
             let moved =
-                smooth_tangentially(&mut kept, &frame, relaxation, &mut SweepScratch::default());
-            reference_sweep(&mut recomputed, &frame, mesh.faces(), relaxation);
+                smooth_tangentially(&mut kept, &frame, &options, &mut SweepScratch::default());
+            reference_sweep(&mut recomputed, &frame, mesh.faces(), &options);
             let candidates = moving.iter().filter(|&&m| m).count();
             assert!(moved > 0 && moved < candidates, "{moved} of {candidates}");
             assert_eq!(kept, recomputed);

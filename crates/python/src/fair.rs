@@ -12,7 +12,6 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict};
 use quadfit_flows::minimizing::ModelPreconditioner;
-use quadfit_flows::tangential::Redistribution;
 use quadfit_flows::{
     FixBoundary, Flow, FlowKind, FlowOptions, Observation, Preserve, SolverKind, Stepping,
 };
@@ -99,7 +98,9 @@ impl FairArgs<'_> {
                 ("semi-implicit", Stepping::SemiImplicit),
             ],
         )?;
-        o.redistribution = self.redistribution.then(Redistribution::default);
+        if !self.redistribution {
+            o.redistribution = None;
+        }
         o.fix_boundary = choice(
             "fix_boundary",
             self.fix_boundary,

@@ -337,12 +337,17 @@ pub(crate) fn in_chunks<R: Send + Sync>(
     let mut current = chunk(0);
     for first in (0..n).step_by(CHUNK) {
         let next_first = first + CHUNK;
+        let visited = std::mem::take(&mut current);
         let (next, ()) = rayon::join(
             || (next_first < n).then(|| chunk(next_first)),
+            // The visited chunk is dropped here, beside the next one's computation, not by
+            // the calling thread between chunks (its frees were serial work: 2048 vertices of
+            // three vectors each).
             || {
-                for (k, row) in current.iter().enumerate() {
+                for (k, row) in visited.iter().enumerate() {
                     visit(first + k, row);
                 }
+                drop(visited);
             },
         );
         current = next.unwrap_or_default();
