@@ -306,13 +306,7 @@ fn willmore_with(dir: &std::path::Path, steps: &str, flag: &str, value: &str) ->
 fn willmore_energies(dir: &std::path::Path, steps: &str, flag: &str, value: &str) -> Vec<f64> {
     let o = willmore_with(dir, steps, flag, value);
     assert!(o.status.success(), "{flag} {value}: {}", stderr(&o));
-    let text = std::fs::read_to_string(dir.join("log.csv")).unwrap();
-    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
-    let col = header.iter().position(|h| *h == "energy").unwrap();
-    text.lines()
-        .skip(1)
-        .map(|l| l.split(',').nth(col).unwrap().parse().unwrap())
-        .collect()
+    log_column(&dir.join("log.csv"), "energy")
 }
 
 /// `--preconditioner model` and `cotangent` solve the same model (to PCG's tolerance): the
@@ -435,12 +429,7 @@ fn helfrich_and_total_curvature_flows() {
     ] {
         let o = quadfit(&[&base[..], extra, &["--log", s(&log)]].concat());
         assert!(o.status.success(), "{extra:?}: {}", stderr(&o));
-        let text = std::fs::read_to_string(&log).unwrap();
-        let energy: Vec<f64> = text
-            .lines()
-            .skip(1)
-            .map(|l| l.split(',').nth(8).unwrap().parse().unwrap())
-            .collect();
+        let energy = log_column(&log, "energy");
         assert_eq!(energy.len(), 4);
         assert!(
             energy.windows(2).all(|w| w[1] <= w[0]),

@@ -80,17 +80,6 @@ fn shared_meshes_info_and_curvature() {
     }
 }
 
-/// One column of a `fair --log` CSV.
-fn log_column(path: &std::path::Path, column: &str) -> Vec<f64> {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let k = header.iter().position(|h| *h == column).unwrap();
-    lines
-        .map(|l| l.split(',').nth(k).unwrap().parse().unwrap())
-        .collect()
-}
-
 /// `Σ_i A_i H_i²` of the mesh at `path` by a fresh fit with `quadfit curvature`'s default scheme
 /// (corrected), `A_i` a third of the incident faces' areas: W measured independently of a flow.
 fn fresh_willmore(path: &std::path::Path, dir: &std::path::Path) -> f64 {

@@ -433,7 +433,7 @@ mod tests {
                     .fold(-1.0, f64::max)
             };
             let before = largest(positions);
-            if before < options.well_shaped_angle.to_radians().cos() {
+            if before < options.well_shaped_cosine() {
                 continue;
             }
             let Some(target) = tangential_target(positions, frame, i, options.relaxation) else {
@@ -609,31 +609,28 @@ mod tests {
             every.len()
         );
         let faces = VertexFaces::new(rough.vertex_count(), rough.faces());
+        let conn = Connectivity::build(&rough).unwrap();
         let at =
             |f: u32| rough.faces()[f as usize].map(|v| Vec3::from(rough.positions()[v as usize]));
         for &i in &some {
             // Gauss–Seidel: a vertex is judged after its lower neighbours moved, so an angle at
             // the input may be above 40° only where a neighbour moved before it.
-            let smallest = faces
+            let largest_cosine = faces
                 .faces(i)
                 .iter()
                 .map(|&f| smallest_angle_cosine(at(f)))
                 .fold(-1.0, f64::max);
-            let lower_moved = rough_neighbours_moved_before(&rough, &some, i);
+            let lower_moved = || {
+                conn.one_ring(i)
+                    .neighbors()
+                    .iter()
+                    .any(|&j| (j as usize) < i && some.binary_search(&(j as usize)).is_ok())
+            };
             assert!(
-                smallest > 40f64.to_radians().cos() || lower_moved,
+                largest_cosine > above_40.well_shaped_cosine() || lower_moved(),
                 "vertex {i}"
             );
         }
-    }
-
-    /// Whether a one-ring neighbour of `i` with a smaller index is among `moved`.
-    fn rough_neighbours_moved_before(mesh: &TriMesh, moved: &[usize], i: usize) -> bool {
-        let conn = Connectivity::build(mesh).unwrap();
-        conn.one_ring(i)
-            .neighbors()
-            .iter()
-            .any(|&j| (j as usize) < i && moved.binary_search(&(j as usize)).is_ok())
     }
 
     #[test]

@@ -80,3 +80,14 @@ pub fn read_csv(path: &Path) -> (String, Vec<[f64; 7]>) {
         .collect();
     (header, rows)
 }
+
+/// One column of a CSV with a header row (a `fair --log`, a curvature CSV), by its name.
+pub fn log_column(path: &Path, column: &str) -> Vec<f64> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let k = header.iter().position(|h| *h == column).unwrap();
+    lines
+        .map(|l| l.split(',').nth(k).unwrap().parse().unwrap())
+        .collect()
+}
