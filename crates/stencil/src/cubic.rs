@@ -110,20 +110,21 @@ pub(crate) fn row_weights(
 /// `M = Σ_k W_k b_k b_kᵀ` (centre excluded: `q_0 = 0` gives `b_0 = 0`). The lower triangle is
 /// accumulated as nalgebra's `ger` would (`m_ij += (W b_j) b_i`) and mirrored: half the work.
 fn cubic_normal_matrix(params: &[[f64; 2]], weights: &[f64], inv_h: f64) -> Matrix9 {
-    let mut m = Matrix9::zeros();
+    // Column-major lower triangle in plain arrays (no index checks in the point loop); each
+    // entry sums the same products in the same order as the matrix would.
+    let mut lower = [[0.0f64; CUBIC_COLUMNS]; CUBIC_COLUMNS];
     for (&q, &w) in params.iter().zip(weights).skip(1) {
         if w > 0.0 {
-            let b = cubic_basis(q, inv_h);
-            for j in 0..CUBIC_COLUMNS {
+            let b: [f64; CUBIC_COLUMNS] = cubic_basis(q, inv_h).into();
+            for (j, column) in lower.iter_mut().enumerate() {
                 let a = w * b[j];
-                for i in j..CUBIC_COLUMNS {
-                    m[(i, j)] += a * b[i];
+                for (m, &bi) in column[j..].iter_mut().zip(&b[j..]) {
+                    *m += a * bi;
                 }
             }
         }
     }
-    m.fill_upper_triangle_with_lower_triangle();
-    m
+    Matrix9::from_fn(|i, j| lower[j.min(i)][j.max(i)])
 }
 
 /// `M⁻¹` (or the equilibrated pseudo-inverse `S M_s⁺ S`), how it was obtained, and the
@@ -470,6 +471,33 @@ mod tests {
         let rel = (fast.inverse - slow.inverse).norm() / slow.inverse.norm();
         assert!(rel < 1e-10, "{rel}");
         assert!((m * fast.inverse - Matrix9::identity()).norm() < 1e-9);
+    }
+
+    /// The packed accumulation is `Σ_k (W_k b_kj) b_ki` in point order, entry by entry: the
+    /// bits of the plain sum over the matrix (zero-weight points skipped).
+    #[test]
+    fn the_normal_matrix_is_the_plain_weighted_sum_bit_for_bit() {
+        let pts = stencil(|x, y| x * x - 0.3 * y * y * y);
+        let (n0, h) = (Vec3([0.0, 0.0, 1.0]), radius(&pts));
+        let mut w = Vec::new();
+        row_weights(&pts, &[], n0, h, &mut w);
+        w[4] = 0.0;
+        let mut q = vec![[0.0, 0.0]];
+        tangent_projection_params(pts[0], n0, pts[1], &pts[1..], &mut q);
+        let mut plain = Matrix9::zeros();
+        for (&p, &wk) in q.iter().zip(&w).skip(1) {
+            if wk > 0.0 {
+                let b = cubic_basis(p, 1.0 / h);
+                for j in 0..CUBIC_COLUMNS {
+                    for i in 0..CUBIC_COLUMNS {
+                        plain[(i, j)] += (wk * b[i.min(j)]) * b[i.max(j)];
+                    }
+                }
+            }
+        }
+        let packed = cubic_normal_matrix(&q, &w, 1.0 / h);
+        let bits = |m: &Matrix9| m.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&packed), bits(&plain));
     }
 
     #[test]

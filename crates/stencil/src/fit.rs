@@ -50,17 +50,17 @@ pub(crate) fn scaled_basis(q: [f64; 2], inv_h: f64) -> Vector6<f64> {
 pub(crate) fn scaled_normal_matrix(q: &[[f64; 2]], inv_h: f64) -> Matrix6<f64> {
     // The lower triangle, mirrored: entries (i, j) and (j, i) are the same sum of the same
     // products, so this is `Σ_k b_k b_kᵀ` bit for bit at half the work.
-    let mut m = Matrix6::zeros();
+    // Accumulated in plain arrays, column j from row j down (no index checks in the loop).
+    let mut lower = [[0.0f64; 6]; 6];
     for &p in q {
-        let b = scaled_basis(p, inv_h);
-        for j in 0..6 {
-            for i in j..6 {
-                m[(i, j)] += b[i] * b[j];
+        let b: [f64; 6] = scaled_basis(p, inv_h).into();
+        for (j, column) in lower.iter_mut().enumerate() {
+            for (m, &bi) in column[j..].iter_mut().zip(&b[j..]) {
+                *m += bi * b[j];
             }
         }
     }
-    m.fill_upper_triangle_with_lower_triangle();
-    m
+    Matrix6::from_fn(|i, j| lower[j.min(i)][j.max(i)])
 }
 
 /// `Σ_{k≥1} b_k (x_k − x_0)ᵀ` (6×3) over the parameters `q` and the points (centre first;
@@ -132,25 +132,26 @@ pub(crate) fn cholesky_inverse<const N: usize>(
             l[i][j] = s / ljj;
         }
     }
-    let mut li = [[0.0f64; N]; N];
+    // `lt[j][i]` = `(L⁻¹)_ij`: L⁻¹ stored by columns, so both sums below run along rows.
+    let mut lt = [[0.0f64; N]; N];
     for j in 0..N {
-        li[j][j] = 1.0 / l[j][j];
+        lt[j][j] = 1.0 / l[j][j];
         for i in j + 1..N {
-            let s: f64 = (j..i).map(|k| l[i][k] * li[k][j]).sum();
-            li[i][j] = -s / l[i][i];
+            let s: f64 = (j..i).map(|k| l[i][k] * lt[j][k]).sum();
+            lt[j][i] = -s / l[i][i];
         }
     }
     // M⁻¹ = L⁻ᵀ L⁻¹ is symmetric, and entry (i, j) and (j, i) are the same sum of the same
     // products: the lower triangle is computed and mirrored.
-    let mut inv = SMatrix::<f64, N, N>::zeros();
+    let mut inv = [[0.0f64; N]; N];
     for j in 0..N {
         for i in j..N {
-            let x: f64 = (i..N).map(|k| li[k][i] * li[k][j]).sum();
-            inv[(i, j)] = x;
-            inv[(j, i)] = x;
+            let x: f64 = (i..N).map(|k| lt[i][k] * lt[j][k]).sum();
+            inv[j][i] = x;
+            inv[i][j] = x;
         }
     }
-    Some(inv)
+    Some(SMatrix::from_fn(|i, j| inv[j][i]))
 }
 
 /// Remark 3.1: `M⁺ = V Σ⁺ Uᵀ` with singular values below `threshold` dropped.
@@ -226,6 +227,61 @@ mod tests {
         assert!((inv - inv.transpose()).norm() == 0.0);
         assert!(cholesky_inverse(&Matrix6::zeros()).is_none());
         assert!(cholesky_inverse(&-Matrix6::identity()).is_none());
+    }
+
+    /// The packed accumulation sums each entry's products in point order, as the plain
+    /// `Σ_k b_k b_kᵀ` over the matrix does: the same bits.
+    #[test]
+    fn the_normal_matrix_is_the_plain_sum_of_outer_products_bit_for_bit() {
+        let q: Vec<[f64; 2]> = (0..9)
+            .map(|k| {
+                let t = 0.7 * k as f64;
+                [0.3 * t.cos() + 0.01 * k as f64, 0.2 * t.sin() - 0.02]
+            })
+            .collect();
+        let inv_h = 1.0 / 0.37;
+        let mut plain = Matrix6::<f64>::zeros();
+        for &p in &q {
+            let b = scaled_basis(p, inv_h);
+            for j in 0..6 {
+                for i in 0..6 {
+                    plain[(i, j)] += b[i.max(j)] * b[i.min(j)];
+                }
+            }
+        }
+        let packed = scaled_normal_matrix(&q, inv_h);
+        let bits = |m: &Matrix6<f64>| m.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&packed), bits(&plain));
+    }
+
+    /// `L⁻¹` stored by columns gives the textbook `L⁻ᵀ L⁻¹` (`L⁻¹` by rows, forward
+    /// substitution): entry by entry the same sums in the same order, so the same bits.
+    #[test]
+    fn cholesky_inverse_is_the_textbook_one_bit_for_bit() {
+        let m = scaled_normal_matrix(&hexagon_params(), 1.0) + Matrix6::identity() * 0.1;
+        let mut l = Matrix6::<f64>::zeros();
+        for j in 0..6 {
+            let d = m[(j, j)] - (0..j).map(|k| l[(j, k)] * l[(j, k)]).sum::<f64>();
+            l[(j, j)] = d.sqrt();
+            for i in j + 1..6 {
+                let s = m[(i, j)] - (0..j).map(|k| l[(i, k)] * l[(j, k)]).sum::<f64>();
+                l[(i, j)] = s / l[(j, j)];
+            }
+        }
+        let mut li = Matrix6::<f64>::zeros();
+        for j in 0..6 {
+            li[(j, j)] = 1.0 / l[(j, j)];
+            for i in j + 1..6 {
+                let s: f64 = (j..i).map(|k| l[(i, k)] * li[(k, j)]).sum();
+                li[(i, j)] = -s / l[(i, i)];
+            }
+        }
+        let textbook = Matrix6::from_fn(|i, j| {
+            let (i, j) = (i.max(j), i.min(j));
+            (i..6).map(|k| li[(k, i)] * li[(k, j)]).sum::<f64>()
+        });
+        let bits = |m: &Matrix6<f64>| m.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&cholesky_inverse(&m).unwrap()), bits(&textbook));
     }
 
     #[test]
