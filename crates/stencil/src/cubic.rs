@@ -257,15 +257,21 @@ fn solve_in_frame(
         }
     };
     let c = Vec3::from(points[0]);
-    let mut r = CubicCoefficients::zeros();
+    // `Σ_k (W_k b_k)(x_k − x_0)ᵀ` by columns in plain arrays: each entry the same products
+    // summed in point order as the matrix sum of outer products.
+    let mut r = [[0.0f64; CUBIC_COLUMNS]; 3];
     for ((&q, &w), &p) in params.iter().zip(weights).zip(points).skip(1) {
         if w > 0.0 {
-            let b = cubic_basis(q, inv_h) * w;
-            let d = Vec3::from(p) - c;
-            r += b * nalgebra::RowVector3::new(d.0[0], d.0[1], d.0[2]);
+            let b: [f64; CUBIC_COLUMNS] = (cubic_basis(q, inv_h) * w).into();
+            let d = (Vec3::from(p) - c).0;
+            for (column, &dc) in r.iter_mut().zip(&d) {
+                for (ri, &bi) in column.iter_mut().zip(&b) {
+                    *ri += bi * dc;
+                }
+            }
         }
     }
-    let x = pinv.inverse * r;
+    let x = pinv.inverse * CubicCoefficients::from_fn(|i, c| r[c][i]);
     (pinv, x)
 }
 

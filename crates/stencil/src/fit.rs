@@ -68,13 +68,19 @@ pub(crate) fn scaled_normal_matrix(q: &[[f64; 2]], inv_h: f64) -> Matrix6<f64> {
 /// positions (eq. (3.2)).
 pub(crate) fn scaled_moments(q: &[[f64; 2]], points: &[[f64; 3]], inv_h: f64) -> Matrix6x3<f64> {
     let c = Vec3::from(points[0]);
-    let mut r = Matrix6x3::<f64>::zeros();
+    // By columns in plain arrays: each entry the same products summed in point order as the
+    // matrix sum of outer products.
+    let mut r = [[0.0f64; 6]; 3];
     for (&q, &p) in q.iter().zip(points).skip(1) {
-        let b = scaled_basis(q, inv_h);
-        let d = Vec3::from(p) - c;
-        r += b * nalgebra::RowVector3::new(d.0[0], d.0[1], d.0[2]);
+        let b: [f64; 6] = scaled_basis(q, inv_h).into();
+        let d = (Vec3::from(p) - c).0;
+        for (column, &dc) in r.iter_mut().zip(&d) {
+            for (ri, &bi) in column.iter_mut().zip(&b) {
+                *ri += bi * dc;
+            }
+        }
     }
-    r
+    Matrix6x3::from_fn(|i, c| r[c][i])
 }
 
 /// The 1-norm of an `N×N` matrix (maximum absolute column sum).
