@@ -550,9 +550,9 @@ def targets(res):
 
 
 def command_targets(res, big, verdict, where):
-    """Issue 14, items 1 and 3: the whole `quadfit curvature` process at 655k <= 0.5x libigl
+    """Issue 14, items 1, 2 and 3: the whole `quadfit curvature` process at 655k <= 0.5x libigl
     cotmatrix in process, CSV output adding <= 0.15 s, and `quadfit info` <= the curvature
-    command on the same mesh."""
+    command on the same mesh; item 2, `assemble_scalar` one-shot <= 0.35 s."""
     if not big:
         return []
     c = med(res, big["name"], "quadfit", "cli_curvature")
@@ -566,6 +566,11 @@ def command_targets(res, big, verdict, where):
     per_vertex = "n/a" if not peak else f"{peak / big['vertices']:.0f} B/vertex"
     # `info` against the faster of the two curvature commands measured.
     fastest = min((t for t in (c, ca) if t is not None), default=None)
+    # Item 2: the process's first call (thread-pool start, first touch of every array) is the
+    # one-shot; the median of the later calls in the same process shows what is left of a
+    # one-shot penalty.
+    one_shot = res.first(big["name"], "quadfit", "assemble_scalar", "warmup_s")
+    again = med(res, big["name"], "quadfit", "assemble_scalar")
     return [
         f"14-1. `quadfit curvature` whole process (read binary PLY, connectivity, fit, write PLY) "
         f"≤ 0.5 × libigl cotmatrix in process (655k): with its default scheme ({RECOMMENDED}) "
@@ -573,6 +578,10 @@ def command_targets(res, big, verdict, where):
         f"peak RSS {per_vertex}); with `--scheme adaptive` {verdict(None if ra is None else ra <= 0.5)} — "
         f"{fmt_s(ca)} s (ratio {fmt_r(ra)}); CSV output adds {fmt_s(extra)} s (target ≤ 0.15 s: "
         f"{verdict(None if extra is None else extra <= 0.15)}){where(big, 'icosphere8')}",
+        f"14-2. `assemble_scalar` one-shot at 655k ≤ 0.35 s (from V, F and the connectivity, "
+        f"the library default, adaptive): {verdict(None if one_shot is None else one_shot <= 0.35)} — "
+        f"{fmt_s(one_shot)} s, the process's first call; the later calls' median "
+        f"{fmt_s(again)} s{where(big, 'icosphere8')}",
         f"14-3. `quadfit info` ≤ `quadfit curvature` on the same mesh (655k; the faster of the default "
         f"and `--scheme adaptive` commands): {verdict(None if None in (info, fastest) else info <= fastest)} — "
         f"{fmt_s(info)} s vs {fmt_s(fastest)} s{where(big, 'icosphere8')}",
