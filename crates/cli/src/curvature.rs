@@ -16,13 +16,13 @@ use std::path::PathBuf;
 
 use clap::ValueEnum;
 use quadfit_mesh::io::{write_ply, PlyEncoding, VertexAttributes};
-use quadfit_mesh::{Connectivity, TriMesh, VertexKind};
+use quadfit_mesh::{weld_coincident, Connectivity, TriMesh, VertexKind};
 use quadfit_stencil::{compute_curvatures, FitOptions, VertexCurvature, VertexStatus};
 use rayon::prelude::*;
 
 use crate::error::CliError;
 use crate::format::{first_few, num};
-use crate::load::{read_mesh, repair_for_connectivity, topology_hint};
+use crate::load::{read_mesh, repair_for_connectivity, topology_hint, weld_line};
 use crate::output::{refuse_input_overwrite, write_atomically, SchemeArg};
 
 /// How many vertex indices the summary lists per category.
@@ -67,9 +67,15 @@ pub struct CurvatureArgs {
     pub scheme: SchemeArg,
     /// Repair first: drop zero-area and duplicated faces, split non-manifold vertices/edges
     /// into manifold fans (a split vertex gets its largest fan's values), re-orient faces.
-    /// Vertex numbering is preserved: no welding, isolated vertices are kept.
+    /// Vertex numbering is preserved: no welding (see --weld), isolated vertices are kept.
     #[arg(long)]
     pub repair: bool,
+    /// Weld vertices at bit-identical positions first (before --repair), so that seams of
+    /// duplicated vertices (patch borders, UV seams) are fitted as interior edges instead of
+    /// boundaries. Rows stay one per input vertex: a welded copy reports the values of the
+    /// first vertex at its position; the PLY output has the welded faces.
+    #[arg(long)]
+    pub weld: bool,
 }
 
 impl CurvatureArgs {
@@ -118,10 +124,20 @@ pub fn run(args: &CurvatureArgs) -> Result<(), CliError> {
         read.mesh.face_count()
     )];
     let n = read.mesh.vertex_count();
+    // `--weld`: the input's vertices with the welded faces; `weld_map` sends each welded copy
+    // to the vertex whose values it reports.
+    let (input, weld_map) = match args.weld {
+        true => {
+            let w = weld_coincident(&read.mesh, false);
+            lines.push(weld_line(w.welded_vertices, w.collapsed_faces));
+            (w.mesh, Some(w.map))
+        }
+        false => (read.mesh, None),
+    };
     // `fit_mesh` and `conn`: what is fitted (with --repair possibly extra vertex copies after
     // the first `n`); `ply_mesh`: the repaired faces on the input vertices, for the PLY output.
     let (ply_mesh, fit_mesh, conn) = if args.repair {
-        let r = repair_for_connectivity(&read.mesh).map_err(|source| CliError::Repair {
+        let r = repair_for_connectivity(&input).map_err(|source| CliError::Repair {
             path: args.mesh.clone(),
             source,
         })?;
@@ -146,16 +162,16 @@ pub fn run(args: &CurvatureArgs) -> Result<(), CliError> {
             .iter()
             .map(|f| f.map(|v| r.original[v as usize]))
             .collect();
-        let mesh = TriMesh::new(read.mesh.positions().to_vec(), faces)
+        let mesh = TriMesh::new(input.positions().to_vec(), faces)
             .map_err(|e| CliError::Internal(e.to_string()))?;
         (Some(mesh), r.mesh, r.conn)
     } else {
-        let conn = Connectivity::build(&read.mesh).map_err(|source| CliError::Topology {
+        let conn = Connectivity::build(&input).map_err(|source| CliError::Topology {
             path: args.mesh.clone(),
-            hint: topology_hint(&read.mesh, true),
+            hint: topology_hint(&input, true),
             source,
         })?;
-        (None, read.mesh, conn)
+        (None, input, conn)
     };
     // Only the per-vertex records: no weight arrays are kept (`compute_curvatures`).
     let mut values: Vec<VertexCurvature> = compute_curvatures(
@@ -169,6 +185,11 @@ pub fn run(args: &CurvatureArgs) -> Result<(), CliError> {
         .count();
     drop(conn);
     values.truncate(n);
+    if let Some(map) = &weld_map {
+        for (v, &first) in map.iter().enumerate() {
+            values[v] = values[first as usize];
+        }
+    }
     let mut summary = Summary {
         boundary,
         cubic: args.scheme.scheme().fits_cubics(),

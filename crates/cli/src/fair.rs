@@ -18,10 +18,10 @@ use quadfit_flows::{
     Stepping,
 };
 use quadfit_mesh::io::{write_obj, write_off, write_ply, Format, PlyEncoding, VertexAttributes};
-use quadfit_mesh::TriMesh;
+use quadfit_mesh::{weld_coincident, TriMesh};
 
 use crate::error::CliError;
-use crate::load::{read_mesh, repair_for_connectivity, topology_hint};
+use crate::load::{read_mesh, repair_for_connectivity, topology_hint, weld_line};
 use crate::output::{refuse_input_overwrite, write_atomically, SchemeArg};
 
 /// The flow to run.
@@ -180,6 +180,12 @@ pub struct FairArgs {
     /// mesh; without splits its vertices are the input's in input order.
     #[arg(long)]
     pub repair: bool,
+    /// Weld vertices at bit-identical positions first (before --repair), so that seams of
+    /// duplicated vertices (patch borders, UV seams) flow as interior edges instead of held or
+    /// free boundaries. The output then lacks the welded copies; the other vertices keep the
+    /// input's order.
+    #[arg(long)]
+    pub weld: bool,
     /// Allow the output to replace the input file.
     #[arg(long)]
     pub force: bool,
@@ -310,6 +316,11 @@ pub fn run(args: &FairArgs) -> Result<(), CliError> {
         return Err(CliError::Usage("--every must be at least 1".into()));
     }
     let mut mesh = read_mesh(&args.mesh)?.mesh;
+    if args.weld {
+        let w = weld_coincident(&mesh, true);
+        println!("{}", weld_line(w.welded_vertices, w.collapsed_faces));
+        mesh = w.mesh;
+    }
     if args.repair {
         let r = repair_for_connectivity(&mesh).map_err(|source| CliError::Repair {
             path: args.mesh.clone(),
@@ -328,9 +339,10 @@ pub fn run(args: &FairArgs) -> Result<(), CliError> {
         // error path only.
         let hint = match e {
             FlowError::Topology(_) | FlowError::DegenerateInput { .. } if !args.repair => {
-                read_mesh(&args.mesh)
-                    .ok()
-                    .map(|read| topology_hint(&read.mesh, true))
+                read_mesh(&args.mesh).ok().map(|read| match args.weld {
+                    true => topology_hint(&weld_coincident(&read.mesh, true).mesh, true),
+                    false => topology_hint(&read.mesh, true),
+                })
             }
             _ => None,
         };

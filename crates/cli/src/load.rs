@@ -33,3 +33,15 @@ pub fn topology_hint(mesh: &TriMesh, has_repair: bool) -> String {
         Err(e) => format!("--repair cannot fix this either: {e}"),
     }
 }
+
+/// The summary line of `--weld` (`curvature`, `fair`).
+pub fn weld_line(welded: usize, collapsed_faces: usize) -> String {
+    match (welded, collapsed_faces) {
+        (0, _) => "weld: no two vertices share a position".to_string(),
+        (w, 0) => format!("weld: {w} vertices welded into an earlier one at the same position"),
+        (w, c) => format!(
+            "weld: {w} vertices welded into an earlier one at the same position, {c} faces \
+             dropped (collapsed by welding)"
+        ),
+    }
+}

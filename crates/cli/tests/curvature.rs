@@ -333,3 +333,46 @@ fn unreadable_input_is_one_line() {
     assert_eq!(stderr(&out).lines().count(), 1);
     assert!(!out_path.exists());
 }
+
+/// `--weld` fits a seam of duplicated vertices as the interior it is: on a sphere cut into two
+/// patches, the welded fit gives every row the uncut sphere's values bit for bit (the welded
+/// mesh is the uncut one), a copy its original's row; without it both sides of the seam are
+/// boundary vertices.
+#[test]
+fn welding_fits_a_seam_as_the_uncut_surface() {
+    let dir = tempfile::tempdir().unwrap();
+    let (sphere, seamed) = seamed_sphere();
+    let (whole, cut) = (dir.path().join("whole.obj"), dir.path().join("cut.obj"));
+    write_path(&whole, &sphere, &VertexAttributes::new()).unwrap();
+    write_path(&cut, &seamed, &VertexAttributes::new()).unwrap();
+    let run = |input: &std::path::Path, name: &str, weld: bool| {
+        let csv = dir.path().join(name);
+        let mut args = vec!["curvature", s(input), "-o", s(&csv)];
+        if weld {
+            args.push("--weld");
+        }
+        let out = quadfit(&args);
+        assert!(out.status.success(), "{}", stderr(&out));
+        (stdout(&out), read_csv(&csv).1)
+    };
+    let (_, expected) = run(&whole, "whole.csv", false);
+    let (text, _) = run(&cut, "cut.csv", false);
+    let copies = seamed.vertex_count() - sphere.vertex_count();
+    assert!(copies > 0);
+    assert_eq!(summary_number(&text, "boundary vertices"), 2 * copies);
+    let (text, welded) = run(&cut, "welded.csv", true);
+    assert!(
+        text.contains(&format!("weld: {copies} vertices welded")),
+        "{text}"
+    );
+    assert_eq!(summary_number(&text, "boundary vertices"), 0);
+    assert_eq!(welded.len(), seamed.vertex_count());
+    let bits = |r: &[f64; 7]| r.map(f64::to_bits);
+    for (v, row) in welded.iter().enumerate() {
+        // The copies follow the sphere's vertices; each reports the original at its position.
+        let original = (0..sphere.vertex_count())
+            .find(|&u| sphere.position(u) == seamed.position(v))
+            .unwrap();
+        assert_eq!(bits(row), bits(&expected[original]), "row {v}");
+    }
+}

@@ -474,3 +474,51 @@ fn a_run_without_a_log_matches_a_logged_run() {
     assert_eq!(logged_summary, plain_summary);
     assert!(plain_summary.contains(" W "), "{plain_summary}");
 }
+
+/// `--weld` fairs a seam of duplicated vertices as the interior it is: a sphere cut into two
+/// patches and welded is the uncut sphere, and fairs to it bit for bit (the copies removed,
+/// the other vertices in input order); unwelded, the cut mesh keeps its copies.
+#[test]
+fn welding_fairs_a_seamed_sphere_as_the_uncut_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let (sphere, seamed) = seamed_sphere();
+    let whole = write(dir.path(), "whole.obj", &sphere);
+    let cut = write(dir.path(), "cut.obj", &seamed);
+    let run = |input: &std::path::Path, name: &str, extra: &[&str]| {
+        let out = dir.path().join(name);
+        let mut args = vec![
+            "fair",
+            s(input),
+            "-o",
+            s(&out),
+            "--flow",
+            "willmore",
+            "--steps",
+            "2",
+            "--dt",
+            "1e-3",
+        ];
+        args.extend_from_slice(extra);
+        let o = quadfit(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        (stdout(&o), read_path(&out).unwrap().mesh)
+    };
+    let (_, expected) = run(&whole, "whole.ply", &[]);
+    let (text, welded) = run(&cut, "welded.ply", &["--weld"]);
+    let copies = seamed.vertex_count() - sphere.vertex_count();
+    assert!(
+        text.contains(&format!("weld: {copies} vertices welded")),
+        "{text}"
+    );
+    assert_eq!(welded.faces(), expected.faces());
+    let bits = |m: &quadfit_mesh::TriMesh| {
+        m.positions()
+            .iter()
+            .flatten()
+            .map(|x| x.to_bits())
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(bits(&welded), bits(&expected));
+    let (_, unwelded) = run(&cut, "cut.ply", &["--fix-boundary", "c1"]);
+    assert_eq!(unwelded.vertex_count(), seamed.vertex_count());
+}

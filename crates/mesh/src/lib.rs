@@ -44,8 +44,8 @@ pub use connectivity::{
 pub use mesh::{MeshError, TriMesh};
 pub use orientation::{orientation_fix, NonOrientable, OrientationFix};
 pub use repair::{
-    repair, repair_for_connectivity, RepairChanges, RepairError, RepairOptions, RepairReport,
-    Repaired,
+    repair, repair_for_connectivity, weld_coincident, RepairChanges, RepairError, RepairOptions,
+    RepairReport, Repaired, Welded,
 };
 pub(crate) use union_find::UnionFind;
 pub use validate::{validate, Problem, ValidationReport};

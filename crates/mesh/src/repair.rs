@@ -159,6 +159,62 @@ pub fn repair(
     Ok((rebuild(&positions, &faces), report))
 }
 
+/// A mesh whose vertices at bit-identical positions are welded ([`weld_coincident`]).
+#[derive(Debug, Clone)]
+pub struct Welded {
+    /// The welded mesh. Compact: the welded copies removed, the other vertices in input order;
+    /// otherwise every input vertex kept, with no face using a welded copy.
+    pub mesh: TriMesh,
+    /// For every input vertex its vertex in `mesh`; a welded copy maps to the first vertex at
+    /// its position (`N_in` entries).
+    pub map: Vec<u32>,
+    /// Input vertices welded into an earlier one.
+    pub welded_vertices: usize,
+    /// Faces dropped because welding made them repeat a vertex.
+    pub collapsed_faces: usize,
+}
+
+/// Welds every vertex into the first vertex at the bit-identical position (`-0.0 == 0.0`):
+/// faces are pointed at it and faces that then repeat a vertex are dropped, as
+/// [`RepairOptions::weld_duplicates`]. Seams of duplicated vertices (patch borders, UV seams)
+/// become interior edges. With `compact` the welded copies are removed and the other vertices
+/// keep their order (isolated input vertices stay); without it the vertex numbering is the
+/// input's. Welding can create non-manifold vertices and edges (patches that meet at a point
+/// or along a fin), which [`repair_for_connectivity`] splits.
+pub fn weld_coincident(mesh: &TriMesh, compact: bool) -> Welded {
+    let positions = mesh.positions();
+    let mut faces = mesh.faces().to_vec();
+    let mut map: Vec<u32> = (0..positions.len() as u32).collect();
+    let mut report = RepairReport::default();
+    weld(positions, &mut faces, &mut map, &mut report);
+    let (positions, map) = if compact {
+        // Kept: the first vertex at every position; a kept vertex's new index counts the kept
+        // vertices before it.
+        let mut renumber = vec![u32::MAX; positions.len()];
+        let mut kept = Vec::with_capacity(positions.len() - report.welded_vertices);
+        for (v, &m) in map.iter().enumerate() {
+            if m == v as u32 {
+                renumber[v] = kept.len() as u32;
+                kept.push(positions[v]);
+            }
+        }
+        for f in &mut faces {
+            *f = f.map(|v| renumber[v as usize]);
+        }
+        let map = map.iter().map(|&m| renumber[m as usize]).collect();
+        (kept, map)
+    } else {
+        (positions.to_vec(), map)
+    };
+    Welded {
+        mesh: TriMesh::new(positions, faces)
+            .expect("welding keeps indices in range, faces non-repeating, coordinates finite"),
+        map,
+        welded_vertices: report.welded_vertices,
+        collapsed_faces: report.collapsed_faces,
+    }
+}
+
 /// A mesh from arrays that satisfy the [`TriMesh`] invariants by construction here.
 fn rebuild(positions: &[[f64; 3]], faces: &[[u32; 3]]) -> TriMesh {
     TriMesh::new(positions.to_vec(), faces.to_vec())
@@ -238,6 +294,35 @@ mod tests {
             f.push([base, base + 1, base + 2]);
         }
         TriMesh::new(v, f).unwrap()
+    }
+
+    #[test]
+    fn welding_coincident_vertices_compacts_or_keeps_the_numbering() {
+        let soup = soup_tetrahedron();
+        let compact = weld_coincident(&soup, true);
+        assert_eq!(compact.mesh.vertex_count(), 4);
+        assert_eq!((compact.welded_vertices, compact.collapsed_faces), (8, 0));
+        assert!(Connectivity::build(&compact.mesh)
+            .unwrap()
+            .boundary_loops()
+            .is_empty());
+        let kept = weld_coincident(&soup, false);
+        assert_eq!(kept.mesh.vertex_count(), soup.vertex_count());
+        assert_eq!(kept.mesh.positions(), soup.positions());
+        let used: HashSet<u32> = kept.mesh.faces().iter().flatten().copied().collect();
+        assert_eq!(used.len(), 4);
+        for (v, (&c, &k)) in compact.map.iter().zip(&kept.map).enumerate() {
+            // Both maps send a vertex to one at its position; kept maps to the first copy.
+            assert_eq!(compact.mesh.position(c as usize), soup.position(v));
+            assert_eq!(soup.position(k as usize), soup.position(v));
+            assert!(k as usize <= v && used.contains(&k));
+        }
+        // The compact mesh is the kept one with the unused copies removed, in order.
+        let firsts: Vec<[f64; 3]> = (0..soup.vertex_count())
+            .filter(|&v| kept.map[v] == v as u32)
+            .map(|v| soup.position(v))
+            .collect();
+        assert_eq!(compact.mesh.positions(), &firsts[..]);
     }
 
     #[test]

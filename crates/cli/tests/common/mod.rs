@@ -91,3 +91,32 @@ pub fn log_column(path: &Path, column: &str) -> Vec<f64> {
         .map(|l| l.split(',').nth(k).unwrap().parse().unwrap())
         .collect()
 }
+
+/// An icosphere of radius 2 and the same surface cut along a seam: the faces with a vertex
+/// below `z = 0` use copies of their vertices above it (appended after the sphere's vertices,
+/// at bit-identical positions), so the mesh is two patches whose borders coincide, as files
+/// exported patch by patch are. Faces keep their order. Returns (sphere, seamed).
+pub fn seamed_sphere() -> (quadfit_mesh::TriMesh, quadfit_mesh::TriMesh) {
+    let sphere = quadfit_mesh::shapes::icosphere(3, 2.0);
+    let mut positions = sphere.positions().to_vec();
+    let mut copy = std::collections::HashMap::new();
+    let faces: Vec<[u32; 3]> = sphere
+        .faces()
+        .iter()
+        .map(|f| {
+            let south = f.iter().any(|&v| sphere.position(v as usize)[2] < 0.0);
+            f.map(|v| {
+                let p = sphere.position(v as usize);
+                match south && p[2] >= 0.0 {
+                    true => *copy.entry(v).or_insert_with(|| {
+                        positions.push(p);
+                        positions.len() as u32 - 1
+                    }),
+                    false => v,
+                }
+            })
+        })
+        .collect();
+    let seamed = quadfit_mesh::TriMesh::new(positions, faces).expect("a valid mesh");
+    (sphere, seamed)
+}
