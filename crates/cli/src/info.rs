@@ -191,7 +191,12 @@ fn print_text(out: &mut impl Write, r: &MeshInfo) -> std::io::Result<()> {
     } else {
         writeln!(out, "problems: {}", r.problems.len())?;
         for (kind, count) in &r.problem_counts {
-            writeln!(out, "  {kind}: {count}")?;
+            // The one problem no `--repair` fixes: it renumbers no vertex.
+            let remedy = match *kind {
+                "coincident_vertex" => " (`curvature --weld` and `fair --weld` weld them)",
+                _ => "",
+            };
+            writeln!(out, "  {kind}: {count}{remedy}")?;
             for p in r
                 .problems
                 .iter()

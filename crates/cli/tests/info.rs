@@ -171,3 +171,22 @@ fn inconsistent_orientation_uses_reoriented_copy() {
     assert_eq!(j["boundary_loops"], 0);
     assert_eq!(j["euler_characteristic"], 2);
 }
+
+/// A seam of duplicated vertices is listed with the option that welds it.
+#[test]
+fn a_seam_of_coincident_vertices_is_listed_with_weld() {
+    let dir = tempfile::tempdir().unwrap();
+    let (sphere, seamed) = seamed_sphere();
+    let path = dir.path().join("cut.obj");
+    write_path(&path, &seamed, &VertexAttributes::new()).unwrap();
+    let out = quadfit(&["info", s(&path)]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = stdout(&out);
+    let copies = seamed.vertex_count() - sphere.vertex_count();
+    assert!(
+        text.contains(&format!(
+            "coincident_vertex: {copies} (`curvature --weld` and `fair --weld` weld them)"
+        )),
+        "{text}"
+    );
+}
