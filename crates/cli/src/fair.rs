@@ -21,7 +21,7 @@ use quadfit_mesh::io::{write_obj, write_off, write_ply, Format, PlyEncoding, Ver
 use quadfit_mesh::{weld_coincident, TriMesh};
 
 use crate::error::CliError;
-use crate::load::{read_mesh, repair_for_connectivity, topology_hint, weld_line};
+use crate::load::{read_mesh, repair_for_connectivity, seam_hint, topology_hint, weld_line};
 use crate::output::{refuse_input_overwrite, write_atomically, SchemeArg};
 
 /// The flow to run.
@@ -320,6 +320,8 @@ pub fn run(args: &FairArgs) -> Result<(), CliError> {
         let w = weld_coincident(&mesh, true);
         println!("{}", weld_line(w.welded_vertices, w.collapsed_faces));
         mesh = w.mesh;
+    } else if let Some(hint) = seam_hint(&mesh) {
+        println!("{hint}");
     }
     if args.repair {
         let r = repair_for_connectivity(&mesh).map_err(|source| CliError::Repair {

@@ -519,6 +519,14 @@ fn welding_fairs_a_seamed_sphere_as_the_uncut_one() {
             .collect::<Vec<_>>()
     };
     assert_eq!(bits(&welded), bits(&expected));
-    let (_, unwelded) = run(&cut, "cut.ply", &["--fix-boundary", "c1"]);
+    let (text, unwelded) = run(&cut, "cut.ply", &["--fix-boundary", "c1"]);
     assert_eq!(unwelded.vertex_count(), seamed.vertex_count());
+    assert!(
+        text.contains(&format!(
+            "note: {copies} vertices share the position of an earlier vertex"
+        )) && text.contains("--weld welds them"),
+        "{text}"
+    );
+    let (text, _) = run(&whole, "whole-again.ply", &[]);
+    assert!(!text.contains("note:"), "{text}");
 }
