@@ -2,10 +2,11 @@
 //!
 //! The options are those of `quadfit fair` (`crates/cli/src/fair.rs`) under the same names,
 //! less the file options (`-o`, `--log`, `--every`/`--frames`, `--force`: the result, the log
-//! and the callback replace them) and `--repair` (it may add vertices, which an array API
-//! would have to return as new faces; repair files with the CLI). Each step runs with the
-//! GIL released; between steps the callback (if any) gets `(step, V, observation)` and
-//! pending signals are checked (Ctrl-C raises `KeyboardInterrupt`).
+//! and the callback replace them), `--repair` (it may add vertices, which an array API
+//! would have to return as new faces; repair files with the CLI) and `--weld` (it removes
+//! vertices and faces; `np.unique(V, axis=0, return_inverse=True)` welds arrays). Each step
+//! runs with the GIL released; between steps the callback (if any) gets `(step, V,
+//! observation)` and pending signals are checked (Ctrl-C raises `KeyboardInterrupt`).
 
 use numpy::{PyArray1, PyArray2};
 use pyo3::exceptions::PyValueError;

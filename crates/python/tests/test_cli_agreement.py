@@ -154,10 +154,11 @@ def fair_cli_options(cli: Path) -> set:
 
 def test_fair_offers_every_option_of_the_cli(quadfit_cli):
     """Kept in step: every `quadfit fair` option is a keyword of `quadfit.fair`, except those
-    about files, replaced by the return value and the callback, and --repair."""
+    about files, replaced by the return value and the callback, and --repair and --weld, which
+    change the vertex count (an array API returns positions on the faces it was given)."""
     import inspect
 
-    not_for_arrays = {"output", "log", "every", "frames", "force", "repair", "help"}
+    not_for_arrays = {"output", "log", "every", "frames", "force", "repair", "weld", "help"}
     keywords = set(inspect.signature(quadfit.fair).parameters)
     cli = fair_cli_options(quadfit_cli)
     assert "spontaneous-curvature" in cli
