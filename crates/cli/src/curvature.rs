@@ -126,13 +126,12 @@ pub fn run(args: &CurvatureArgs) -> Result<(), CliError> {
     let n = read.mesh.vertex_count();
     // `--weld`: the input's vertices with the welded faces; `weld_map` sends each welded copy
     // to the vertex whose values it reports.
-    let (input, weld_map) = match args.weld {
-        true => {
-            let w = weld_coincident(&read.mesh, false);
-            lines.push(weld_line(w.welded_vertices, w.collapsed_faces));
-            (w.mesh, Some(w.map))
-        }
-        false => (read.mesh, None),
+    let (input, weld_map) = if args.weld {
+        let w = weld_coincident(&read.mesh, false);
+        lines.push(weld_line(w.welded_vertices, w.collapsed_faces));
+        (w.mesh, Some(w.map))
+    } else {
+        (read.mesh, None)
     };
     // `fit_mesh` and `conn`: what is fitted (with --repair possibly extra vertex copies after
     // the first `n`); `ply_mesh`: the repaired faces on the input vertices, for the PLY output.

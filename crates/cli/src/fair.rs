@@ -341,9 +341,13 @@ pub fn run(args: &FairArgs) -> Result<(), CliError> {
         // error path only.
         let hint = match e {
             FlowError::Topology(_) | FlowError::DegenerateInput { .. } if !args.repair => {
-                read_mesh(&args.mesh).ok().map(|read| match args.weld {
-                    true => topology_hint(&weld_coincident(&read.mesh, true).mesh, true),
-                    false => topology_hint(&read.mesh, true),
+                read_mesh(&args.mesh).ok().map(|read| {
+                    let mesh = if args.weld {
+                        weld_coincident(&read.mesh, true).mesh
+                    } else {
+                        read.mesh
+                    };
+                    topology_hint(&mesh, true)
                 })
             }
             _ => None,

@@ -205,8 +205,11 @@ fn repair_makes_non_manifold_input_fairable() {
     args.push("--repair");
     let out = quadfit(&args);
     assert!(out.status.success(), "{}", stderr(&out));
+    // After the note on suzanne's two coincident vertices (no --weld), the repair's line.
     assert!(
-        stdout(&out).starts_with("repair: 1 duplicated faces dropped"),
+        stdout(&out)
+            .lines()
+            .any(|l| l.starts_with("repair: 1 duplicated faces dropped")),
         "{}",
         stdout(&out)
     );
