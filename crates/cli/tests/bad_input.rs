@@ -169,6 +169,46 @@ fn every_broken_input_fails_with_one_line_and_writes_nothing() {
     }
 }
 
+/// `fair` refuses a mesh without faces (a point cloud, or one whose faces all collapse under
+/// `--weld`) with the failure contract, where `curvature` writes zeros for it.
+#[test]
+fn fair_refuses_a_mesh_without_faces() {
+    let inputs = tempfile::tempdir().unwrap();
+    let points = obj(
+        inputs.path(),
+        "points.obj",
+        &[[0.0; 3], [1.0, 0.0, 0.0]],
+        &[],
+    );
+    let out_dir = tempfile::tempdir().unwrap();
+    check_failure("fair", &points, "the mesh has no faces", out_dir.path());
+    let collapsing = obj(
+        inputs.path(),
+        "collapsing.obj",
+        &[[0.0; 3], [0.0; 3], [0.0; 3], [1.0, 0.0, 0.0]],
+        &[[0, 1, 2], [0, 1, 3]],
+    );
+    let out = inputs.path().join("faired.ply");
+    let o = quadfit(&[
+        "fair",
+        s(&collapsing),
+        "-o",
+        s(&out),
+        "--weld",
+        "--flow",
+        "mcf",
+        "--dt",
+        "1e-3",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("the mesh has no faces"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!out.exists());
+}
+
 /// A manifold open patch with a zero-area (collinear) face: vertex 2 lies on edge 0–1.
 fn zero_area_patch(dir: &Path) -> PathBuf {
     let v = [

@@ -28,6 +28,10 @@ pub enum FlowError {
         /// The step that failed.
         step: usize,
     },
+    /// The input mesh has no faces (a point cloud, or faces that all collapsed): there is no
+    /// surface, so no energy, to flow.
+    #[error("the mesh has no faces: there is no surface to fair")]
+    NoFaces,
     /// The input mesh has faces of zero area: every step would be rejected as degenerate.
     #[error(
         "the input has {count} zero-area faces (first: face {first}); no step could pass the check for degenerate faces"

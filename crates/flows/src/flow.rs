@@ -261,7 +261,11 @@ impl Flow {
     /// refused together with fixed vertices (the rescaling would move them).
     /// A mesh with zero-area faces is refused ([`FlowError::DegenerateInput`]): the step check
     /// below rejects any face whose normal does not keep its direction, so no step could pass.
+    /// A mesh without faces is refused ([`FlowError::NoFaces`]): its energies are empty sums.
     pub fn new(mesh: TriMesh, options: FlowOptions) -> Result<Self, FlowError> {
+        if mesh.face_count() == 0 {
+            return Err(FlowError::NoFaces);
+        }
         let degenerate: Vec<usize> = face_normals(&mesh)
             .iter()
             .enumerate()

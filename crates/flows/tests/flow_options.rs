@@ -149,6 +149,26 @@ fn lu_and_bicgstab_steps_agree() {
     }
 }
 
+/// A mesh without faces is refused by every flow and stepping with a typed error, instead of
+/// steps that report empty sums (area and energy −0) as progress.
+#[test]
+fn a_mesh_without_faces_is_refused() {
+    let points =
+        quadfit_mesh::TriMesh::new(icosphere(1, 1.0).positions().to_vec(), vec![]).unwrap();
+    for kind in [
+        FlowKind::MeanCurvature,
+        FlowKind::SurfaceDiffusion,
+        FlowKind::Willmore,
+    ] {
+        for stepping in [Stepping::Energy, Stepping::SemiImplicit] {
+            let mut options = FlowOptions::new(kind, 1e-3);
+            options.stepping = stepping;
+            let err = Flow::new(points.clone(), options).unwrap_err();
+            assert_eq!(err, FlowError::NoFaces, "{kind:?}, {stepping:?}");
+        }
+    }
+}
+
 /// Zero-area input faces are refused up front (no step could pass the degeneracy check),
 /// naming how many and the first.
 #[test]
