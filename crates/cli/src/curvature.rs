@@ -16,7 +16,7 @@ use std::path::PathBuf;
 
 use clap::ValueEnum;
 use quadfit_mesh::io::{write_ply, PlyEncoding, VertexAttributes};
-use quadfit_mesh::{weld_coincident, Connectivity, TriMesh, VertexKind};
+use quadfit_mesh::{weld_coincident, Connectivity, TriMesh, VertexKind, WeldedCopies};
 use quadfit_stencil::{compute_curvatures, FitOptions, VertexCurvature, VertexStatus};
 use rayon::prelude::*;
 
@@ -127,7 +127,7 @@ pub fn run(args: &CurvatureArgs) -> Result<(), CliError> {
     // `--weld`: the input's vertices with the welded faces; `weld_map` sends each welded copy
     // to the vertex whose values it reports.
     let (input, weld_map) = if args.weld {
-        let w = weld_coincident(&read.mesh, false);
+        let w = weld_coincident(&read.mesh, WeldedCopies::Kept);
         lines.push(weld_line(w.welded_vertices, w.collapsed_faces));
         (w.mesh, Some(w.map))
     } else {

@@ -18,7 +18,7 @@ use quadfit_flows::{
     Stepping,
 };
 use quadfit_mesh::io::{write_obj, write_off, write_ply, Format, PlyEncoding, VertexAttributes};
-use quadfit_mesh::{weld_coincident, TriMesh};
+use quadfit_mesh::{weld_coincident, TriMesh, WeldedCopies};
 
 use crate::error::CliError;
 use crate::load::{read_mesh, repair_for_connectivity, seam_hint, topology_hint, weld_line};
@@ -317,7 +317,7 @@ pub fn run(args: &FairArgs) -> Result<(), CliError> {
     }
     let mut mesh = read_mesh(&args.mesh)?.mesh;
     if args.weld {
-        let w = weld_coincident(&mesh, true);
+        let w = weld_coincident(&mesh, WeldedCopies::Removed);
         println!("{}", weld_line(w.welded_vertices, w.collapsed_faces));
         mesh = w.mesh;
     } else if let Some(hint) = seam_hint(&mesh) {
@@ -343,7 +343,7 @@ pub fn run(args: &FairArgs) -> Result<(), CliError> {
             FlowError::Topology(_) | FlowError::DegenerateInput { .. } if !args.repair => {
                 read_mesh(&args.mesh).ok().map(|read| {
                     let mesh = if args.weld {
-                        weld_coincident(&read.mesh, true).mesh
+                        weld_coincident(&read.mesh, WeldedCopies::Removed).mesh
                     } else {
                         read.mesh
                     };

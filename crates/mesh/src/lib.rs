@@ -45,7 +45,7 @@ pub use mesh::{MeshError, TriMesh};
 pub use orientation::{orientation_fix, NonOrientable, OrientationFix};
 pub use repair::{
     repair, repair_for_connectivity, weld_coincident, RepairChanges, RepairError, RepairOptions,
-    RepairReport, Repaired, Welded,
+    RepairReport, Repaired, Welded, WeldedCopies,
 };
 pub(crate) use union_find::UnionFind;
 pub use validate::{validate, Problem, ValidationReport};

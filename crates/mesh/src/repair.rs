@@ -159,11 +159,21 @@ pub fn repair(
     Ok((rebuild(&positions, &faces), report))
 }
 
+/// What [`weld_coincident`] does with the vertices it welds into an earlier one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WeldedCopies {
+    /// Removed; the other vertices keep their order (`fair --weld`).
+    Removed,
+    /// Kept in place and used by no face, so the numbering is the input's (`curvature --weld`).
+    Kept,
+}
+
 /// A mesh whose vertices at bit-identical positions are welded ([`weld_coincident`]).
 #[derive(Debug, Clone)]
 pub struct Welded {
-    /// The welded mesh. Compact: the welded copies removed, the other vertices in input order;
-    /// otherwise every input vertex kept, with no face using a welded copy.
+    /// The welded mesh: with [`WeldedCopies::Removed`] the welded copies removed and the other
+    /// vertices in input order; with [`WeldedCopies::Kept`] every input vertex, no face using a
+    /// welded copy.
     pub mesh: TriMesh,
     /// For every input vertex its vertex in `mesh`; a welded copy maps to the first vertex at
     /// its position (`N_in` entries).
@@ -177,17 +187,18 @@ pub struct Welded {
 /// Welds every vertex into the first vertex at the bit-identical position (`-0.0 == 0.0`):
 /// faces are pointed at it and faces that then repeat a vertex are dropped, as
 /// [`RepairOptions::weld_duplicates`]. Seams of duplicated vertices (patch borders, UV seams)
-/// become interior edges. With `compact` the welded copies are removed and the other vertices
-/// keep their order (isolated input vertices stay); without it the vertex numbering is the
-/// input's. Welding can create non-manifold vertices and edges (patches that meet at a point
-/// or along a fin), which [`repair_for_connectivity`] splits.
-pub fn weld_coincident(mesh: &TriMesh, compact: bool) -> Welded {
+/// become interior edges. `copies` says whether the welded copies are removed (the other
+/// vertices keep their order; isolated input vertices stay) or kept unused (the numbering is
+/// the input's). Welding can create non-manifold vertices and edges (patches that meet at a
+/// point or along a fin), which [`repair_for_connectivity`] splits, and duplicated faces,
+/// which it drops.
+pub fn weld_coincident(mesh: &TriMesh, copies: WeldedCopies) -> Welded {
     let positions = mesh.positions();
     let mut faces = mesh.faces().to_vec();
     let mut map: Vec<u32> = (0..positions.len() as u32).collect();
     let mut report = RepairReport::default();
     weld(positions, &mut faces, &mut map, &mut report);
-    let (positions, map) = if compact {
+    let (positions, map) = if copies == WeldedCopies::Removed {
         // Kept: the first vertex at every position; a kept vertex's new index counts the kept
         // vertices before it.
         let mut renumber = vec![u32::MAX; positions.len()];
@@ -299,14 +310,14 @@ mod tests {
     #[test]
     fn welding_coincident_vertices_compacts_or_keeps_the_numbering() {
         let soup = soup_tetrahedron();
-        let compact = weld_coincident(&soup, true);
+        let compact = weld_coincident(&soup, WeldedCopies::Removed);
         assert_eq!(compact.mesh.vertex_count(), 4);
         assert_eq!((compact.welded_vertices, compact.collapsed_faces), (8, 0));
         assert!(Connectivity::build(&compact.mesh)
             .unwrap()
             .boundary_loops()
             .is_empty());
-        let kept = weld_coincident(&soup, false);
+        let kept = weld_coincident(&soup, WeldedCopies::Kept);
         assert_eq!(kept.mesh.vertex_count(), soup.vertex_count());
         assert_eq!(kept.mesh.positions(), soup.positions());
         let used: HashSet<u32> = kept.mesh.faces().iter().flatten().copied().collect();
