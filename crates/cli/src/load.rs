@@ -6,7 +6,7 @@ use std::path::Path;
 
 use quadfit_mesh::io::{read_path, ReadMesh};
 pub use quadfit_mesh::repair_for_connectivity;
-use quadfit_mesh::{weld_coincident, TriMesh, WeldedCopies};
+use quadfit_mesh::{coincident_pairs, TriMesh};
 
 use crate::error::CliError;
 
@@ -49,7 +49,7 @@ pub fn weld_line(welded: usize, collapsed_faces: usize) -> String {
 /// `fair`'s note for a mesh with vertices at an earlier vertex's position (a seam left open,
 /// each side a boundary) when `--weld` is not given; `None` when there are none.
 pub fn seam_hint(mesh: &TriMesh) -> Option<String> {
-    let welded = weld_coincident(mesh, WeldedCopies::Kept).welded_vertices;
+    let welded = coincident_pairs(mesh.positions()).len();
     (welded > 0).then(|| {
         format!(
             "note: {welded} vertices share the position of an earlier vertex, so each seam they \

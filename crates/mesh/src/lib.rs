@@ -48,5 +48,5 @@ pub use repair::{
     RepairReport, Repaired, Welded, WeldedCopies,
 };
 pub(crate) use union_find::UnionFind;
-pub use validate::{validate, Problem, ValidationReport};
+pub use validate::{coincident_pairs, validate, Problem, ValidationReport};
 pub use vec3::Vec3;

@@ -10,9 +10,9 @@
 
 use crate::manifold::split_non_manifold;
 use crate::orientation::{orientation_fix, NonOrientable};
-use crate::validate::{degenerate_face_area, position_key, sorted_face};
+use crate::validate::{coincident_pairs, degenerate_face_area, sorted_face};
 use crate::{Connectivity, MeshError, TopologyError, TriMesh};
-use std::collections::{HashMap, HashSet};
+use std::collections::HashSet;
 
 /// Which repairs to run (in the order of the fields).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -239,15 +239,11 @@ fn weld(
     map: &mut [u32],
     report: &mut RepairReport,
 ) {
-    let mut first: HashMap<[u64; 3], u32> = HashMap::with_capacity(positions.len());
-    for (v, &p) in positions.iter().enumerate() {
-        map[v] = *first.entry(position_key(p)).or_insert(v as u32);
+    let pairs = coincident_pairs(positions);
+    for &(v, first) in &pairs {
+        map[v as usize] = first;
     }
-    report.welded_vertices = map
-        .iter()
-        .enumerate()
-        .filter(|(v, &m)| m != *v as u32)
-        .count();
+    report.welded_vertices = pairs.len();
     let before = faces.len();
     for f in faces.iter_mut() {
         *f = f.map(|v| map[v as usize]);

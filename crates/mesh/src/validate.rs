@@ -211,12 +211,20 @@ pub(crate) fn position_key(p: [f64; 3]) -> [u64; 3] {
 }
 
 fn coincident_vertices(mesh: &TriMesh, out: &mut Vec<Problem>) {
-    let keys: Vec<[u64; 3]> = mesh.positions().iter().map(|&p| position_key(p)).collect();
     out.extend(
-        later_duplicates(&keys)
+        coincident_pairs(mesh.positions())
             .into_iter()
             .map(|(vertex, same_as)| Problem::CoincidentVertex { vertex, same_as }),
     );
+}
+
+/// Every vertex `v` at the bit-identical position (`-0.0 == 0.0`) of an earlier vertex, as
+/// `(v, first)` with `first` the first vertex at that position, in increasing `v`: what
+/// validation reports as coincident and what welding merges
+/// ([`crate::repair::weld_coincident`]).
+pub fn coincident_pairs(positions: &[[f64; 3]]) -> Vec<(u32, u32)> {
+    let keys: Vec<[u64; 3]> = positions.iter().map(|&p| position_key(p)).collect();
+    later_duplicates(&keys)
 }
 
 /// Every `(i, j)` with `keys[i] == keys[j]`, `j` the first index of that key and `i > j`, in
