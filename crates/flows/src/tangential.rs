@@ -488,8 +488,7 @@ mod tests {
     fn every_vertex(relaxation: f64) -> Redistribution {
         Redistribution {
             relaxation,
-            sweeps: 1,
-            well_shaped_angle: 60.0,
+            ..Redistribution::default()
         }
     }
 

@@ -32,7 +32,7 @@
 //!
 //! With [`FitOptions::cubic_refit`] the fit is repeated once in the frame of the fitted normal.
 
-use crate::fit::{cholesky_inverse, norm1, FitMethod};
+use crate::fit::{cholesky_inverse, norm1, FitMethod, MomentSum, NormalSum};
 use crate::geometry::{Derivatives, FundamentalForms};
 use crate::operators::Forms;
 use crate::parametrization::{tangent_projection_params, COINCIDENT_RELATIVE};
@@ -110,21 +110,13 @@ pub(crate) fn row_weights(
 /// `M = Σ_k W_k b_k b_kᵀ` (centre excluded: `q_0 = 0` gives `b_0 = 0`). The lower triangle is
 /// accumulated as nalgebra's `ger` would (`m_ij += (W b_j) b_i`) and mirrored: half the work.
 fn cubic_normal_matrix(params: &[[f64; 2]], weights: &[f64], inv_h: f64) -> Matrix9 {
-    // Column-major lower triangle in plain arrays (no index checks in the point loop); each
-    // entry sums the same products in the same order as the matrix would.
-    let mut lower = [[0.0f64; CUBIC_COLUMNS]; CUBIC_COLUMNS];
+    let mut m = NormalSum::new();
     for (&q, &w) in params.iter().zip(weights).skip(1) {
         if w > 0.0 {
-            let b: [f64; CUBIC_COLUMNS] = cubic_basis(q, inv_h).into();
-            for (j, column) in lower.iter_mut().enumerate() {
-                let a = w * b[j];
-                for (m, &bi) in column[j..].iter_mut().zip(&b[j..]) {
-                    *m += a * bi;
-                }
-            }
+            m.add(&cubic_basis(q, inv_h).into(), w);
         }
     }
-    Matrix9::from_fn(|i, j| lower[j.min(i)][j.max(i)])
+    m.matrix()
 }
 
 /// `M⁻¹` (or the equilibrated pseudo-inverse `S M_s⁺ S`), how it was obtained, and the
@@ -257,21 +249,14 @@ fn solve_in_frame(
         }
     };
     let c = Vec3::from(points[0]);
-    // `Σ_k (W_k b_k)(x_k − x_0)ᵀ` by columns in plain arrays: each entry the same products
-    // summed in point order as the matrix sum of outer products.
-    let mut r = [[0.0f64; CUBIC_COLUMNS]; 3];
+    // `Σ_k (W_k b_k)(x_k − x_0)ᵀ`.
+    let mut r = MomentSum::new();
     for ((&q, &w), &p) in params.iter().zip(weights).zip(points).skip(1) {
         if w > 0.0 {
-            let b: [f64; CUBIC_COLUMNS] = (cubic_basis(q, inv_h) * w).into();
-            let d = (Vec3::from(p) - c).0;
-            for (column, &dc) in r.iter_mut().zip(&d) {
-                for (ri, &bi) in column.iter_mut().zip(&b) {
-                    *ri += bi * dc;
-                }
-            }
+            r.add(&(cubic_basis(q, inv_h) * w).into(), (Vec3::from(p) - c).0);
         }
     }
-    let x = pinv.inverse * CubicCoefficients::from_fn(|i, c| r[c][i]);
+    let x = pinv.inverse * r.matrix();
     (pinv, x)
 }
 

@@ -46,21 +46,66 @@ pub(crate) fn scaled_basis(q: [f64; 2], inv_h: f64) -> Vector6<f64> {
     Vector6::new(1.0, u, v, 0.5 * u * u, u * v, 0.5 * v * v)
 }
 
-/// `M = Σ_k b_k b_kᵀ` over the parameters `q` (centre included).
-pub(crate) fn scaled_normal_matrix(q: &[[f64; 2]], inv_h: f64) -> Matrix6<f64> {
-    // The lower triangle, mirrored: entries (i, j) and (j, i) are the same sum of the same
-    // products, so this is `Σ_k b_k b_kᵀ` bit for bit at half the work.
-    // Accumulated in plain arrays, column j from row j down (no index checks in the loop).
-    let mut lower = [[0.0f64; 6]; 6];
-    for &p in q {
-        let b: [f64; 6] = scaled_basis(p, inv_h).into();
-        for (j, column) in lower.iter_mut().enumerate() {
+/// `Σ_k w_k b_k b_kᵀ` (`N×N`), accumulated point by point in its lower triangle, by columns in
+/// plain arrays (no index checks in the point loops): entry `(i, j)`, `i ≥ j`, sums
+/// `(w_k b_kj) b_ki` in point order, and the upper triangle is its mirror, so this is the plain
+/// sum over the matrix bit for bit at half the work (tests).
+pub(crate) struct NormalSum<const N: usize>([[f64; N]; N]);
+
+impl<const N: usize> NormalSum<N> {
+    /// The empty sum.
+    pub(crate) fn new() -> Self {
+        Self([[0.0; N]; N])
+    }
+
+    /// Adds `w b bᵀ`.
+    pub(crate) fn add(&mut self, b: &[f64; N], w: f64) {
+        for (j, column) in self.0.iter_mut().enumerate() {
+            let a = w * b[j];
             for (m, &bi) in column[j..].iter_mut().zip(&b[j..]) {
-                *m += bi * b[j];
+                *m += a * bi;
             }
         }
     }
-    Matrix6::from_fn(|i, j| lower[j.min(i)][j.max(i)])
+
+    /// The symmetric matrix of the sum.
+    pub(crate) fn matrix(&self) -> SMatrix<f64, N, N> {
+        SMatrix::from_fn(|i, j| self.0[j.min(i)][j.max(i)])
+    }
+}
+
+/// `Σ_k b_k d_kᵀ` (`N×3`), accumulated point by point by columns in plain arrays: each entry
+/// the same products summed in point order as the matrix sum of outer products.
+pub(crate) struct MomentSum<const N: usize>([[f64; N]; 3]);
+
+impl<const N: usize> MomentSum<N> {
+    /// The empty sum.
+    pub(crate) fn new() -> Self {
+        Self([[0.0; N]; 3])
+    }
+
+    /// Adds `b dᵀ`.
+    pub(crate) fn add(&mut self, b: &[f64; N], d: [f64; 3]) {
+        for (column, &dc) in self.0.iter_mut().zip(&d) {
+            for (r, &bi) in column.iter_mut().zip(b) {
+                *r += bi * dc;
+            }
+        }
+    }
+
+    /// The `N×3` matrix of the sum.
+    pub(crate) fn matrix(&self) -> SMatrix<f64, N, 3> {
+        SMatrix::from_fn(|i, c| self.0[c][i])
+    }
+}
+
+/// `M = Σ_k b_k b_kᵀ` over the parameters `q` (centre included).
+pub(crate) fn scaled_normal_matrix(q: &[[f64; 2]], inv_h: f64) -> Matrix6<f64> {
+    let mut m = NormalSum::new();
+    for &p in q {
+        m.add(&scaled_basis(p, inv_h).into(), 1.0);
+    }
+    m.matrix()
 }
 
 /// `Σ_{k≥1} b_k (x_k − x_0)ᵀ` (6×3) over the parameters `q` and the points (centre first;
@@ -68,19 +113,11 @@ pub(crate) fn scaled_normal_matrix(q: &[[f64; 2]], inv_h: f64) -> Matrix6<f64> {
 /// positions (eq. (3.2)).
 pub(crate) fn scaled_moments(q: &[[f64; 2]], points: &[[f64; 3]], inv_h: f64) -> Matrix6x3<f64> {
     let c = Vec3::from(points[0]);
-    // By columns in plain arrays: each entry the same products summed in point order as the
-    // matrix sum of outer products.
-    let mut r = [[0.0f64; 6]; 3];
+    let mut r = MomentSum::new();
     for (&q, &p) in q.iter().zip(points).skip(1) {
-        let b: [f64; 6] = scaled_basis(q, inv_h).into();
-        let d = (Vec3::from(p) - c).0;
-        for (column, &dc) in r.iter_mut().zip(&d) {
-            for (ri, &bi) in column.iter_mut().zip(&b) {
-                *ri += bi * dc;
-            }
-        }
+        r.add(&scaled_basis(q, inv_h).into(), (Vec3::from(p) - c).0);
     }
-    Matrix6x3::from_fn(|i, c| r[c][i])
+    r.matrix()
 }
 
 /// The 1-norm of an `N×N` matrix (maximum absolute column sum).
